@@ -1,0 +1,6 @@
+add_library(mspddp_core
+  mission.cc
+  solver.cc
+)
+target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings)

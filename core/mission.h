@@ -1,0 +1,43 @@
+#pragma once
+
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/planar_uav.h"
+#include "core/problem.h"
+
+namespace mspddp {
+
+struct Pose2D {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_deg = 0.0;
+};
+
+// A waypoint mission in the user's terms; defaults are the paper's Tables 1-3. BuildProblem turns
+// it into the solver's Problem (one segment per waypoint plus one to the goal).
+struct Mission {
+  Pose2D start;
+  std::vector<Pose2D> waypoints;
+  Pose2D goal;
+  double speed_m_s = 1.0;
+  double max_lateral_accel_deg_s2 = 30.0;  // bounds |a_y| by this, converted to rad
+  bool free_durations = true;              // MSPDDP; false gives MSDDP
+  int steps_per_segment = 180;
+  double initial_segment_duration_s = 18.0;
+  double min_segment_duration_s = 5.0;
+  double max_segment_duration_s = 38.0;
+  double waypoint_weight = 20.0;  // W = weight * I on each segment's end mismatch
+  double control_weight = 1.0;    // R
+  ShootingMode shooting = ShootingMode::kPinnedAtWaypoints;
+};
+
+// InvalidArgument naming the field (e.g. "waypoints[2].x_m") when a number is out of range.
+absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission);
+
+// The paper's scenarios (section 5), as given in ../shared/paper/REPRODUCTION.md.
+Mission PaperScenario2(bool free_durations);
+// case_index in 1..6: start -> waypoint case_index -> goal.
+Mission PaperScenario1(int case_index);
+
+}  // namespace mspddp

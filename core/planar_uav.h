@@ -1,0 +1,54 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include "core/angles.h"
+
+namespace mspddp {
+
+// The paper's planar UAV (eq. 20): state (x_m, y_m, heading_rad), control the lateral
+// acceleration a_y, constant speed V:  x' = V cos(psi), y' = V sin(psi), psi' = a_y / V.
+//
+// A model provides, for the solver (see core/solver_impl.h):
+//   Derivative(x, u)                          xdot = F(x, u)
+//   Jacobians(x, u, xdot, &F_x, &F_u)         given the xdot already computed for (x, u)
+//   AddHessianContraction(x, u, xdot, lambda, &H_xx, &H_xu, &H_uu)
+//                                              adds sum_i lambda_i * d2F_i, for full (second-order) DDP
+//   Difference(a, b)                          a - b on the state manifold (angles wrapped)
+struct PlanarUav {
+  static constexpr int kStateDim = 3;
+  static constexpr int kControlDim = 1;
+  using State = Eigen::Matrix<double, 3, 1>;
+  using Control = Eigen::Matrix<double, 1, 1>;
+  using StateMatrix = Eigen::Matrix<double, 3, 3>;
+  using InputMatrix = Eigen::Matrix<double, 3, 1>;
+  using ControlMatrix = Eigen::Matrix<double, 1, 1>;
+
+  double speed_m_s = 1.0;
+
+  State Derivative(const State& x, const Control& u) const {
+    return State(speed_m_s * std::cos(x[2]), speed_m_s * std::sin(x[2]), u[0] / speed_m_s);
+  }
+
+  // The heading column of F_x is (-V sin, V cos): read off xdot, so no trigonometry is recomputed.
+  void Jacobians(const State& /*x*/, const Control& /*u*/, const State& xdot, StateMatrix* f_x,
+                 InputMatrix* f_u) const {
+    f_x->setZero();
+    (*f_x)(0, 2) = -xdot[1];
+    (*f_x)(1, 2) = xdot[0];
+    *f_u << 0.0, 0.0, 1.0 / speed_m_s;
+  }
+
+  // Only d2F/dpsi2 = (-V cos, -V sin, 0) is non-zero.
+  void AddHessianContraction(const State& /*x*/, const Control& /*u*/, const State& xdot,
+                             const State& lambda, StateMatrix* h_xx, InputMatrix* /*h_xu*/,
+                             ControlMatrix* /*h_uu*/) const {
+    (*h_xx)(2, 2) -= lambda[0] * xdot[0] + lambda[1] * xdot[1];
+  }
+
+  State Difference(const State& a, const State& b) const {
+    return State(a[0] - b[0], a[1] - b[1], WrapAngle(a[2] - b[2]));
+  }
+};
+
+}  // namespace mspddp

@@ -1,0 +1,60 @@
+#pragma once
+
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace mspddp {
+
+// How the state at the start of each segment after the first (its shooting state) is treated.
+enum class ShootingMode {
+  // The paper's formulation: segment j+1 starts exactly at waypoint j's pose; the mismatch between
+  // segment j's end and that pose is penalised (the defect of Table 4). Segments are decoupled.
+  kPinnedAtWaypoints,
+  // Shooting states are decision variables joined to the previous segment's end by defects (gaps)
+  // that the solver closes; the waypoint penalty acts on the segment end. The flown path is
+  // continuous once converged.
+  kContinuous,
+};
+
+// One trajectory segment: flown in `steps` forward-Euler steps of duration_s / steps each.
+template <class Model>
+struct Segment {
+  using State = typename Model::State;
+  int steps = 180;
+  State target = State::Zero();  // pose at the segment's end: its waypoint, or the goal
+  State endpoint_weight = State::Constant(20.0);  // diagonal of W in 1/2 e^T W e
+  double initial_duration_s = 18.0;
+  double min_duration_s = 5.0;
+  double max_duration_s = 38.0;
+  bool duration_free = true;  // MSPDDP optimises it; MSDDP keeps initial_duration_s
+};
+
+template <class Model>
+struct Problem {
+  using State = typename Model::State;
+  using Control = typename Model::Control;
+
+  Model model;
+  State start = State::Zero();
+  std::vector<Segment<Model>> segments;
+  Control control_weight = Control::Ones();  // diagonal of R in 1/2 u^T R u dt
+  State state_weight = State::Zero();        // diagonal of Q_s in 1/2 e^T Q_s e dt, e vs target
+  Control control_min = Control::Constant(-1e300);
+  Control control_max = Control::Constant(1e300);
+  ShootingMode shooting = ShootingMode::kPinnedAtWaypoints;
+  // Initial controls, one per step over all segments; empty means zeros.
+  std::vector<Control> initial_controls;
+
+  int TotalSteps() const {
+    int total = 0;
+    for (const auto& segment : segments) total += segment.steps;
+    return total;
+  }
+};
+
+// Checks the problem's numbers; the message names the offending field.
+template <class Model>
+absl::Status ValidateProblem(const Problem<Model>& problem);
+
+}  // namespace mspddp

@@ -1,0 +1,76 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <span>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/planar_uav.h"
+#include "core/problem.h"
+#include "core/result.h"
+
+namespace mspddp {
+
+// What the solver reports after every accepted iteration.
+struct IterationInfo {
+  int iteration = 0;
+  double cost = 0.0;
+  double merit = 0.0;
+  double max_defect = 0.0;
+  std::span<const double> durations_s;  // valid only during the callback
+  double step_size = 0.0;
+  double regularization = 0.0;
+  double elapsed_ms = 0.0;
+};
+
+// Defaults are the paper's Table 1.
+struct SolveOptions {
+  int max_iterations = 200;
+  double tolerance = 1e-5;             // stopping threshold on the step and the defects
+  double merit_weight = 10.0;          // mu in eq. 18, on the l1 norm of the shooting gaps
+  double state_regularization = 1e-5;  // rho_mu in eq. 17, the initial value
+  double duration_regularization = 1e-5;  // rho_nu in eq. 17
+  double min_regularization = 1e-9;
+  double max_regularization = 1e9;
+  double regularization_factor = 10.0;  // raised on a failed factorisation or a rejected step
+  double line_search_factor = 0.9;      // alpha_l: step size shrink per rejected trial
+  int max_line_search_trials = 10;      // then the regularisation is raised instead
+  bool second_order = true;             // full DDP (dynamics Hessians); false gives iLQR
+  // Called after every accepted iteration; keep it cheap, it runs on the solver's thread.
+  std::function<void(const IterationInfo&)> on_iteration;
+  // Checked every iteration: a set flag or a passed deadline stops the solve (status kStopped).
+  const std::atomic<bool>* cancel = nullptr;
+  std::optional<std::chrono::steady_clock::time_point> deadline;
+};
+
+template <class Model>
+class SolverWorkspace;
+
+// An MSPDDP solver instance. It owns a workspace sized on first use and reused, so that solving
+// many problems on one instance allocates nothing once the largest size has been seen. Not
+// thread-safe: give each thread its own instance.
+template <class Model>
+class Solver {
+ public:
+  Solver();
+  ~Solver();
+  Solver(Solver&&) noexcept;
+  Solver& operator=(Solver&&) noexcept;
+
+  // InvalidArgument when the problem is malformed; otherwise fills `result` (reusing its storage),
+  // whatever the outcome of the solve (see Result::status).
+  absl::Status Solve(const Problem<Model>& problem, const SolveOptions& options,
+                     Result<Model>* result);
+  absl::StatusOr<Result<Model>> Solve(const Problem<Model>& problem,
+                                      const SolveOptions& options);
+
+ private:
+  std::unique_ptr<SolverWorkspace<Model>> workspace_;
+};
+
+extern template class Solver<PlanarUav>;
+
+}  // namespace mspddp
