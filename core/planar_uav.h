@@ -13,7 +13,8 @@ namespace mspddp {
 //   Derivative(x, u)                          xdot = F(x, u)
 //   Jacobians(x, u, xdot, &F_x, &F_u)         given the xdot already computed for (x, u)
 //   AddHessianContraction(x, u, xdot, lambda, &H_xx, &H_xu, &H_uu)
-//                                              adds sum_i lambda_i * d2F_i, for full (second-order) DDP
+//                                              adds sum_i lambda_i * d2F_i, for full (second-order)
+//                                              DDP
 //   Difference(a, b)                          a - b on the state manifold (angles wrapped)
 struct PlanarUav {
   static constexpr int kStateDim = 3;

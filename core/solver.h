@@ -29,9 +29,9 @@ struct IterationInfo {
 // Defaults are the paper's Table 1.
 struct SolveOptions {
   int max_iterations = 200;
-  double tolerance = 1e-5;             // stopping threshold on the step and the defects
-  double merit_weight = 10.0;          // mu in eq. 18, on the l1 norm of the shooting gaps
-  double state_regularization = 1e-5;  // rho_mu in eq. 17, the initial value
+  double tolerance = 1e-5;                // stopping threshold on the step and the defects
+  double merit_weight = 10.0;             // mu in eq. 18, on the l1 norm of the shooting gaps
+  double state_regularization = 1e-5;     // rho_mu in eq. 17, the initial value
   double duration_regularization = 1e-5;  // rho_nu in eq. 17
   double min_regularization = 1e-9;
   double max_regularization = 1e9;
@@ -64,8 +64,7 @@ class Solver {
   // whatever the outcome of the solve (see Result::status).
   absl::Status Solve(const Problem<Model>& problem, const SolveOptions& options,
                      Result<Model>* result);
-  absl::StatusOr<Result<Model>> Solve(const Problem<Model>& problem,
-                                      const SolveOptions& options);
+  absl::StatusOr<Result<Model>> Solve(const Problem<Model>& problem, const SolveOptions& options);
 
  private:
   std::unique_ptr<SolverWorkspace<Model>> workspace_;

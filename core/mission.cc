@@ -1,0 +1,110 @@
+#include "core/mission.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "core/angles.h"
+
+namespace mspddp {
+namespace {
+
+PlanarUav::State ToState(const Pose2D& pose) {
+  return PlanarUav::State(pose.x_m, pose.y_m, WrapAngle(DegToRad(pose.heading_deg)));
+}
+
+absl::Status CheckPose(const Pose2D& pose, const std::string& field) {
+  if (!std::isfinite(pose.x_m)) return absl::InvalidArgumentError(field + ".x_m: not finite");
+  if (!std::isfinite(pose.y_m)) return absl::InvalidArgumentError(field + ".y_m: not finite");
+  if (!std::isfinite(pose.heading_deg)) {
+    return absl::InvalidArgumentError(field + ".heading_deg: not finite");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckPositive(double value, const char* field) {
+  if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat(field, ": must be finite and positive, got ", value));
+}
+
+absl::Status CheckMission(const Mission& m) {
+  for (auto status : {CheckPose(m.start, "start"), CheckPose(m.goal, "goal"),
+                      CheckPositive(m.speed_m_s, "speed_m_s"),
+                      CheckPositive(m.max_lateral_accel_deg_s2, "max_lateral_accel_deg_s2"),
+                      CheckPositive(m.min_segment_duration_s, "min_segment_duration_s"),
+                      CheckPositive(m.max_segment_duration_s, "max_segment_duration_s"),
+                      CheckPositive(m.initial_segment_duration_s, "initial_segment_duration_s"),
+                      CheckPositive(m.control_weight, "control_weight")}) {
+    if (!status.ok()) return status;
+  }
+  for (size_t i = 0; i < m.waypoints.size(); ++i) {
+    if (auto status = CheckPose(m.waypoints[i], absl::StrCat("waypoints[", i, "]")); !status.ok()) {
+      return status;
+    }
+  }
+  if (m.steps_per_segment < 1) return absl::InvalidArgumentError("steps_per_segment: must be >= 1");
+  if (!(std::isfinite(m.waypoint_weight) && m.waypoint_weight >= 0.0)) {
+    return absl::InvalidArgumentError("waypoint_weight: must be finite and >= 0");
+  }
+  if (m.min_segment_duration_s > m.max_segment_duration_s) {
+    return absl::InvalidArgumentError("min_segment_duration_s: exceeds max_segment_duration_s");
+  }
+  if (m.initial_segment_duration_s < m.min_segment_duration_s ||
+      m.initial_segment_duration_s > m.max_segment_duration_s) {
+    return absl::InvalidArgumentError("initial_segment_duration_s: outside the duration bounds");
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
+  if (absl::Status status = CheckMission(mission); !status.ok()) return status;
+  Problem<PlanarUav> problem;
+  problem.model.speed_m_s = mission.speed_m_s;
+  problem.start = ToState(mission.start);
+  problem.control_weight.setConstant(mission.control_weight);
+  const double max_accel = DegToRad(mission.max_lateral_accel_deg_s2);
+  problem.control_min.setConstant(-max_accel);
+  problem.control_max.setConstant(max_accel);
+  problem.shooting = mission.shooting;
+  problem.segments.reserve(mission.waypoints.size() + 1);
+  const auto add_segment = [&](const Pose2D& target) {
+    Segment<PlanarUav> segment;
+    segment.steps = mission.steps_per_segment;
+    segment.target = ToState(target);
+    segment.endpoint_weight.setConstant(mission.waypoint_weight);
+    segment.initial_duration_s = mission.initial_segment_duration_s;
+    segment.min_duration_s = mission.min_segment_duration_s;
+    segment.max_duration_s = mission.max_segment_duration_s;
+    segment.duration_free = mission.free_durations;
+    problem.segments.push_back(segment);
+  };
+  for (const Pose2D& waypoint : mission.waypoints) add_segment(waypoint);
+  add_segment(mission.goal);
+  return problem;
+}
+
+Mission PaperScenario2(bool free_durations) {
+  Mission mission;
+  mission.start = {0.0, 0.0, 0.0};
+  mission.waypoints = {{8.0, 12.0, 60.0}, {23.0, 18.0, 30.0}};
+  mission.goal = {28.0, 33.0, 90.0};
+  mission.free_durations = free_durations;
+  return mission;
+}
+
+Mission PaperScenario1(int case_index) {
+  static constexpr Pose2D kWaypoints[] = {{5, 13, 90},  {8, 13, 60}, {10, 10, 60},
+                                          {13, 10, 60}, {13, 7, 60}, {16, 7, 45}};
+  Mission mission;
+  mission.start = {0.0, 0.0, 0.0};
+  const int index = std::clamp(case_index, 1, 6) - 1;
+  mission.waypoints = {kWaypoints[index]};
+  mission.goal = {20.0, 22.0, case_index >= 5 ? 90.0 : 0.0};
+  return mission;
+}
+
+}  // namespace mspddp

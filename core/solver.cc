@@ -1,0 +1,22 @@
+#include "core/solver_impl.h"
+
+namespace mspddp {
+
+const char* SolveStatusName(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged:
+      return "converged";
+    case SolveStatus::kMaxIterations:
+      return "iteration limit";
+    case SolveStatus::kStopped:
+      return "stopped";
+    case SolveStatus::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+template class Solver<PlanarUav>;
+template absl::Status ValidateProblem(const Problem<PlanarUav>&);
+
+}  // namespace mspddp
