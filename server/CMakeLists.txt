@@ -1,1 +1,21 @@
-# filled in by the server work
+# mspddp_service: the thin gRPC adapter over mspddp_core; mspddp-server: its binary.
+find_package(gRPC CONFIG REQUIRED)
+find_package(spdlog REQUIRED)
+
+add_library(mspddp_service
+  convert.cc
+  validate.cc
+  worker_pool.cc
+  planner_service.cc
+  planner_server.cc
+)
+target_include_directories(mspddp_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mspddp_service PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
+target_link_libraries(mspddp_service
+  PUBLIC mspddp_core mspddp_proto gRPC::grpc++ absl::statusor absl::strings
+  PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::str_format)
+
+add_executable(mspddp-server main.cc)
+target_link_libraries(mspddp-server PRIVATE mspddp_service spdlog::spdlog absl::flags
+                      absl::flags_parse absl::flags_usage)
+install(TARGETS mspddp-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,106 @@
+#include "server/convert.h"
+
+#include "core/angles.h"
+
+namespace mspddp::server {
+namespace {
+
+Pose2D ToPose(const pb::Pose2D& pose) { return {pose.x_m(), pose.y_m(), pose.heading_deg()}; }
+
+void ApplyVehicle(const pb::Vehicle& vehicle, Mission* mission) {
+  mission->speed_m_s = vehicle.speed_m_s();
+  mission->max_lateral_accel_deg_s2 = vehicle.max_lateral_accel_deg_s2();
+}
+
+void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
+  mission->free_durations = options.algorithm() != pb::ALGORITHM_MSDDP;
+  if (options.has_steps_per_segment()) {
+    mission->steps_per_segment = static_cast<int>(options.steps_per_segment());
+  }
+  if (options.has_initial_segment_duration_s()) {
+    mission->initial_segment_duration_s = options.initial_segment_duration_s();
+  }
+  if (options.has_min_segment_duration_s()) {
+    mission->min_segment_duration_s = options.min_segment_duration_s();
+  }
+  if (options.has_max_segment_duration_s()) {
+    mission->max_segment_duration_s = options.max_segment_duration_s();
+  }
+  if (options.has_waypoint_weight()) mission->waypoint_weight = options.waypoint_weight();
+  if (options.has_control_weight()) mission->control_weight = options.control_weight();
+}
+
+}  // namespace
+
+Mission ToMission(const pb::PlanRequest& request) {
+  Mission mission;  // the paper's defaults
+  mission.start = ToPose(request.start());
+  mission.goal = ToPose(request.goal());
+  mission.waypoints.reserve(request.waypoints_size());
+  for (const auto& waypoint : request.waypoints())
+    mission.waypoints.push_back(ToPose(waypoint.pose()));
+  if (request.has_vehicle()) ApplyVehicle(request.vehicle(), &mission);
+  ApplyOptions(request.options(), &mission);
+  return mission;
+}
+
+SolveOptions ToSolveOptions(const pb::SolverOptions& options) {
+  SolveOptions solve;
+  if (options.has_max_iterations())
+    solve.max_iterations = static_cast<int>(options.max_iterations());
+  if (options.has_tolerance()) solve.tolerance = options.tolerance();
+  return solve;
+}
+
+void ToProgress(const IterationInfo& info, pb::Progress* progress) {
+  progress->set_iteration(static_cast<uint32_t>(info.iteration));
+  progress->set_cost(info.cost);
+  progress->set_merit(info.merit);
+  progress->set_max_defect(info.max_defect);
+  progress->mutable_segment_durations_s()->Assign(info.durations_s.begin(), info.durations_s.end());
+  progress->set_step_size(info.step_size);
+  progress->set_regularization(info.regularization);
+  progress->set_elapsed_ms(info.elapsed_ms);
+}
+
+pb::PlanStatus ToPlanStatus(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged:
+      return pb::PLAN_STATUS_CONVERGED;
+    case SolveStatus::kMaxIterations:
+      return pb::PLAN_STATUS_MAX_ITERATIONS;
+    case SolveStatus::kStopped:  // the service turns a stop into CANCELLED/DEADLINE_EXCEEDED
+    case SolveStatus::kFailed:
+      return pb::PLAN_STATUS_FAILED;
+  }
+  return pb::PLAN_STATUS_UNSPECIFIED;
+}
+
+void ToPlanResult(const Result<PlanarUav>& result, pb::PlanResult* out) {
+  out->set_status(ToPlanStatus(result.status));
+  out->set_iterations(static_cast<uint32_t>(result.iterations));
+  out->set_cost(result.cost);
+  out->set_merit(result.merit);
+  out->set_max_defect(result.max_defect);
+  out->set_solve_time_ms(result.solve_time_ms);
+  out->set_message(result.message);
+  for (const auto& segment : result.segments) {
+    pb::Segment* s = out->add_segments();
+    s->set_duration_s(segment.duration_s);
+    s->mutable_end_defect()->set_x_m(segment.end_defect[0]);
+    s->mutable_end_defect()->set_y_m(segment.end_defect[1]);
+    s->mutable_end_defect()->set_heading_rad(segment.end_defect[2]);
+  }
+  const size_t points = std::min(result.times_s.size(), result.states.size());
+  out->mutable_trajectory()->Reserve(static_cast<int>(points));
+  for (size_t i = 0; i < points; ++i) {
+    pb::TrajectoryPoint* p = out->add_trajectory();
+    p->set_t_s(result.times_s[i]);
+    p->set_x_m(result.states[i][0]);
+    p->set_y_m(result.states[i][1]);
+    p->set_heading_deg(RadToDeg(result.states[i][2]));
+    if (i < result.controls.size()) p->set_lateral_accel(result.controls[i][0]);
+  }
+}
+
+}  // namespace mspddp::server

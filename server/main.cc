@@ -1,0 +1,61 @@
+// mspddp-server: the TrajectoryPlanner gRPC service. SIGTERM/SIGINT drain it and exit 0.
+
+#include <pthread.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "server/planner_server.h"
+#include "spdlog/spdlog.h"
+
+ABSL_FLAG(std::string, listen, "0.0.0.0:50051", "address to listen on (host:port; port 0 = any)");
+ABSL_FLAG(int, workers, 0, "solver threads; 0 = number of cores");
+ABSL_FLAG(int, max_queue, 64, "calls waiting for a worker before RESOURCE_EXHAUSTED");
+ABSL_FLAG(int, max_waypoints, 1000, "largest number of waypoints accepted");
+ABSL_FLAG(int, max_steps, 100000, "largest steps_per_segment accepted");
+ABSL_FLAG(double, grace, 10.0, "seconds in-flight calls get to finish on shutdown");
+ABSL_FLAG(int, progress_every, 1, "default progress interval in iterations");
+ABSL_FLAG(std::string, instance_id, "", "instance id reported by GetServerInfo; empty = generated");
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage("mspddp-server: gRPC trajectory planning service (MSPDDP)");
+  absl::ParseCommandLine(argc, argv);
+
+  // Block the signals before any thread exists so that only sigwait below receives them.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  mspddp::server::ServerConfig config;
+  config.listen_address = absl::GetFlag(FLAGS_listen);
+  config.workers = absl::GetFlag(FLAGS_workers);
+  config.max_queue = absl::GetFlag(FLAGS_max_queue);
+  config.max_waypoints = absl::GetFlag(FLAGS_max_waypoints);
+  config.max_steps = absl::GetFlag(FLAGS_max_steps);
+  config.grace_s = absl::GetFlag(FLAGS_grace);
+  config.default_progress_every = absl::GetFlag(FLAGS_progress_every);
+  config.instance_id = absl::GetFlag(FLAGS_instance_id);
+  if (config.listen_address.empty()) {
+    spdlog::error("--listen must not be empty");
+    return EXIT_FAILURE;
+  }
+
+  auto server = mspddp::server::PlannerServer::Start(config);
+  if (!server.ok()) {
+    spdlog::error("cannot start: {}", server.status().ToString());
+    return EXIT_FAILURE;
+  }
+  int signal_number = 0;
+  sigwait(&signals, &signal_number);
+  spdlog::info("received signal {}", signal_number);
+  (*server)->Shutdown();
+  (*server)->Wait();
+  server->reset();
+  return EXIT_SUCCESS;
+}

@@ -1,0 +1,121 @@
+#include "server/planner_server.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/security/server_credentials.h"
+#include "grpcpp/server_builder.h"
+#include "server/planner_service.h"
+#include "server/worker_pool.h"
+#include "spdlog/spdlog.h"
+
+#ifndef MSPDDP_VERSION
+#define MSPDDP_VERSION "0.0.0"
+#endif
+
+namespace mspddp::server {
+namespace {
+
+std::string GeneratedInstanceId() {
+  char host[256] = {};
+  if (gethostname(host, sizeof(host) - 1) != 0) host[0] = '\0';
+  std::random_device random;
+  return absl::StrFormat("%s-%06x", host[0] ? host : "mspddp", random() & 0xffffff);
+}
+
+absl::Status CheckConfig(const ServerConfig& c) {
+  if (c.workers < 0) return absl::InvalidArgumentError("workers must be >= 0");
+  if (c.max_queue < 0) return absl::InvalidArgumentError("max_queue must be >= 0");
+  if (c.max_waypoints < 0) return absl::InvalidArgumentError("max_waypoints must be >= 0");
+  if (c.max_steps < 1) return absl::InvalidArgumentError("max_steps must be >= 1");
+  if (c.default_progress_every < 1) {
+    return absl::InvalidArgumentError("default_progress_every must be >= 1");
+  }
+  if (!(c.grace_s >= 0)) return absl::InvalidArgumentError("grace_s must be >= 0");
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const ServerConfig& config) {
+  if (absl::Status status = CheckConfig(config); !status.ok()) return status;
+  std::unique_ptr<PlannerServer> self(new PlannerServer());
+  self->config_ = config;
+  self->instance_id_ = config.instance_id.empty() ? GeneratedInstanceId() : config.instance_id;
+  const int workers = config.workers > 0
+                          ? config.workers
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  self->pool_ = std::make_unique<WorkerPool>(workers, config.max_queue);
+
+  ServiceOptions options;
+  options.limits.max_waypoints = config.max_waypoints;
+  options.limits.max_steps_per_segment = config.max_steps;
+  options.default_progress_every = config.default_progress_every;
+  options.version = MSPDDP_VERSION;
+  options.instance_id = self->instance_id_;
+  self->service_ = std::make_unique<PlannerService>(options, self->pool_.get());
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  if (!config.listen_address.empty()) {
+    builder.AddListeningPort(config.listen_address, grpc::InsecureServerCredentials(),
+                             &self->port_);
+  }
+  builder.RegisterService(self->service_.get());
+  self->server_ = builder.BuildAndStart();
+  if (!self->server_ || (!config.listen_address.empty() && self->port_ == 0)) {
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on '", config.listen_address, "' (address in use or invalid)"));
+  }
+  self->SetServing(false);  // until every worker holds its solver
+  self->pool_->WaitReady();
+  self->SetServing(true);
+  spdlog::info("mspddp-server {} instance {} listening on {} port {} with {} workers, queue {}",
+               MSPDDP_VERSION, self->instance_id_,
+               config.listen_address.empty() ? "(in-process)" : config.listen_address, self->port_,
+               workers, config.max_queue);
+  return self;
+}
+
+void PlannerServer::SetServing(bool serving) {
+  grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService();
+  if (health == nullptr) return;
+  health->SetServingStatus("", serving);
+  health->SetServingStatus(::mspddp::planner::v1::TrajectoryPlanner::service_full_name(), serving);
+}
+
+std::shared_ptr<grpc::Channel> PlannerServer::InProcessChannel() {
+  return server_->InProcessChannel(grpc::ChannelArguments());
+}
+
+void PlannerServer::Shutdown() {
+  std::call_once(shutdown_once_, [this] {
+    spdlog::info("shutting down: draining for up to {} s", config_.grace_s);
+    SetServing(false);
+    service_->StartDraining();
+    const auto grace = std::chrono::duration_cast<std::chrono::system_clock::duration>(
+        std::chrono::duration<double>(config_.grace_s));
+    // Waits for in-flight calls; at the deadline gRPC cancels the rest, which stops their solves.
+    server_->Shutdown(std::chrono::system_clock::now() + grace);
+    pool_->Stop();
+    spdlog::info("shut down");
+  });
+}
+
+void PlannerServer::Wait() { server_->Wait(); }
+
+PlannerServer::~PlannerServer() {
+  if (server_ == nullptr) return;  // Start failed half-way
+  Shutdown();
+  server_->Wait();
+}
+
+}  // namespace mspddp::server

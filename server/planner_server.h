@@ -1,0 +1,61 @@
+#pragma once
+
+// Runs the planner service: the worker pool, the gRPC server (health, reflection) and an
+// in-process channel. Used by mspddp-server, the client's --embedded mode and the tests.
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "grpcpp/channel.h"
+#include "grpcpp/server.h"
+
+namespace mspddp::server {
+
+struct ServerConfig {
+  std::string listen_address = "0.0.0.0:50051";  // "" = in-process only (no port)
+  int workers = 0;                               // 0 = hardware_concurrency
+  int max_queue = 64;
+  int max_waypoints = 1000;
+  int max_steps = 100000;  // per segment
+  int default_progress_every = 1;
+  double grace_s = 10;      // drain time on shutdown
+  std::string instance_id;  // "" = generated (hostname + random)
+  // TLS fields may be added later (tls_cert_file, tls_key_file, tls_client_ca_file).
+};
+
+class PlannerService;
+class WorkerPool;
+
+class PlannerServer {
+ public:
+  // InvalidArgument for a bad config, Unavailable when the address cannot be bound.
+  static absl::StatusOr<std::unique_ptr<PlannerServer>> Start(const ServerConfig& config);
+
+  int port() const { return port_; }  // the bound port (0 if in-process only)
+  const std::string& instance_id() const { return instance_id_; }
+  std::shared_ptr<grpc::Channel> InProcessChannel();  // a channel to this server without a socket
+  // NOT_SERVING, stop accepting, let in-flight calls finish within grace_s (then cancel them),
+  // then stop. Idempotent; safe from any thread but a gRPC callback.
+  void Shutdown();
+  void Wait();
+  ~PlannerServer();  // shuts down if still running
+
+  PlannerServer(const PlannerServer&) = delete;
+  PlannerServer& operator=(const PlannerServer&) = delete;
+
+ private:
+  PlannerServer() = default;
+  void SetServing(bool serving);
+
+  ServerConfig config_;
+  std::string instance_id_;
+  int port_ = 0;
+  std::unique_ptr<WorkerPool> pool_;
+  std::unique_ptr<PlannerService> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::once_flag shutdown_once_;
+};
+
+}  // namespace mspddp::server

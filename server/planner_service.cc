@@ -1,0 +1,295 @@
+#include "server/planner_service.h"
+
+#include <chrono>
+#include <mutex>
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+#include "core/mission.h"
+#include "server/convert.h"
+#include "spdlog/spdlog.h"
+
+namespace mspddp::server {
+namespace {
+
+namespace pb = ::mspddp::planner::v1;
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
+
+const char* CodeName(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::OK:
+      return "OK";
+    case grpc::StatusCode::CANCELLED:
+      return "CANCELLED";
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return "INVALID_ARGUMENT";
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return "DEADLINE_EXCEEDED";
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return "RESOURCE_EXHAUSTED";
+    case grpc::StatusCode::UNAVAILABLE:
+      return "UNAVAILABLE";
+    case grpc::StatusCode::INTERNAL:
+      return "INTERNAL";
+    default:
+      return "OTHER";
+  }
+}
+
+// The client's deadline on the solver's clock; none when the client gave none.
+std::optional<Clock::time_point> SteadyDeadline(std::chrono::system_clock::time_point deadline) {
+  const auto left = deadline - std::chrono::system_clock::now();
+  if (left > std::chrono::hours(24 * 365)) return std::nullopt;  // gRPC's "infinite"
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(left);
+}
+
+// One PlanTrajectory call. Lives until OnDone. The worker touches it only between the job's start
+// and its final post (PostResult or FinishWith); Finish happens only after that final post.
+class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
+ public:
+  PlanCall(PlannerService* service, grpc::CallbackServerContext* context,
+           const pb::PlanRequest& request)
+      : service_(service),
+        peer_(context->peer()),
+        request_id_(request.request_id().empty() ? service->NextRequestId() : request.request_id()),
+        waypoints_(request.waypoints_size()),
+        deadline_(SteadyDeadline(context->deadline())) {
+    const uint32_t every = request.progress_every();
+    progress_every_ = every > 0 ? static_cast<int>(std::min<uint32_t>(every, 1u << 30))
+                                : std::max(1, service->options().default_progress_every);
+    Start(request);
+  }
+
+  void OnWriteDone(bool ok) override;
+  void OnCancel() override { cancel_.store(true); }
+  void OnDone() override { delete this; }
+
+ private:
+  void Start(const pb::PlanRequest& request);
+  void Run(WorkerContext& worker);
+  void PostProgress(const IterationInfo& info);
+  void PostResult(pb::PlanEvent event);
+  void FinishWith(grpc::Status status);
+  // Unlocks `lock` and starts the write; the caller must not touch `this` afterwards, since the
+  // call may finish (and be deleted) on another thread as soon as the lock is released.
+  void StartWriteOf(std::unique_lock<std::mutex>& lock, pb::PlanEvent event, bool is_result);
+  void DoFinish(const grpc::Status& status);
+  grpc::Status StoppedStatus() const;
+
+  PlannerService* const service_;
+  const std::string peer_;
+  const std::string request_id_;
+  const int waypoints_;
+  const std::optional<Clock::time_point> deadline_;
+  int progress_every_ = 1;
+  Mission mission_;
+  SolveOptions solve_options_;
+  const Clock::time_point accepted_ = Clock::now();
+  std::atomic<bool> cancel_{false};
+  // Filled by the worker before its final post, read when finishing (ordered by mu_).
+  int iterations_ = 0;
+  double queue_ms_ = 0, solve_ms_ = 0;
+
+  std::mutex mu_;
+  pb::PlanEvent in_flight_;  // gRPC reads it until OnWriteDone
+  bool write_in_flight_ = false;
+  bool result_in_flight_ = false;
+  bool write_failed_ = false;
+  bool finish_called_ = false;
+  std::optional<pb::PlanEvent> pending_progress_;
+  std::optional<pb::PlanEvent> pending_result_;
+  std::optional<grpc::Status> pending_finish_;
+};
+
+void PlanCall::Start(const pb::PlanRequest& request) {
+  if (service_->draining()) {
+    FinishWith(grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
+    return;
+  }
+  const google::rpc::BadRequest bad = ValidateRequest(request, service_->options().limits);
+  if (bad.field_violations_size() > 0) {
+    FinishWith(InvalidArgumentStatus(bad));
+    return;
+  }
+  mission_ = ToMission(request);
+  solve_options_ = ToSolveOptions(request.options());
+  if (!service_->pool()->TrySubmit([this](WorkerContext& worker) { Run(worker); })) {
+    FinishWith(grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        absl::StrCat("solver queue is full (", service_->pool()->max_queue(), " waiting, ",
+                     service_->pool()->workers(), " workers); retry later")));
+  }
+}
+
+void PlanCall::Run(WorkerContext& worker) {
+  queue_ms_ = MsSince(accepted_);
+  if (cancel_.load()) {
+    FinishWith(StoppedStatus());
+    return;
+  }
+  absl::StatusOr<Problem<PlanarUav>> problem = BuildProblem(mission_);
+  if (!problem.ok()) {
+    FinishWith(
+        grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::string(problem.status().message())));
+    return;
+  }
+  SolveOptions options = solve_options_;
+  options.cancel = &cancel_;
+  options.deadline = deadline_;
+  options.on_iteration = [this](const IterationInfo& info) {
+    if (info.iteration % progress_every_ == 0) PostProgress(info);
+  };
+  const absl::Status solved = worker.solver.Solve(*problem, options, &worker.result);
+  if (!solved.ok()) {
+    FinishWith(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::string(solved.message())));
+    return;
+  }
+  iterations_ = worker.result.iterations;
+  solve_ms_ = worker.result.solve_time_ms;
+  if (worker.result.status == SolveStatus::kStopped) {
+    FinishWith(StoppedStatus());
+    return;
+  }
+  pb::PlanEvent event;
+  pb::PlanResult* result = event.mutable_result();
+  ToPlanResult(worker.result, result);
+  result->set_queue_time_ms(queue_ms_);
+  result->set_request_id(request_id_);
+  PostResult(std::move(event));
+}
+
+grpc::Status PlanCall::StoppedStatus() const {
+  if (deadline_ && Clock::now() >= *deadline_) {
+    return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed during the solve");
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled by the client");
+}
+
+void PlanCall::PostProgress(const IterationInfo& info) {
+  pb::PlanEvent event;
+  ToProgress(info, event.mutable_progress());
+  std::unique_lock lock(mu_);
+  if (write_failed_ || finish_called_) return;
+  if (write_in_flight_) {
+    pending_progress_ = std::move(event);  // coalesce: the newest replaces an unsent one
+    return;
+  }
+  StartWriteOf(lock, std::move(event), false);
+}
+
+void PlanCall::PostResult(pb::PlanEvent event) {
+  std::unique_lock lock(mu_);
+  if (finish_called_) return;
+  if (write_failed_) {
+    finish_called_ = true;
+    lock.unlock();
+    DoFinish(grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading"));
+    return;
+  }
+  if (write_in_flight_) {
+    pending_result_ = std::move(event);
+    return;
+  }
+  StartWriteOf(lock, std::move(event), true);
+}
+
+void PlanCall::FinishWith(grpc::Status status) {
+  std::unique_lock lock(mu_);
+  if (finish_called_) return;
+  if (write_in_flight_) {
+    pending_finish_ = std::move(status);
+    return;
+  }
+  finish_called_ = true;
+  lock.unlock();
+  DoFinish(status);
+}
+
+void PlanCall::StartWriteOf(std::unique_lock<std::mutex>& lock, pb::PlanEvent event,
+                            bool is_result) {
+  in_flight_ = std::move(event);
+  write_in_flight_ = true;
+  result_in_flight_ = is_result;
+  lock.unlock();  // StartWrite may call back inline; in_flight_ stays untouched until OnWriteDone
+  StartWrite(&in_flight_);
+}
+
+void PlanCall::OnWriteDone(bool ok) {
+  std::unique_lock lock(mu_);
+  write_in_flight_ = false;
+  std::optional<grpc::Status> finish;
+  if (!ok) {
+    write_failed_ = true;
+    cancel_.store(true);  // nobody is listening: stop the solve
+    if (result_in_flight_ || pending_result_ || pending_finish_) {
+      finish = pending_finish_.value_or(
+          grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading"));
+    }
+  } else if (result_in_flight_) {
+    finish = grpc::Status::OK;
+  } else if (pending_progress_) {
+    pb::PlanEvent next = std::move(*pending_progress_);
+    pending_progress_.reset();
+    StartWriteOf(lock, std::move(next), false);
+    return;
+  } else if (pending_result_) {
+    pb::PlanEvent next = std::move(*pending_result_);
+    pending_result_.reset();
+    StartWriteOf(lock, std::move(next), true);
+    return;
+  } else if (pending_finish_) {
+    finish = std::move(pending_finish_);
+  }
+  if (!finish || finish_called_) return;
+  finish_called_ = true;
+  lock.unlock();
+  DoFinish(*finish);
+}
+
+void PlanCall::DoFinish(const grpc::Status& status) {
+  spdlog::info(
+      "PlanTrajectory request_id={} peer={} waypoints={} status={} iterations={} queue_ms={:.1f} "
+      "solve_ms={:.1f}{}{}",
+      request_id_, peer_, waypoints_, CodeName(status.error_code()), iterations_, queue_ms_,
+      solve_ms_, status.ok() ? "" : " message=", status.error_message());
+  Finish(status);  // `this` may be deleted from here on
+}
+
+}  // namespace
+
+PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool)
+    : options_(std::move(options)), pool_(pool) {}
+
+std::string PlannerService::NextRequestId() {
+  return absl::StrCat(options_.instance_id, "-", next_call_.fetch_add(1));
+}
+
+grpc::ServerWriteReactor<pb::PlanEvent>* PlannerService::PlanTrajectory(
+    grpc::CallbackServerContext* context, const pb::PlanRequest* request) {
+  return new PlanCall(this, context, *request);
+}
+
+grpc::ServerUnaryReactor* PlannerService::GetServerInfo(grpc::CallbackServerContext* context,
+                                                        const pb::GetServerInfoRequest* /*request*/,
+                                                        pb::ServerInfo* info) {
+  info->set_version(options_.version);
+  info->add_algorithms(pb::ALGORITHM_MSPDDP);
+  info->add_algorithms(pb::ALGORITHM_MSDDP);
+  info->mutable_limits()->set_max_waypoints(options_.limits.max_waypoints);
+  info->mutable_limits()->set_max_steps_per_segment(options_.limits.max_steps_per_segment);
+  info->mutable_limits()->set_max_queue(pool_->max_queue());
+  info->set_workers(pool_->workers());
+  info->set_instance_id(options_.instance_id);
+  info->set_default_progress_every(options_.default_progress_every);
+  info->set_queued_calls(pool_->queued());
+  info->set_running_calls(pool_->running());
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+}  // namespace mspddp::server

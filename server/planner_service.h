@@ -1,0 +1,50 @@
+#pragma once
+
+// The TrajectoryPlanner service on gRPC's callback API. Calls are validated on arrival, then
+// queued on the WorkerPool; solver progress is coalesced so that a slow reader never blocks a
+// solver (the newest unsent Progress replaces the older one); the result is always delivered.
+
+#include <atomic>
+#include <string>
+
+#include "mspddp/planner/v1/planner.grpc.pb.h"
+#include "server/validate.h"
+#include "server/worker_pool.h"
+
+namespace mspddp::server {
+
+struct ServiceOptions {
+  RequestLimits limits;
+  int default_progress_every = 1;
+  std::string version;
+  std::string instance_id;
+};
+
+class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::CallbackService {
+ public:
+  PlannerService(ServiceOptions options, WorkerPool* pool);
+
+  grpc::ServerWriteReactor<::mspddp::planner::v1::PlanEvent>* PlanTrajectory(
+      grpc::CallbackServerContext* context,
+      const ::mspddp::planner::v1::PlanRequest* request) override;
+  grpc::ServerUnaryReactor* GetServerInfo(
+      grpc::CallbackServerContext* context,
+      const ::mspddp::planner::v1::GetServerInfoRequest* request,
+      ::mspddp::planner::v1::ServerInfo* info) override;
+
+  // From now on new PlanTrajectory calls end UNAVAILABLE; calls already accepted go on.
+  void StartDraining() { draining_.store(true); }
+
+  const ServiceOptions& options() const { return options_; }
+  WorkerPool* pool() const { return pool_; }
+  bool draining() const { return draining_.load(); }
+  std::string NextRequestId();
+
+ private:
+  const ServiceOptions options_;
+  WorkerPool* const pool_;
+  std::atomic<bool> draining_{false};
+  std::atomic<uint64_t> next_call_{1};
+};
+
+}  // namespace mspddp::server

@@ -1,0 +1,73 @@
+#include "server/worker_pool.h"
+
+namespace mspddp::server {
+
+WorkerPool::WorkerPool(int workers, int max_queue) : workers_(workers), max_queue_(max_queue) {
+  threads_.reserve(workers);
+  for (int i = 0; i < workers; ++i) threads_.emplace_back([this, i] { Run(i); });
+}
+
+WorkerPool::~WorkerPool() { Stop(); }
+
+bool WorkerPool::TrySubmit(Job job) {
+  {
+    std::lock_guard lock(mu_);
+    if (stopping_ || static_cast<int>(queue_.size()) >= max_queue_) return false;
+    queue_.push_back(std::move(job));
+  }
+  wake_.notify_one();
+  return true;
+}
+
+void WorkerPool::WaitReady() {
+  std::unique_lock lock(mu_);
+  ready_cv_.wait(lock, [this] { return ready_ == workers_; });
+}
+
+void WorkerPool::Stop() {
+  std::call_once(stop_once_, [this] {
+    {
+      std::lock_guard lock(mu_);
+      stopping_ = true;
+    }
+    wake_.notify_all();
+    for (auto& thread : threads_) thread.join();
+  });
+}
+
+int WorkerPool::queued() const {
+  std::lock_guard lock(mu_);
+  return static_cast<int>(queue_.size());
+}
+
+int WorkerPool::running() const {
+  std::lock_guard lock(mu_);
+  return running_;
+}
+
+void WorkerPool::Run(int index) {
+  WorkerContext context;
+  context.index = index;
+  {
+    std::lock_guard lock(mu_);
+    ++ready_;
+  }
+  ready_cv_.notify_all();
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock lock(mu_);
+      // Queued jobs still run when stopping: each must finish its call (they see cancellation).
+      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;
+      job = std::move(queue_.front());
+      queue_.pop_front();
+      ++running_;
+    }
+    job(context);
+    std::lock_guard lock(mu_);
+    --running_;
+  }
+}
+
+}  // namespace mspddp::server
