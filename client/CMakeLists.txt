@@ -1,1 +1,17 @@
-# filled in by the client work
+# mspddp-client: the command-line client. Talks the wire contract only (mspddp_proto); --embedded
+# links the real service (mspddp_service) to run it in-process. gRPC comes through mspddp_proto.
+add_library(mspddp_client_lib STATIC
+  cli_args.cc
+  output.cc
+  rpc.cc
+  svg_plot.cc
+)
+target_include_directories(mspddp_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mspddp_client_lib PUBLIC
+  mspddp_proto absl::status absl::statusor absl::strings absl::str_format)
+
+# spdlog only to quiet the embedded service's log.
+find_package(spdlog REQUIRED)
+add_executable(mspddp-client main.cc)
+target_link_libraries(mspddp-client PRIVATE mspddp_client_lib mspddp_service spdlog::spdlog)
+install(TARGETS mspddp-client RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,234 @@
+#include "client/cli_args.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
+#include "google/protobuf/descriptor.h"
+
+namespace mspddp::client {
+namespace {
+
+namespace pb = google::protobuf;
+using planner::v1::PlanRequest;
+using planner::v1::SolverOptions;
+
+// SolverOptions fields settable from the command line: every field except the algorithm enum,
+// which has its own --algorithm flag.
+const pb::FieldDescriptor* OverridableField(const std::string& flag_name) {
+  const std::string field_name = absl::StrReplaceAll(flag_name, {{"-", "_"}});
+  const pb::FieldDescriptor* field = SolverOptions::descriptor()->FindFieldByName(field_name);
+  if (field == nullptr || field->name() == "algorithm") return nullptr;
+  return field;
+}
+
+std::vector<std::string> OverrideFlagNames() {
+  std::vector<std::string> names;
+  const pb::Descriptor* d = SolverOptions::descriptor();
+  for (int i = 0; i < d->field_count(); ++i) {
+    if (d->field(i)->name() == "algorithm") continue;
+    names.push_back("--" + absl::StrReplaceAll(d->field(i)->name(), {{"_", "-"}}));
+  }
+  return names;
+}
+
+absl::StatusOr<double> ParseDouble(const std::string& flag, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno != 0 || !std::isfinite(value)) {
+    return absl::InvalidArgumentError(absl::StrCat(flag, ": '", text, "' is not a finite number"));
+  }
+  return value;
+}
+
+absl::StatusOr<uint32_t> ParseUint32(const std::string& flag, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long value = std::strtoull(text.c_str(), &end, 10);
+  if (text.empty() || text[0] == '-' || *end != '\0' || errno != 0 ||
+      value > std::numeric_limits<uint32_t>::max()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(flag, ": '", text, "' is not a non-negative 32-bit integer"));
+  }
+  return static_cast<uint32_t>(value);
+}
+
+absl::StatusOr<ProgressMode> ParseProgressMode(const std::string& text) {
+  if (text == "auto") return ProgressMode::kAuto;
+  if (text == "line") return ProgressMode::kLine;
+  if (text == "json") return ProgressMode::kJson;
+  if (text == "none") return ProgressMode::kNone;
+  return absl::InvalidArgumentError(
+      absl::StrCat("--progress: '", text, "' is not one of auto, line, json, none"));
+}
+
+// Splits "--name=value" / "--name value"; advances *i past a consumed value.
+absl::StatusOr<std::string> TakeValue(const std::vector<std::string>& args, size_t* i,
+                                      const std::string& flag,
+                                      absl::optional<std::string> inline_v) {
+  if (inline_v.has_value()) return *inline_v;
+  if (*i + 1 >= args.size()) return absl::InvalidArgumentError(flag + ": missing value");
+  return args[++*i];
+}
+
+absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs* out) {
+  std::string flag = args[*i];
+  absl::optional<std::string> inline_value;
+  if (const size_t eq = flag.find('='); eq != std::string::npos) {
+    inline_value = flag.substr(eq + 1);
+    flag = flag.substr(0, eq);
+  }
+  const std::string name = absl::StrReplaceAll(flag.substr(2), {{"_", "-"}});
+  auto value = [&]() { return TakeValue(args, i, flag, inline_value); };
+  auto boolean = [&](bool* target) -> absl::Status {
+    if (inline_value.has_value()) return absl::InvalidArgumentError(flag + " takes no value");
+    *target = true;
+    return absl::OkStatus();
+  };
+  absl::StatusOr<std::string> v;
+  if (name == "embedded") return boolean(&out->embedded);
+  if (name == "compare-paper") return boolean(&out->compare_paper);
+  if (name == "mission" || name == "server" || name == "output" || name == "csv" || name == "svg" ||
+      name == "deadline" || name == "algorithm" || name == "progress" || name == "progress-every" ||
+      name == "request-id" || name == "service" || OverridableField(name) != nullptr) {
+    v = value();
+    if (!v.ok()) return v.status();
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat("unknown flag ", flag, " (see --help)"));
+  }
+  if (name == "mission") out->mission_path = *v;
+  if (name == "server") out->server = *v;
+  if (name == "output") out->output_path = *v;
+  if (name == "csv") out->csv_path = *v;
+  if (name == "svg") out->svg_path = *v;
+  if (name == "request-id") out->request_id = *v;
+  if (name == "service") out->health_service = *v;
+  if (name == "algorithm") {
+    if (*v != "mspddp" && *v != "msddp") {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--algorithm: '", *v, "' is not one of mspddp, msddp"));
+    }
+    out->algorithm = *v;
+  }
+  if (name == "deadline") {
+    absl::StatusOr<double> seconds = ParseDouble(flag, *v);
+    if (!seconds.ok()) return seconds.status();
+    if (*seconds <= 0) return absl::InvalidArgumentError(flag + ": must be positive (seconds)");
+    out->deadline_s = *seconds;
+  }
+  if (name == "progress") {
+    absl::StatusOr<ProgressMode> mode = ParseProgressMode(*v);
+    if (!mode.ok()) return mode.status();
+    out->progress = *mode;
+  }
+  if (name == "progress-every") {
+    absl::StatusOr<uint32_t> every = ParseUint32(flag, *v);
+    if (!every.ok()) return every.status();
+    out->progress_every = *every;
+  }
+  if (const pb::FieldDescriptor* field = OverridableField(name)) {
+    out->option_overrides.emplace_back(field->name(), *v);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckCommandArgs(const CliArgs& args) {
+  if (args.command == "plan" || args.command == "demo") {
+    if (args.mission_path.empty()) return absl::InvalidArgumentError("--mission FILE is required");
+  }
+  if (args.command == "demo" && args.algorithm.has_value()) {
+    return absl::InvalidArgumentError("--algorithm: demo runs both algorithms; use plan instead");
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args) {
+  CliArgs out;
+  if (args.empty()) return absl::InvalidArgumentError("missing command (plan, demo, info, health)");
+  out.command = args[0];
+  if (out.command == "--help" || out.command == "-h" || out.command == "help") {
+    out.command = "help";
+    return out;
+  }
+  if (out.command != "plan" && out.command != "demo" && out.command != "info" &&
+      out.command != "health") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown command '", out.command, "' (plan, demo, info, health)"));
+  }
+  for (size_t i = 1; i < args.size(); ++i) {
+    if (args[i] == "--help" || args[i] == "-h") {
+      out.command = "help";
+      return out;
+    }
+    if (!absl::StartsWith(args[i], "--")) {
+      return absl::InvalidArgumentError(absl::StrCat("unexpected argument '", args[i], "'"));
+    }
+    if (absl::Status s = ParseFlag(args, &i, &out); !s.ok()) return s;
+  }
+  if (absl::Status s = CheckCommandArgs(out); !s.ok()) return s;
+  return out;
+}
+
+absl::Status ApplyOverrides(const CliArgs& args, PlanRequest* request) {
+  SolverOptions* options = request->mutable_options();
+  if (args.algorithm.has_value()) {
+    options->set_algorithm(*args.algorithm == "msddp" ? planner::v1::ALGORITHM_MSDDP
+                                                      : planner::v1::ALGORITHM_MSPDDP);
+  }
+  if (args.progress_every.has_value()) request->set_progress_every(*args.progress_every);
+  if (args.request_id.has_value()) request->set_request_id(*args.request_id);
+  const pb::Reflection* reflection = options->GetReflection();
+  for (const auto& [field_name, text] : args.option_overrides) {
+    const pb::FieldDescriptor* field = SolverOptions::descriptor()->FindFieldByName(field_name);
+    const std::string flag = "--" + absl::StrReplaceAll(field_name, {{"_", "-"}});
+    if (field->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE) {
+      absl::StatusOr<double> v = ParseDouble(flag, text);
+      if (!v.ok()) return v.status();
+      reflection->SetDouble(options, field, *v);
+    } else if (field->cpp_type() == pb::FieldDescriptor::CPPTYPE_UINT32) {
+      absl::StatusOr<uint32_t> v = ParseUint32(flag, text);
+      if (!v.ok()) return v.status();
+      reflection->SetUInt32(options, field, *v);
+    } else {
+      return absl::UnimplementedError(flag + ": field type not supported on the command line");
+    }
+  }
+  return absl::OkStatus();
+}
+
+std::string UsageText() {
+  return absl::StrCat(
+      "usage:\n"
+      "  mspddp-client plan   --mission FILE [--server HOST:PORT | --embedded] [options]\n"
+      "  mspddp-client demo   --mission FILE [--server HOST:PORT | --embedded] [options]\n"
+      "                       (plans FILE with MSPDDP and MSDDP, prints both next to the paper)\n"
+      "  mspddp-client info   [--server HOST:PORT | --embedded]\n"
+      "  mspddp-client health [--server HOST:PORT | --embedded] [--service NAME]\n"
+      "\n"
+      "  --server TARGET       gRPC target, default localhost:50051; dns:///host:port balances\n"
+      "                        calls over every address with round_robin\n"
+      "  --embedded            run the planner service in-process (no server needed)\n"
+      "  --output FILE         PlanResult as protobuf JSON (proto field names)\n"
+      "  --csv FILE            trajectory as CSV\n"
+      "  --svg FILE            plot: path, heading over time, segment durations per iteration\n"
+      "  --deadline SECONDS    RPC deadline\n"
+      "  --progress MODE       auto (line on a terminal, JSON lines otherwise), line, json, none\n"
+      "  --compare-paper       print the result next to the paper's scenario 2 (Table 4)\n"
+      "  --algorithm mspddp|msddp   --progress-every N   --request-id ID\n"
+      "  solver options:       ",
+      absl::StrJoin(OverrideFlagNames(), " "),
+      "\n"
+      "\n"
+      "exit status: 0 converged (or healthy), 1 not converged (or not serving), 2 usage or\n"
+      "mission file error, 3 invalid request, 4 server unreachable, 5 other RPC error\n");
+}
+
+}  // namespace mspddp::client

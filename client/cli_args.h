@@ -1,0 +1,48 @@
+// Command-line parsing for mspddp-client (hand-written: subcommands, --name value and --name=value,
+// and one override flag per SolverOptions field derived from the proto, so new fields get a flag).
+#ifndef MSPDDP_CLIENT_CLI_ARGS_H_
+#define MSPDDP_CLIENT_CLI_ARGS_H_
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/types/optional.h"
+#include "mspddp/planner/v1/planner.pb.h"
+
+namespace mspddp::client {
+
+enum class ProgressMode { kAuto, kLine, kJson, kNone };
+
+struct CliArgs {
+  std::string command;  // plan | demo | info | health | help
+  std::string mission_path;
+  std::string server = "localhost:50051";
+  bool embedded = false;
+  std::string output_path;
+  std::string csv_path;
+  std::string svg_path;
+  absl::optional<double> deadline_s;
+  bool compare_paper = false;
+  ProgressMode progress = ProgressMode::kAuto;
+  absl::optional<std::string> algorithm;  // mspddp | msddp
+  absl::optional<uint32_t> progress_every;
+  absl::optional<std::string> request_id;
+  std::string health_service;
+  // SolverOptions field name -> text value, applied by ApplyOverrides.
+  std::vector<std::pair<std::string, std::string>> option_overrides;
+};
+
+// Parses argv[1..]; errors name the offending flag.
+absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args);
+
+// Applies --algorithm, --progress-every, --request-id and the SolverOptions overrides to request.
+absl::Status ApplyOverrides(const CliArgs& args, planner::v1::PlanRequest* request);
+
+std::string UsageText();
+
+}  // namespace mspddp::client
+
+#endif  // MSPDDP_CLIENT_CLI_ARGS_H_

@@ -1,0 +1,248 @@
+// mspddp-client: plans a mission file against an mspddp-server (or an embedded one), shows
+// progress, writes the result as JSON/CSV/SVG and exits 0 only when the plan converged.
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "client/cli_args.h"
+#include "client/output.h"
+#include "client/rpc.h"
+#include "client/svg_plot.h"
+#include "server/planner_server.h"
+#include "spdlog/spdlog.h"
+
+namespace mspddp::client {
+namespace {
+
+using planner::v1::PlanRequest;
+using planner::v1::PlanResult;
+
+enum ExitCode {
+  kExitOk = 0,
+  kExitNotConverged = 1,
+  kExitUsage = 2,
+  kExitInvalidRequest = 3,
+  kExitUnreachable = 4,
+  kExitRpcError = 5,
+};
+
+constexpr double kInfoDeadline_s = 5.0;
+
+int Fail(int code, const std::string& reason) {
+  std::cerr << "mspddp-client: " << reason << "\n";
+  return code;
+}
+
+int ExitCodeFor(const absl::Status& status) {
+  switch (status.code()) {
+    case absl::StatusCode::kInvalidArgument:
+      return kExitInvalidRequest;
+    case absl::StatusCode::kUnavailable:
+      return kExitUnreachable;
+    default:
+      return kExitRpcError;
+  }
+}
+
+// The planner to talk to: a remote target, or the real service started in-process.
+struct Connection {
+  std::unique_ptr<server::PlannerServer> embedded;
+  std::shared_ptr<grpc::Channel> channel;
+  std::string target;
+  ~Connection() {
+    channel.reset();
+    if (embedded) embedded->Shutdown();
+  }
+};
+
+absl::Status Connect(const CliArgs& args, Connection* connection) {
+  if (!args.embedded) {
+    connection->target = args.server;
+    connection->channel = MakeChannel(args.server);
+    return absl::OkStatus();
+  }
+  // The service's per-call log lines would interleave with the client's own output.
+  spdlog::set_level(spdlog::level::warn);
+  server::ServerConfig config;
+  config.listen_address = "";  // in-process only, no port
+  absl::StatusOr<std::unique_ptr<server::PlannerServer>> started =
+      server::PlannerServer::Start(config);
+  if (!started.ok()) return started.status();
+  connection->embedded = std::move(*started);
+  connection->channel = connection->embedded->InProcessChannel();
+  connection->target = "embedded";
+  return absl::OkStatus();
+}
+
+ProgressMode ResolveProgress(const CliArgs& args) {
+  if (args.progress != ProgressMode::kAuto) return args.progress;
+  if (isatty(STDOUT_FILENO)) return ProgressMode::kLine;
+  // The demo is for people; plan output off a terminal is for programs.
+  return args.command == "demo" ? ProgressMode::kNone : ProgressMode::kJson;
+}
+
+ProgressCallback MakeProgressPrinter(ProgressMode mode) {
+  if (mode == ProgressMode::kLine) {
+    return [](const planner::v1::Progress& p) {
+      std::cout << "\r\033[2K" << ProgressLine(p) << std::flush;
+    };
+  }
+  if (mode == ProgressMode::kJson) {
+    return [](const planner::v1::Progress& p) {
+      planner::v1::PlanEvent event;
+      *event.mutable_progress() = p;
+      std::cout << ToJson(event, false) << "\n" << std::flush;
+    };
+  }
+  return nullptr;
+}
+
+// One plan through the connection; progress shown as the mode says.
+absl::StatusOr<PlanRun> Plan(const Connection& connection, const PlanRequest& request,
+                             const CliArgs& args, ProgressMode mode) {
+  absl::StatusOr<PlanRun> run =
+      RunPlan(connection.channel, request, args.deadline_s, MakeProgressPrinter(mode));
+  if (mode == ProgressMode::kLine) std::cout << "\r\033[2K" << std::flush;
+  return run;
+}
+
+void PrintResult(const PlanResult& result, ProgressMode mode) {
+  if (mode == ProgressMode::kJson) {
+    // The closing JSON line: the result event without the (long) trajectory; --output has it all.
+    planner::v1::PlanEvent event;
+    *event.mutable_result() = result;
+    event.mutable_result()->clear_trajectory();
+    std::cout << ToJson(event, false) << "\n";
+  } else {
+    std::cout << ResultSummary(result);
+  }
+}
+
+absl::Status WriteOutputs(const CliArgs& args, const PlanRequest& request,
+                          const std::vector<PlotSeries>& series) {
+  const PlanResult& first = *series.front().result;
+  if (!args.output_path.empty()) {
+    if (absl::Status s = WriteTextFile(args.output_path, ToJson(first, true) + "\n"); !s.ok())
+      return s;
+  }
+  if (!args.csv_path.empty()) {
+    if (absl::Status s = WriteTextFile(args.csv_path, TrajectoryCsv(first)); !s.ok()) return s;
+  }
+  if (!args.svg_path.empty()) {
+    if (absl::Status s = WriteTextFile(args.svg_path, RenderSvg(request, series)); !s.ok())
+      return s;
+  }
+  return absl::OkStatus();
+}
+
+int NotConvergedExit(const std::vector<const PlanResult*>& results) {
+  for (const PlanResult* r : results) {
+    if (r->status() != planner::v1::PLAN_STATUS_CONVERGED) {
+      return Fail(kExitNotConverged,
+                  absl::StrCat("not converged: ", planner::v1::PlanStatus_Name(r->status()),
+                               " after ", r->iterations(), " iterations",
+                               r->message().empty() ? "" : absl::StrCat(" (", r->message(), ")")));
+    }
+  }
+  return kExitOk;
+}
+
+absl::StatusOr<PlanRequest> MissionFromArgs(const CliArgs& args) {
+  absl::StatusOr<PlanRequest> request = LoadMission(args.mission_path);
+  if (!request.ok()) return request.status();
+  if (absl::Status s = ApplyOverrides(args, &*request); !s.ok()) return s;
+  return request;
+}
+
+int RunPlanCommand(const CliArgs& args, const Connection& connection, const PlanRequest& request) {
+  const ProgressMode mode = ResolveProgress(args);
+  absl::StatusOr<PlanRun> run = Plan(connection, request, args, mode);
+  if (!run.ok()) return Fail(ExitCodeFor(run.status()), std::string(run.status().message()));
+  PrintResult(run->result, mode);
+  if (args.compare_paper) {
+    std::cout << PaperComparison({{request.options().algorithm(), &run->result}});
+  }
+  if (absl::Status s = WriteOutputs(args, request, {{"plan", &run->result, &run->progress}});
+      !s.ok()) {
+    return Fail(kExitUsage, std::string(s.message()));
+  }
+  return NotConvergedExit({&run->result});
+}
+
+// Scenario 2 as in the paper's section 5.3: the same mission with MSPDDP and with MSDDP.
+int RunDemoCommand(const CliArgs& args, const Connection& connection, const PlanRequest& mission) {
+  const ProgressMode mode = ResolveProgress(args);
+  std::vector<PlanRun> runs;
+  std::vector<planner::v1::Algorithm> algorithms = {planner::v1::ALGORITHM_MSPDDP,
+                                                    planner::v1::ALGORITHM_MSDDP};
+  for (planner::v1::Algorithm algorithm : algorithms) {
+    PlanRequest request = mission;
+    request.mutable_options()->set_algorithm(algorithm);
+    request.set_request_id(
+        absl::StrCat(mission.request_id(), "-", planner::v1::Algorithm_Name(algorithm)));
+    absl::StatusOr<PlanRun> run = Plan(connection, request, args, mode);
+    if (!run.ok()) return Fail(ExitCodeFor(run.status()), std::string(run.status().message()));
+    runs.push_back(std::move(*run));
+  }
+  std::cout << PaperComparison(
+      {{algorithms[0], &runs[0].result}, {algorithms[1], &runs[1].result}});
+  std::vector<PlotSeries> series = {{"MSPDDP", &runs[0].result, &runs[0].progress},
+                                    {"MSDDP (fixed 18 s)", &runs[1].result, &runs[1].progress}};
+  if (absl::Status s = WriteOutputs(args, mission, series); !s.ok()) {
+    return Fail(kExitUsage, std::string(s.message()));
+  }
+  if (!args.svg_path.empty()) std::cout << "plot written to " << args.svg_path << "\n";
+  return NotConvergedExit({&runs[0].result, &runs[1].result});
+}
+
+int RunInfoCommand(const Connection& connection) {
+  absl::StatusOr<planner::v1::ServerInfo> info =
+      FetchServerInfo(connection.channel, kInfoDeadline_s);
+  if (!info.ok()) return Fail(ExitCodeFor(info.status()), std::string(info.status().message()));
+  std::cout << ToJson(*info, true) << "\n";
+  return kExitOk;
+}
+
+int RunHealthCommand(const CliArgs& args, const Connection& connection) {
+  absl::StatusOr<std::string> status =
+      CheckHealth(connection.channel, args.health_service, kInfoDeadline_s);
+  if (!status.ok())
+    return Fail(ExitCodeFor(status.status()), std::string(status.status().message()));
+  std::cout << *status << "\n";
+  if (*status != "SERVING") return Fail(kExitNotConverged, "health: " + *status);
+  return kExitOk;
+}
+
+int Main(int argc, char** argv) {
+  absl::StatusOr<CliArgs> args = ParseCliArgs(std::vector<std::string>(argv + 1, argv + argc));
+  if (!args.ok()) return Fail(kExitUsage, absl::StrCat(args.status().message(), "\n", UsageText()));
+  if (args->command == "help") {
+    std::cout << UsageText();
+    return kExitOk;
+  }
+  PlanRequest request;
+  if (args->command == "plan" || args->command == "demo") {
+    absl::StatusOr<PlanRequest> loaded = MissionFromArgs(*args);
+    if (!loaded.ok()) return Fail(kExitUsage, std::string(loaded.status().message()));
+    request = std::move(*loaded);
+  }
+  Connection connection;
+  if (absl::Status s = Connect(*args, &connection); !s.ok()) {
+    return Fail(kExitRpcError, absl::StrCat("cannot start the embedded planner: ", s.message()));
+  }
+  if (args->command == "plan") return RunPlanCommand(*args, connection, request);
+  if (args->command == "demo") return RunDemoCommand(*args, connection, request);
+  if (args->command == "info") return RunInfoCommand(connection);
+  return RunHealthCommand(*args, connection);
+}
+
+}  // namespace
+}  // namespace mspddp::client
+
+int main(int argc, char** argv) { return mspddp::client::Main(argc, argv); }

@@ -1,0 +1,140 @@
+#include "client/output.h"
+
+#include <array>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "google/protobuf/util/json_util.h"
+
+namespace mspddp::client {
+namespace {
+
+using planner::v1::PlanResult;
+using planner::v1::Progress;
+
+// The paper's scenario 2 values, exactly as printed (section 5.3 and Table 4).
+constexpr std::array<double, 3> kPaperMspddpDurations_s = {15.5034, 16.6343, 16.6591};
+constexpr std::array<double, 3> kPaperMsddpDurations_s = {18.0, 18.0, 18.0};
+const std::array<const char*, 3> kPaperMspddpDefects = {
+    "(1.2e-3, -3.4e-4, 5.6e-3)", "(-2.0e-4, 8.6e-4, -5.7e-3)", "(4.6e-4, -1.5e-5, 5.9e-4)"};
+const std::array<const char*, 3> kPaperMsddpDefects = {
+    "(0.0026, 0.0029, 0.0114)", "(0.0039, 0.0019, -0.0092)", "(0.0012, 0.0028, 0.0061)"};
+const std::array<const char*, 3> kSegmentEnds = {"waypoint 1", "waypoint 2", "goal"};
+
+// Two significant digits, as the paper prints them.
+std::string DefectText(const planner::v1::Defect& d) {
+  return absl::StrFormat("(%.1e, %.1e, %.1e)", d.x_m(), d.y_m(), d.heading_rad());
+}
+
+std::string DefectTextPrecise(const planner::v1::Defect& d) {
+  return absl::StrFormat("(%.3e, %.3e, %.3e)", d.x_m(), d.y_m(), d.heading_rad());
+}
+
+std::string DurationsText(const google::protobuf::RepeatedField<double>& durations_s) {
+  return absl::StrJoin(durations_s, " ",
+                       [](std::string* out, double d) { absl::StrAppendFormat(out, "%.4f", d); });
+}
+
+void AppendAlgorithmRows(const LabeledResult& run, std::string* out) {
+  const bool mspddp = run.algorithm != planner::v1::ALGORITHM_MSDDP;
+  const char* name = mspddp ? "MSPDDP" : "MSDDP";
+  const auto& paper_durations = mspddp ? kPaperMspddpDurations_s : kPaperMsddpDurations_s;
+  const auto& paper_defects = mspddp ? kPaperMspddpDefects : kPaperMsddpDefects;
+  const PlanResult& r = *run.result;
+  absl::StrAppendFormat(out, "%s: %s after %u iterations, cost %.6f, solve %.1f ms\n", name,
+                        planner::v1::PlanStatus_Name(r.status()), r.iterations(), r.cost(),
+                        r.solve_time_ms());
+  absl::StrAppendFormat(out, "  %-22s %-32s %-32s %s\n", "", "this run", "paper", "difference");
+  for (int i = 0; i < r.segments_size() && i < 3; ++i) {
+    const double d = r.segments(i).duration_s();
+    absl::StrAppendFormat(out, "  %-22s %-32.4f %-32.4f %+.4f\n",
+                          absl::StrCat("duration ", i + 1, " (s)"), d, paper_durations[i],
+                          d - paper_durations[i]);
+  }
+  for (int i = 0; i < r.segments_size() && i < 3; ++i) {
+    absl::StrAppendFormat(out, "  %-22s %-32s %-32s\n", absl::StrCat("defect at ", kSegmentEnds[i]),
+                          DefectText(r.segments(i).end_defect()), paper_defects[i]);
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<planner::v1::PlanRequest> LoadMission(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat("mission ", path, ": cannot open the file"));
+  std::stringstream text;
+  text << in.rdbuf();
+  planner::v1::PlanRequest request;
+  const auto status = google::protobuf::util::JsonStringToMessage(text.str(), &request);
+  if (!status.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "mission ", path, ": not a PlanRequest in protobuf JSON: ", status.ToString()));
+  }
+  return request;
+}
+
+std::string ToJson(const google::protobuf::Message& message, bool pretty) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  options.add_whitespace = pretty;
+  std::string json;
+  // Printing a generated message to JSON cannot fail (no Any with unknown types here).
+  (void)google::protobuf::util::MessageToJsonString(message, &json, options);
+  return json;
+}
+
+absl::Status WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) return absl::UnavailableError(absl::StrCat(path, ": cannot write the file"));
+  return absl::OkStatus();
+}
+
+std::string ProgressLine(const Progress& p) {
+  return absl::StrFormat("iter %4u  cost %.6f  max defect %.2e  durations [%s] s  %.0f ms",
+                         p.iteration(), p.cost(), p.max_defect(),
+                         DurationsText(p.segment_durations_s()), p.elapsed_ms());
+}
+
+std::string TrajectoryCsv(const PlanResult& result) {
+  std::string csv = "t_s,x_m,y_m,heading_deg,lateral_accel\n";
+  for (const auto& p : result.trajectory()) {
+    absl::StrAppendFormat(&csv, "%.6f,%.6f,%.6f,%.6f,%.6f\n", p.t_s(), p.x_m(), p.y_m(),
+                          p.heading_deg(), p.lateral_accel());
+  }
+  return csv;
+}
+
+std::string ResultSummary(const PlanResult& r) {
+  std::string out = absl::StrFormat(
+      "%s after %u iterations: cost %.6f, solve %.1f ms, queue %.1f ms%s\n",
+      planner::v1::PlanStatus_Name(r.status()), r.iterations(), r.cost(), r.solve_time_ms(),
+      r.queue_time_ms(), r.message().empty() ? "" : absl::StrCat(" (", r.message(), ")"));
+  for (int i = 0; i < r.segments_size(); ++i) {
+    absl::StrAppendFormat(
+        &out, "  segment %d: duration %.4f s, end defect (x_m, y_m, heading_rad) %s\n", i + 1,
+        r.segments(i).duration_s(), DefectTextPrecise(r.segments(i).end_defect()));
+  }
+  return out;
+}
+
+std::string PaperComparison(const std::vector<LabeledResult>& runs) {
+  std::string out =
+      "Scenario 2 next to the paper (section 5.3, Table 4; defects are (x m, y m, heading rad)):\n";
+  for (const LabeledResult& run : runs) {
+    if (run.result->segments_size() != 3) {
+      absl::StrAppend(&out, "  this mission has ", run.result->segments_size(),
+                      " segments; the paper's values are for scenario 2 (3 segments)\n");
+      continue;
+    }
+    AppendAlgorithmRows(run, &out);
+  }
+  return out;
+}
+
+}  // namespace mspddp::client

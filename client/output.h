@@ -1,0 +1,42 @@
+// Reading missions and writing what the client shows or saves: progress lines, the result as
+// protobuf JSON, the trajectory as CSV, a summary, and the comparison with the paper's Table 4.
+#ifndef MSPDDP_CLIENT_OUTPUT_H_
+#define MSPDDP_CLIENT_OUTPUT_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "mspddp/planner/v1/planner.pb.h"
+
+namespace mspddp::client {
+
+// A PlanRequest in protobuf JSON (snake_case or lowerCamel names); errors name the file.
+absl::StatusOr<planner::v1::PlanRequest> LoadMission(const std::string& path);
+
+// Protobuf JSON with the proto field names; one line unless pretty.
+std::string ToJson(const google::protobuf::Message& message, bool pretty);
+
+absl::Status WriteTextFile(const std::string& path, const std::string& text);
+
+// One line for a terminal: iteration, cost, max defect, segment durations, elapsed time.
+std::string ProgressLine(const planner::v1::Progress& progress);
+
+// t_s,x_m,y_m,heading_deg,lateral_accel with a header row.
+std::string TrajectoryCsv(const planner::v1::PlanResult& result);
+
+// Status, iterations, cost, times, and each segment's duration and end defect.
+std::string ResultSummary(const planner::v1::PlanResult& result);
+
+struct LabeledResult {
+  planner::v1::Algorithm algorithm;
+  const planner::v1::PlanResult* result;
+};
+
+// This run's scenario 2 durations and defects next to the paper's (Table 4 and section 5.3).
+std::string PaperComparison(const std::vector<LabeledResult>& runs);
+
+}  // namespace mspddp::client
+
+#endif  // MSPDDP_CLIENT_OUTPUT_H_
