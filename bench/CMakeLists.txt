@@ -1,1 +1,35 @@
-# Benchmarks (Google Benchmark); see docs/performance.md.
+# Benchmarks (Google Benchmark) and the Ipopt peer solver; see docs/performance.md and
+# scripts/bench.sh. The Ipopt parts are built only when pkg-config finds Ipopt.
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
+endif()
+find_package(benchmark)
+
+# Reproducible missions for the scaling benchmarks.
+add_library(mspddp_bench_missions missions.cc)
+target_link_libraries(mspddp_bench_missions PUBLIC mspddp_core)
+
+if(IPOPT_FOUND)
+  message(STATUS "Ipopt ${IPOPT_VERSION} found: building the Ipopt peer")
+  add_library(mspddp_ipopt_peer ipopt_peer.cc)
+  # Imported include directories are SYSTEM, so Ipopt's own warnings do not trip -Werror.
+  target_link_libraries(mspddp_ipopt_peer PUBLIC mspddp_core PRIVATE PkgConfig::IPOPT)
+  add_executable(ipopt_peer ipopt_peer_main.cc)
+  target_link_libraries(ipopt_peer PRIVATE mspddp_ipopt_peer mspddp_bench_missions)
+else()
+  message(STATUS "Ipopt not found: the Ipopt peer, bench_peer and tests/peer are not built")
+endif()
+
+if(benchmark_FOUND)
+  add_executable(bench_solver bench_solver.cc alloc_counter.cc)
+  target_link_libraries(bench_solver PRIVATE mspddp_core mspddp_bench_missions
+                        benchmark::benchmark)
+  if(IPOPT_FOUND)
+    add_executable(bench_peer bench_peer.cc)
+    target_link_libraries(bench_peer PRIVATE mspddp_ipopt_peer mspddp_bench_missions
+                          benchmark::benchmark)
+  endif()
+else()
+  message(STATUS "Google Benchmark not found: bench_solver and bench_peer are not built")
+endif()

@@ -1,0 +1,163 @@
+// Core's MSPDDP solver against the Ipopt peer on the same problems, side by side. Each solver and
+// case is a Google Benchmark repeated in the same run (5 repetitions unless
+// --benchmark_repetitions says otherwise); the table at the end gives the medians and the ratio.
+// Times are per solve: CPU time of the solving thread, and wall time. Ipopt's includes its setup
+// (options, TNLP adapter), as a user calling it per plan would pay.
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "bench/ipopt_peer.h"
+#include "bench/missions.h"
+#include "core/mission.h"
+#include "core/solver.h"
+
+namespace mspddp::bench {
+namespace {
+
+Problem<PlanarUav> BuildOrDie(const Mission& mission) {
+  auto problem = BuildProblem(mission);
+  if (!problem.ok()) {
+    std::fprintf(stderr, "bench_peer: %s\n", std::string(problem.status().message()).c_str());
+    std::exit(1);
+  }
+  return *std::move(problem);
+}
+
+void BM_Core(benchmark::State& state, const Problem<PlanarUav>& problem) {
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  const SolveOptions options;
+  absl::Status status = solver.Solve(problem, options, &result);  // warm-up
+  for (auto _ : state) {
+    status.Update(solver.Solve(problem, options, &result));
+    benchmark::DoNotOptimize(result.cost);
+  }
+  if (!status.ok() || result.status != SolveStatus::kConverged) {
+    state.SkipWithError(("core: " + std::string(status.message()) + result.message).c_str());
+    return;
+  }
+  state.counters["cost"] = result.cost;
+  state.counters["iters"] = result.iterations;
+}
+
+void BM_Ipopt(benchmark::State& state, const Problem<PlanarUav>& problem) {
+  peer::IpoptPeerOptions options;
+  options.tolerance = 1e-10;  // tight enough for costs to agree to 1e-6 relative
+  absl::StatusOr<peer::IpoptPeerResult> result;
+  for (auto _ : state) {
+    result = peer::SolveWithIpopt(problem, options);
+    benchmark::DoNotOptimize(result);
+  }
+  if (!result.ok() || !result->solved) {
+    state.SkipWithError(
+        ("ipopt: " + (result.ok() ? result->status : std::string(result.status().message())))
+            .c_str());
+    return;
+  }
+  state.counters["cost"] = result->cost;
+  state.counters["iters"] = result->iterations;
+}
+
+struct Median {
+  double cpu_ms = NAN;
+  double real_ms = NAN;
+  double cost = NAN;
+  double iterations = NAN;
+};
+
+// The console output as usual, plus the side-by-side table of medians at the end.
+class SideBySideReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& run : runs) {
+      if (run.run_type != Run::RT_Aggregate || run.aggregate_name != "median") continue;
+      const std::string& name = run.run_name.function_name;  // "core/<case>" or "ipopt/<case>"
+      const size_t slash = name.find('/');
+      Median& median = medians_[name.substr(slash + 1)][name.substr(0, slash)];
+      median.cpu_ms = run.GetAdjustedCPUTime();
+      median.real_ms = run.GetAdjustedRealTime();
+      median.cost = Counter(run, "cost");
+      median.iterations = Counter(run, "iters");
+      if (order_.empty() || order_.back() != name.substr(slash + 1)) {
+        order_.push_back(name.substr(slash + 1));
+      }
+    }
+  }
+
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::printf(
+        "\nMedians per solve (ms), core MSPDDP vs Ipopt %s (MUMPS), same run:\n"
+        "%-22s %10s %10s %10s %10s %9s %9s %12s %12s %9s %6s %6s\n",
+        "3.11", "case", "core_cpu", "core_wall", "ipopt_cpu", "ipopt_wall", "ratio_cpu",
+        "ratio_wall", "core_cost", "ipopt_cost", "rel_diff", "it_c", "it_i");
+    for (const std::string& name : order_) {
+      const Median& core = medians_[name]["core"];
+      const Median& ipopt = medians_[name]["ipopt"];
+      std::printf("%-22s %10.3f %10.3f %10.1f %10.1f %9.0f %9.0f %12.8f %12.8f %9.1e %6.0f %6.0f\n",
+                  name.c_str(), core.cpu_ms, core.real_ms, ipopt.cpu_ms, ipopt.real_ms,
+                  ipopt.cpu_ms / core.cpu_ms, ipopt.real_ms / core.real_ms, core.cost, ipopt.cost,
+                  std::abs(core.cost - ipopt.cost) / std::abs(ipopt.cost), core.iterations,
+                  ipopt.iterations);
+    }
+  }
+
+ private:
+  static double Counter(const Run& run, const char* key) {
+    auto it = run.counters.find(key);
+    return it == run.counters.end() ? NAN : it->second.value;
+  }
+
+  std::map<std::string, std::map<std::string, Median>> medians_;
+  std::vector<std::string> order_;
+};
+
+void RegisterCase(const std::string& name, const Mission& mission) {
+  const Problem<PlanarUav> problem = BuildOrDie(mission);
+  benchmark::RegisterBenchmark(("core/" + name).c_str(), BM_Core, problem)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark(("ipopt/" + name).c_str(), BM_Ipopt, problem)
+      ->Unit(benchmark::kMillisecond);
+}
+
+void RegisterAll() {
+  RegisterCase("scenario2_mspddp", PaperScenario2(true));
+  RegisterCase("scenario2_msddp", PaperScenario2(false));
+  RegisterCase("scenario1_case1", PaperScenario1(1));
+  RegisterCase("zigzag_10_waypoints", ZigzagMission(10, true, 180));
+  RegisterCase("zigzag_30_waypoints", ZigzagMission(30, true, 180));
+}
+
+}  // namespace
+}  // namespace mspddp::bench
+
+int main(int argc, char** argv) {
+  // Default to repetitions with medians only, unless the command line chooses.
+  std::vector<char*> args(argv, argv + argc);
+  bool repetitions_given = false;
+  for (int i = 1; i < argc; ++i) {
+    repetitions_given |= std::string(argv[i]).rfind("--benchmark_repetitions", 0) == 0;
+  }
+  static char kRepetitions[] = "--benchmark_repetitions=5";
+  static char kAggregatesOnly[] = "--benchmark_report_aggregates_only=true";
+  if (!repetitions_given) {
+    args.push_back(kRepetitions);
+    args.push_back(kAggregatesOnly);
+  }
+  int count = static_cast<int>(args.size());
+  mspddp::bench::RegisterAll();
+  benchmark::Initialize(&count, args.data());
+  if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 1;
+  mspddp::bench::SideBySideReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}

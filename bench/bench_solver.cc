@@ -1,0 +1,146 @@
+// Core solver benchmarks: scenario 2 (MSPDDP and MSDDP), scaling in the steps per segment and in
+// the number of waypoints, and heap allocations on a warmed-up solver instance.
+// Times are CPU time of the solving thread (Google Benchmark's default); the counters are:
+//   iters            solver iterations per solve
+//   per_iter         time per solver iteration (s)
+//   per_step_iter    time per solver iteration per trajectory step (s)
+//   allocs_per_solve heap allocations in one solve (warm instance, result storage reused)
+//   allocs_per_iter  heap allocations between the first and the last accepted iteration,
+//                    divided by the iterations in between
+
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "bench/alloc_counter.h"
+#include "bench/missions.h"
+#include "core/mission.h"
+#include "core/solver.h"
+
+namespace mspddp::bench {
+namespace {
+
+Problem<PlanarUav> BuildOrDie(const Mission& mission) {
+  auto problem = BuildProblem(mission);
+  if (!problem.ok()) {
+    std::fprintf(stderr, "bench_solver: %s\n", std::string(problem.status().message()).c_str());
+    std::exit(1);
+  }
+  return *std::move(problem);
+}
+
+void SolveOrDie(Solver<PlanarUav>& solver, const Problem<PlanarUav>& problem,
+                const SolveOptions& options, Result<PlanarUav>* result) {
+  if (absl::Status status = solver.Solve(problem, options, result); !status.ok()) {
+    std::fprintf(stderr, "bench_solver: %s\n", std::string(status.message()).c_str());
+    std::exit(1);
+  }
+}
+
+struct AllocationCount {
+  double per_solve = 0.0;
+  double per_iteration = 0.0;
+};
+
+// One more solve on the warm instance, with snapshots of the allocation count at every iteration.
+AllocationCount CountAllocations(Solver<PlanarUav>& solver, const Problem<PlanarUav>& problem,
+                                 Result<PlanarUav>* result) {
+  long long first = -1, last = -1;
+  int first_iteration = 0, last_iteration = 0;
+  SolveOptions options;
+  options.on_iteration = [&](const IterationInfo& info) {
+    const long long now = HeapAllocations();
+    if (first < 0) {
+      first = now;
+      first_iteration = info.iteration;
+    }
+    last = now;
+    last_iteration = info.iteration;
+  };
+  const long long before = HeapAllocations();
+  SolveOrDie(solver, problem, options, result);
+  AllocationCount count;
+  count.per_solve = static_cast<double>(HeapAllocations() - before);
+  if (last_iteration > first_iteration) {
+    count.per_iteration = static_cast<double>(last - first) / (last_iteration - first_iteration);
+  }
+  return count;
+}
+
+void BM_Solve(benchmark::State& state, const Problem<PlanarUav>& problem) {
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  const SolveOptions options;
+  SolveOrDie(solver, problem, options, &result);  // warm-up: sizes the workspace and the result
+  for (auto _ : state) {
+    SolveOrDie(solver, problem, options, &result);
+    benchmark::DoNotOptimize(result.cost);
+  }
+  if (result.status != SolveStatus::kConverged) {
+    state.SkipWithError(("not converged: " + result.message).c_str());
+    return;
+  }
+  const AllocationCount allocations = CountAllocations(solver, problem, &result);
+  const double iterations = result.iterations;
+  using benchmark::Counter;
+  state.counters["iters"] = iterations;
+  state.counters["per_iter"] =
+      Counter(iterations, Counter::kIsIterationInvariantRate | Counter::kInvert);
+  state.counters["per_step_iter"] = Counter(iterations * problem.TotalSteps(),
+                                            Counter::kIsIterationInvariantRate | Counter::kInvert);
+  state.counters["cost"] = result.cost;
+  state.counters["steps"] = problem.TotalSteps();
+  state.counters["allocs_per_solve"] = allocations.per_solve;
+  state.counters["allocs_per_iter"] = allocations.per_iteration;
+}
+
+void Register(const std::string& name, const Mission& mission) {
+  benchmark::RegisterBenchmark(name.c_str(), BM_Solve, BuildOrDie(mission))
+      ->Unit(benchmark::kMicrosecond);
+}
+
+void RegisterAll() {
+  Register("scenario2/mspddp", PaperScenario2(true));
+  Register("scenario2/msddp", PaperScenario2(false));
+  for (int steps : {180, 1800, 18000}) {
+    Mission mission = PaperScenario2(true);
+    mission.steps_per_segment = steps;
+    Register("scenario2_steps/" + std::to_string(steps), mission);
+  }
+  for (int waypoints : {3, 10, 30, 100}) {
+    Register("zigzag_waypoints/" + std::to_string(waypoints), ZigzagMission(waypoints, true, 180));
+  }
+}
+
+// The counter must see both kinds of allocation, or its zeros mean nothing.
+bool AllocationCounterWorks() {
+  const long long before = HeapAllocations();
+  {
+    auto* boxed = new std::vector<int>(16);
+    Eigen::VectorXd dynamic = Eigen::VectorXd::Zero(16);
+    benchmark::DoNotOptimize(boxed->data());
+    benchmark::DoNotOptimize(dynamic.data());
+    delete boxed;
+  }
+  return HeapAllocations() - before >= 3;
+}
+
+}  // namespace
+}  // namespace mspddp::bench
+
+int main(int argc, char** argv) {
+  if (!mspddp::bench::AllocationCounterWorks()) {
+    std::fprintf(stderr, "bench_solver: the heap allocation counter does not count\n");
+    return 1;
+  }
+  mspddp::bench::RegisterAll();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

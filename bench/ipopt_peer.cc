@@ -1,0 +1,490 @@
+#include "bench/ipopt_peer.h"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "core/angles.h"
+
+namespace mspddp::peer {
+namespace {
+
+using State = PlanarUav::State;
+
+bool IsFinite(const State& v) { return v.allFinite(); }
+
+absl::Status CheckSegment(const Segment<PlanarUav>& segment, int index) {
+  const std::string field = absl::StrCat("segments[", index, "]");
+  if (segment.steps < 1) return absl::InvalidArgumentError(absl::StrCat(field, ".steps < 1"));
+  if (!IsFinite(segment.target)) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".target is not finite"));
+  }
+  if (!IsFinite(segment.endpoint_weight) || (segment.endpoint_weight.array() < 0).any()) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".endpoint_weight must be >= 0"));
+  }
+  if (!(segment.initial_duration_s > 0) || !std::isfinite(segment.initial_duration_s)) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".initial_duration_s must be > 0"));
+  }
+  if (segment.duration_free &&
+      !(segment.min_duration_s > 0 && segment.min_duration_s <= segment.initial_duration_s &&
+        segment.initial_duration_s <= segment.max_duration_s)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ".min_duration_s <= initial_duration_s <= max_duration_s does not hold"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckProblem(const Problem<PlanarUav>& problem) {
+  if (!(problem.model.speed_m_s > 0) || !std::isfinite(problem.model.speed_m_s)) {
+    return absl::InvalidArgumentError("model.speed_m_s must be > 0");
+  }
+  if (problem.shooting != ShootingMode::kPinnedAtWaypoints) {
+    return absl::InvalidArgumentError(
+        "shooting: the Ipopt peer transcribes only kPinnedAtWaypoints");
+  }
+  if (problem.segments.empty()) return absl::InvalidArgumentError("segments is empty");
+  if (!IsFinite(problem.start)) return absl::InvalidArgumentError("start is not finite");
+  if (!(problem.control_min[0] <= problem.control_max[0])) {
+    return absl::InvalidArgumentError("control_min must be <= control_max");
+  }
+  if (!(problem.control_weight[0] >= 0) || !(problem.state_weight.array() >= 0).all()) {
+    return absl::InvalidArgumentError("control_weight and state_weight must be >= 0");
+  }
+  for (int j = 0; j < static_cast<int>(problem.segments.size()); ++j) {
+    if (absl::Status status = CheckSegment(problem.segments[j], j); !status.ok()) return status;
+  }
+  if (!problem.initial_controls.empty() &&
+      static_cast<int>(problem.initial_controls.size()) != problem.TotalSteps()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("initial_controls has ", problem.initial_controls.size(),
+                     " entries, expected 0 or ", problem.TotalSteps()));
+  }
+  return absl::OkStatus();
+}
+
+// Ipopt treats |bound| >= 1e19 as absent.
+double IpoptBound(double value) { return std::clamp(value, -1e19, 1e19); }
+
+State ErrorTo(const double* s, const State& target) {
+  return State(s[0] - target[0], s[1] - target[1], WrapAngle(s[2] - target[2]));
+}
+
+}  // namespace
+
+PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem)
+    : problem_(problem) {
+  for (const auto& segment : problem_.segments) {
+    offsets_.push_back(num_variables_);
+    constraint_offsets_.push_back(num_constraints_);
+    num_variables_ += 3 * (segment.steps + 1) + segment.steps + 1;
+    num_constraints_ += 3 * segment.steps;
+  }
+  BuildPatterns();
+}
+
+absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
+    const Problem<PlanarUav>& problem) {
+  if (absl::Status status = CheckProblem(problem); !status.ok()) return status;
+  return PlanarUavTranscription(problem);
+}
+
+State PlanarUavTranscription::SegmentStart(int segment) const {
+  return segment == 0 ? problem_.start : problem_.segments[segment - 1].target;
+}
+
+void PlanarUavTranscription::BuildPatterns() {
+  auto add = [](SparsityPattern& p, int row, int col) {
+    p.rows.push_back(row);
+    p.cols.push_back(col);
+  };
+  for (int j = 0; j < num_segments(); ++j) {
+    const int theta = DurationIndex(j);
+    for (int k = 0; k < Steps(j); ++k) {
+      const int row = constraint_offsets_[j] + 3 * k;
+      const int s = StateIndex(j, k);
+      const int next = StateIndex(j, k + 1);
+      // Same order as JacobianValues.
+      add(jacobian_pattern_, row, next);
+      add(jacobian_pattern_, row, s);
+      add(jacobian_pattern_, row, s + 2);
+      add(jacobian_pattern_, row, theta);
+      add(jacobian_pattern_, row + 1, next + 1);
+      add(jacobian_pattern_, row + 1, s + 1);
+      add(jacobian_pattern_, row + 1, s + 2);
+      add(jacobian_pattern_, row + 1, theta);
+      add(jacobian_pattern_, row + 2, next + 2);
+      add(jacobian_pattern_, row + 2, s + 2);
+      add(jacobian_pattern_, row + 2, ControlIndex(j, k));
+      add(jacobian_pattern_, row + 2, theta);
+    }
+    // Same order as HessianValues: state diagonals, then per step u-u, theta-x, theta-u.
+    for (int k = 0; k <= Steps(j); ++k) {
+      for (int i = 0; i < 3; ++i) add(hessian_pattern_, StateIndex(j, k) + i, StateIndex(j, k) + i);
+    }
+    for (int k = 0; k < Steps(j); ++k) {
+      add(hessian_pattern_, ControlIndex(j, k), ControlIndex(j, k));
+      for (int i = 0; i < 3; ++i) add(hessian_pattern_, theta, StateIndex(j, k) + i);
+      add(hessian_pattern_, theta, ControlIndex(j, k));
+    }
+  }
+}
+
+void PlanarUavTranscription::VariableBounds(double* lower, double* upper) const {
+  std::fill(lower, lower + num_variables_, -1e19);
+  std::fill(upper, upper + num_variables_, 1e19);
+  for (int j = 0; j < num_segments(); ++j) {
+    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const State start = SegmentStart(j);
+    for (int i = 0; i < 3; ++i)
+      lower[StateIndex(j, 0) + i] = upper[StateIndex(j, 0) + i] = start[i];
+    for (int k = 0; k < segment.steps; ++k) {
+      lower[ControlIndex(j, k)] = IpoptBound(problem_.control_min[0]);
+      upper[ControlIndex(j, k)] = IpoptBound(problem_.control_max[0]);
+    }
+    const int theta = DurationIndex(j);
+    if (segment.duration_free) {
+      lower[theta] = segment.min_duration_s;
+      upper[theta] = segment.max_duration_s;
+    } else {
+      lower[theta] = upper[theta] = segment.initial_duration_s;
+    }
+  }
+}
+
+void PlanarUavTranscription::InitialPoint(double* x) const {
+  int global_step = 0;
+  for (int j = 0; j < num_segments(); ++j) {
+    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const double dt_s = segment.initial_duration_s / segment.steps;
+    x[DurationIndex(j)] = segment.initial_duration_s;
+    State state = SegmentStart(j);
+    for (int k = 0; k <= segment.steps; ++k) {
+      for (int i = 0; i < 3; ++i) x[StateIndex(j, k) + i] = state[i];
+      if (k == segment.steps) break;
+      PlanarUav::Control u = PlanarUav::Control::Zero();
+      if (!problem_.initial_controls.empty()) u = problem_.initial_controls[global_step];
+      u = u.cwiseMax(problem_.control_min).cwiseMin(problem_.control_max);
+      x[ControlIndex(j, k)] = u[0];
+      state += dt_s * problem_.model.Derivative(state, u);
+      ++global_step;
+    }
+  }
+}
+
+double PlanarUavTranscription::Objective(const double* x) const {
+  const double r = problem_.control_weight[0];
+  const State& q = problem_.state_weight;
+  double cost = 0.0;
+  for (int j = 0; j < num_segments(); ++j) {
+    const Segment<PlanarUav>& segment = problem_.segments[j];
+    double running = 0.0;
+    for (int k = 0; k < segment.steps; ++k) {
+      const double u = x[ControlIndex(j, k)];
+      const State e = ErrorTo(x + StateIndex(j, k), segment.target);
+      running += 0.5 * r * u * u + 0.5 * e.dot(q.cwiseProduct(e));
+    }
+    const State e_end = ErrorTo(x + StateIndex(j, segment.steps), segment.target);
+    cost += running * x[DurationIndex(j)] / segment.steps +
+            0.5 * e_end.dot(segment.endpoint_weight.cwiseProduct(e_end));
+  }
+  return cost;
+}
+
+void PlanarUavTranscription::ObjectiveGradient(const double* x, double* gradient) const {
+  std::fill(gradient, gradient + num_variables_, 0.0);
+  const double r = problem_.control_weight[0];
+  const State& q = problem_.state_weight;
+  for (int j = 0; j < num_segments(); ++j) {
+    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const int n = segment.steps;
+    const double dt_s = x[DurationIndex(j)] / n;
+    double running = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double u = x[ControlIndex(j, k)];
+      const State e = ErrorTo(x + StateIndex(j, k), segment.target);
+      running += 0.5 * r * u * u + 0.5 * e.dot(q.cwiseProduct(e));
+      gradient[ControlIndex(j, k)] = r * u * dt_s;
+      for (int i = 0; i < 3; ++i) gradient[StateIndex(j, k) + i] = q[i] * e[i] * dt_s;
+    }
+    const State e_end = ErrorTo(x + StateIndex(j, n), segment.target);
+    for (int i = 0; i < 3; ++i) {
+      gradient[StateIndex(j, n) + i] = segment.endpoint_weight[i] * e_end[i];
+    }
+    gradient[DurationIndex(j)] = running / n;
+  }
+}
+
+void PlanarUavTranscription::Constraints(const double* x, double* defects) const {
+  for (int j = 0; j < num_segments(); ++j) {
+    const int n = Steps(j);
+    const double dt_s = x[DurationIndex(j)] / n;
+    for (int k = 0; k < n; ++k) {
+      const double* s = x + StateIndex(j, k);
+      const double* next = x + StateIndex(j, k + 1);
+      const State xdot = problem_.model.Derivative(State(s[0], s[1], s[2]),
+                                                   PlanarUav::Control(x[ControlIndex(j, k)]));
+      double* c = defects + constraint_offsets_[j] + 3 * k;
+      for (int i = 0; i < 3; ++i) c[i] = next[i] - s[i] - dt_s * xdot[i];
+    }
+  }
+}
+
+void PlanarUavTranscription::JacobianValues(const double* x, double* values) const {
+  const double v = problem_.model.speed_m_s;
+  double* out = values;
+  for (int j = 0; j < num_segments(); ++j) {
+    const int n = Steps(j);
+    const double dt_s = x[DurationIndex(j)] / n;
+    for (int k = 0; k < n; ++k) {
+      const double heading = x[StateIndex(j, k) + 2];
+      const double vc = v * std::cos(heading);
+      const double vs = v * std::sin(heading);
+      const double u = x[ControlIndex(j, k)];
+      *out++ = 1.0;  // x row: next, x, heading, theta
+      *out++ = -1.0;
+      *out++ = dt_s * vs;
+      *out++ = -vc / n;
+      *out++ = 1.0;  // y row
+      *out++ = -1.0;
+      *out++ = -dt_s * vc;
+      *out++ = -vs / n;
+      *out++ = 1.0;  // heading row: next, heading, u, theta
+      *out++ = -1.0;
+      *out++ = -dt_s / v;
+      *out++ = -u / (v * n);
+    }
+  }
+}
+
+void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, const double* lambda,
+                                           double* values) const {
+  const double v = problem_.model.speed_m_s;
+  const double r = problem_.control_weight[0];
+  const State& q = problem_.state_weight;
+  double* out = values;
+  for (int j = 0; j < num_segments(); ++j) {
+    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const int n = segment.steps;
+    const double dt_s = x[DurationIndex(j)] / n;
+    const double* lam = lambda + constraint_offsets_[j];
+    for (int k = 0; k <= n; ++k) {
+      const State& weight = k < n ? State(q * dt_s) : segment.endpoint_weight;
+      for (int i = 0; i < 3; ++i) out[i] = obj_factor * weight[i];
+      if (k < n) {
+        // d2/dpsi2 of -dt (V cos psi, V sin psi) weighted by the step's multipliers.
+        const double heading = x[StateIndex(j, k) + 2];
+        out[2] += dt_s * v * (lam[3 * k] * std::cos(heading) + lam[3 * k + 1] * std::sin(heading));
+      }
+      out += 3;
+    }
+    for (int k = 0; k < n; ++k) {
+      const double heading = x[StateIndex(j, k) + 2];
+      const State e = ErrorTo(x + StateIndex(j, k), segment.target);
+      const double u = x[ControlIndex(j, k)];
+      *out++ = obj_factor * r * dt_s;          // u-u
+      *out++ = obj_factor * q[0] * e[0] / n;   // theta-x
+      *out++ = obj_factor * q[1] * e[1] / n;   // theta-y
+      *out++ = obj_factor * q[2] * e[2] / n +  // theta-heading
+               v * (lam[3 * k] * std::sin(heading) - lam[3 * k + 1] * std::cos(heading)) / n;
+      *out++ = obj_factor * r * u / n - lam[3 * k + 2] / (v * n);  // theta-u
+    }
+  }
+}
+
+State PlanarUavTranscription::EndDefect(const double* x, int segment) const {
+  return ErrorTo(x + StateIndex(segment, Steps(segment)), problem_.segments[segment].target);
+}
+
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+// Adapts the transcription to Ipopt's TNLP interface and keeps the final point.
+class TranscriptionTnlp : public Ipopt::TNLP {
+ public:
+  explicit TranscriptionTnlp(const PlanarUavTranscription* nlp) : nlp_(nlp) {}
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = nlp_->num_variables();
+    m = nlp_->num_constraints();
+    nnz_jac_g = static_cast<Index>(nlp_->JacobianPattern().rows.size());
+    nnz_h_lag = static_cast<Index>(nlp_->HessianPattern().rows.size());
+    index_style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index /*n*/, Number* x_l, Number* x_u, Index m, Number* g_l,
+                       Number* g_u) override {
+    nlp_->VariableBounds(x_l, x_u);
+    std::fill(g_l, g_l + m, 0.0);
+    std::fill(g_u, g_u + m, 0.0);
+    return true;
+  }
+  bool get_starting_point(Index /*n*/, bool init_x, Number* x, bool init_z, Number* /*z_L*/,
+                          Number* /*z_U*/, Index /*m*/, bool init_lambda,
+                          Number* /*lambda*/) override {
+    if (init_z || init_lambda || !init_x) return false;  // only a primal start is provided
+    nlp_->InitialPoint(x);
+    return true;
+  }
+  bool eval_f(Index /*n*/, const Number* x, bool /*new_x*/, Number& obj_value) override {
+    obj_value = nlp_->Objective(x);
+    return std::isfinite(obj_value);
+  }
+  bool eval_grad_f(Index /*n*/, const Number* x, bool /*new_x*/, Number* grad_f) override {
+    nlp_->ObjectiveGradient(x, grad_f);
+    return true;
+  }
+  bool eval_g(Index /*n*/, const Number* x, bool /*new_x*/, Index /*m*/, Number* g) override {
+    nlp_->Constraints(x, g);
+    return true;
+  }
+  bool eval_jac_g(Index /*n*/, const Number* x, bool /*new_x*/, Index /*m*/, Index /*nele_jac*/,
+                  Index* i_row, Index* j_col, Number* values) override {
+    if (values == nullptr) {
+      CopyPattern(nlp_->JacobianPattern(), i_row, j_col);
+    } else {
+      nlp_->JacobianValues(x, values);
+    }
+    return true;
+  }
+  bool eval_h(Index /*n*/, const Number* x, bool /*new_x*/, Number obj_factor, Index /*m*/,
+              const Number* lambda, bool /*new_lambda*/, Index /*nele_hess*/, Index* i_row,
+              Index* j_col, Number* values) override {
+    if (values == nullptr) {
+      CopyPattern(nlp_->HessianPattern(), i_row, j_col);
+    } else {
+      nlp_->HessianValues(x, obj_factor, lambda, values);
+    }
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn /*status*/, Index n, const Number* x,
+                         const Number* /*z_L*/, const Number* /*z_U*/, Index m, const Number* g,
+                         const Number* /*lambda*/, Number obj_value,
+                         const Ipopt::IpoptData* /*ip_data*/,
+                         Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
+    solution_.assign(x, x + n);
+    max_violation_ = 0.0;
+    for (Index i = 0; i < m; ++i) max_violation_ = std::max(max_violation_, std::abs(g[i]));
+    cost_ = obj_value;
+  }
+
+  const std::vector<double>& solution() const { return solution_; }
+  double max_violation() const { return max_violation_; }
+  double cost() const { return cost_; }
+
+ private:
+  static void CopyPattern(const SparsityPattern& pattern, Index* rows, Index* cols) {
+    std::copy(pattern.rows.begin(), pattern.rows.end(), rows);
+    std::copy(pattern.cols.begin(), pattern.cols.end(), cols);
+  }
+
+  const PlanarUavTranscription* nlp_;
+  std::vector<double> solution_;
+  double max_violation_ = 0.0;
+  double cost_ = 0.0;
+};
+
+std::string StatusName(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates:
+      return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed:
+      return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition:
+      return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option:
+      return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    default:
+      return absl::StrCat("Ipopt status ", static_cast<int>(status));
+  }
+}
+
+void SetOptions(const IpoptPeerOptions& options, Ipopt::OptionsList& list) {
+  list.SetStringValue("sb", "yes");  // no banner
+  list.SetNumericValue("tol", options.tolerance);
+  list.SetIntegerValue("max_iter", options.max_iterations);
+  list.SetIntegerValue("print_level", options.print_level);
+  list.SetStringValue("hessian_approximation", "exact");
+  list.SetStringValue("linear_solver", "mumps");
+  list.SetStringValue("derivative_test", options.derivative_test);
+  if (options.derivative_test != "none") {
+    list.SetNumericValue("derivative_test_tol", 1e-5);
+    list.SetStringValue("derivative_test_print_all", "no");
+  }
+  if (!options.output_file.empty()) {
+    list.SetStringValue("output_file", options.output_file);
+    list.SetIntegerValue("file_print_level", 5);
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
+                                               const IpoptPeerOptions& options) {
+  const auto start_time = std::chrono::steady_clock::now();
+  absl::StatusOr<PlanarUavTranscription> nlp = PlanarUavTranscription::Create(problem);
+  if (!nlp.ok()) return nlp.status();
+  if (!(options.tolerance > 0)) return absl::InvalidArgumentError("tolerance must be > 0");
+  if (options.max_iterations < 0) return absl::InvalidArgumentError("max_iterations must be >= 0");
+
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  SetOptions(options, *app->Options());
+  if (Ipopt::ApplicationReturnStatus init = app->Initialize(); init != Ipopt::Solve_Succeeded) {
+    return absl::InternalError(absl::StrCat("Ipopt Initialize failed: ", StatusName(init)));
+  }
+  Ipopt::SmartPtr<TranscriptionTnlp> tnlp = new TranscriptionTnlp(&*nlp);
+  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::GetRawPtr(tnlp));
+
+  IpoptPeerResult result;
+  result.status = StatusName(status);
+  result.solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); Ipopt::IsValid(stats)) {
+    result.iterations = stats->IterationCount();
+  }
+  if (tnlp->solution().size() == static_cast<size_t>(nlp->num_variables())) {
+    result.solution = tnlp->solution();
+    result.cost = tnlp->cost();
+    result.max_constraint_violation = tnlp->max_violation();
+    for (int j = 0; j < nlp->num_segments(); ++j) {
+      result.durations_s.push_back(nlp->Duration(result.solution.data(), j));
+      result.end_defects.push_back(nlp->EndDefect(result.solution.data(), j));
+    }
+  } else if (result.solved) {
+    return absl::InternalError("Ipopt reported success without a final point");
+  }
+  result.solve_time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
+          .count();
+  return result;
+}
+
+}  // namespace mspddp::peer
