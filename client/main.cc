@@ -50,6 +50,11 @@ int ExitCodeFor(const absl::Status& status) {
   }
 }
 
+// A failed call, prefixed with the target so "unreachable" says which server.
+int RpcFail(const std::string& target, const absl::Status& status) {
+  return Fail(ExitCodeFor(status), absl::StrCat(target, ": ", status.message()));
+}
+
 // The planner to talk to: a remote target, or the real service started in-process.
 struct Connection {
   std::unique_ptr<server::PlannerServer> embedded;
@@ -163,7 +168,7 @@ absl::StatusOr<PlanRequest> MissionFromArgs(const CliArgs& args) {
 int RunPlanCommand(const CliArgs& args, const Connection& connection, const PlanRequest& request) {
   const ProgressMode mode = ResolveProgress(args);
   absl::StatusOr<PlanRun> run = Plan(connection, request, args, mode);
-  if (!run.ok()) return Fail(ExitCodeFor(run.status()), std::string(run.status().message()));
+  if (!run.ok()) return RpcFail(connection.target, run.status());
   PrintResult(run->result, mode);
   if (args.compare_paper) {
     std::cout << PaperComparison({{request.options().algorithm(), &run->result}});
@@ -187,7 +192,7 @@ int RunDemoCommand(const CliArgs& args, const Connection& connection, const Plan
     request.set_request_id(
         absl::StrCat(mission.request_id(), "-", planner::v1::Algorithm_Name(algorithm)));
     absl::StatusOr<PlanRun> run = Plan(connection, request, args, mode);
-    if (!run.ok()) return Fail(ExitCodeFor(run.status()), std::string(run.status().message()));
+    if (!run.ok()) return RpcFail(connection.target, run.status());
     runs.push_back(std::move(*run));
   }
   std::cout << PaperComparison(
@@ -204,7 +209,7 @@ int RunDemoCommand(const CliArgs& args, const Connection& connection, const Plan
 int RunInfoCommand(const Connection& connection) {
   absl::StatusOr<planner::v1::ServerInfo> info =
       FetchServerInfo(connection.channel, kInfoDeadline_s);
-  if (!info.ok()) return Fail(ExitCodeFor(info.status()), std::string(info.status().message()));
+  if (!info.ok()) return RpcFail(connection.target, info.status());
   std::cout << ToJson(*info, true) << "\n";
   return kExitOk;
 }
@@ -212,8 +217,7 @@ int RunInfoCommand(const Connection& connection) {
 int RunHealthCommand(const CliArgs& args, const Connection& connection) {
   absl::StatusOr<std::string> status =
       CheckHealth(connection.channel, args.health_service, kInfoDeadline_s);
-  if (!status.ok())
-    return Fail(ExitCodeFor(status.status()), std::string(status.status().message()));
+  if (!status.ok()) return RpcFail(connection.target, status.status());
   std::cout << *status << "\n";
   if (*status != "SERVING") return Fail(kExitNotConverged, "health: " + *status);
   return kExitOk;

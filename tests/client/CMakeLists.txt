@@ -1,0 +1,13 @@
+# Client tests: run the built mspddp-client binary against the embedded service, an in-test
+# PlannerServer on a loopback port, and the mspddp-server program.
+add_executable(client_cli_test client_cli_test.cc client_test_util.cc)
+target_include_directories(client_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(client_cli_test PRIVATE mspddp_service mspddp_proto absl::strings GTest::gtest_main)
+target_compile_definitions(client_cli_test PRIVATE
+  MSPDDP_CLIENT_BIN="$<TARGET_FILE:mspddp-client>"
+  MSPDDP_SERVER_BIN="$<TARGET_FILE:mspddp-server>"
+  MSPDDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MSPDDP_PYTHON="/usr/bin/python3")
+add_dependencies(client_cli_test mspddp-client mspddp-server)
+gtest_discover_tests(client_cli_test TEST_PREFIX client_ DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 LABELS client)

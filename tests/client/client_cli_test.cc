@@ -1,0 +1,340 @@
+// Runs the built mspddp-client against the embedded service, an in-test PlannerServer on a loopback
+// port and a spawned mspddp-server binary; checks exit codes, messages and the files it writes.
+#include <signal.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "google/protobuf/util/json_util.h"
+#include "gtest/gtest.h"
+#include "mspddp/planner/v1/planner.pb.h"
+#include "server/planner_server.h"
+#include "tests/client/client_test_util.h"
+
+namespace mspddp {
+namespace {
+
+using planner::v1::PlanEvent;
+using planner::v1::PlanResult;
+using planner::v1::ServerInfo;
+using testing_util::Lines;
+using testing_util::ProcessResult;
+using testing_util::ReadFile;
+using testing_util::RunProcess;
+using testing_util::UniqueTempPath;
+
+constexpr char kInstanceId[] = "client-test-instance";
+// The reference optimum for scenario 2 (shared/paper/REPRODUCTION.md).
+constexpr double kReferenceDurations_s[] = {15.5032, 16.6342, 16.6590};
+constexpr double kDurationTolerance_s = 0.02;
+
+std::string Mission(const std::string& name) {
+  return std::string(MSPDDP_SOURCE_DIR) + "/examples/missions/" + name;
+}
+std::string TestData(const std::string& name) {
+  return std::string(MSPDDP_SOURCE_DIR) + "/tests/client/data/" + name;
+}
+
+ProcessResult Client(std::vector<std::string> args) {
+  args.insert(args.begin(), MSPDDP_CLIENT_BIN);
+  return RunProcess(args);
+}
+
+template <typename Message>
+Message ParseJson(const std::string& json) {
+  Message message;
+  const auto status = google::protobuf::util::JsonStringToMessage(json, &message);
+  EXPECT_TRUE(status.ok()) << status.ToString() << "\n" << json;
+  return message;
+}
+
+std::string Describe(const ProcessResult& r) {
+  return absl::StrCat("exit ", r.exit_code, "\nstdout:\n", r.out.substr(0, 4000), "\nstderr:\n",
+                      r.err);
+}
+
+class ClientCliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    server::ServerConfig config;
+    config.listen_address = "127.0.0.1:0";
+    config.workers = 2;
+    config.instance_id = kInstanceId;
+    auto started = server::PlannerServer::Start(config);
+    ASSERT_TRUE(started.ok()) << started.status();
+    server_ = started->release();
+  }
+  static void TearDownTestSuite() {
+    server_->Shutdown();
+    delete server_;
+    server_ = nullptr;
+  }
+  static std::string Target() { return absl::StrCat("127.0.0.1:", server_->port()); }
+
+  static server::PlannerServer* server_;
+};
+server::PlannerServer* ClientCliTest::server_ = nullptr;
+
+TEST_F(ClientCliTest, EmbeddedScenario2WritesConvergedResultWithProtoFieldNames) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--output", out,
+              "--progress", "none"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const std::string json = ReadFile(out);
+  EXPECT_NE(json.find("\"duration_s\""), std::string::npos);
+  EXPECT_NE(json.find("\"end_defect\""), std::string::npos);
+  EXPECT_EQ(json.find("\"durationS\""), std::string::npos) << "JSON names must be the proto's";
+  const PlanResult result = ParseJson<PlanResult>(json);
+  EXPECT_EQ(result.status(), planner::v1::PLAN_STATUS_CONVERGED);
+  ASSERT_EQ(result.segments_size(), 3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(result.segments(i).duration_s(), kReferenceDurations_s[i], kDurationTolerance_s);
+  }
+  EXPECT_GT(result.trajectory_size(), 3 * 180);
+  // The human summary names the status and every segment.
+  EXPECT_NE(r.out.find("PLAN_STATUS_CONVERGED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("segment 3"), std::string::npos) << r.out;
+}
+
+TEST_F(ClientCliTest, ServerScenario2MsddpKeepsDurationsFixed) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r = Client({"plan", "--server", Target(), "--mission",
+                                  Mission("scenario2_msddp.json"), "--output", out});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
+  EXPECT_EQ(result.status(), planner::v1::PLAN_STATUS_CONVERGED);
+  ASSERT_EQ(result.segments_size(), 3);
+  for (const auto& segment : result.segments()) EXPECT_DOUBLE_EQ(segment.duration_s(), 18.0);
+}
+
+TEST_F(ClientCliTest, NotATerminalPrintsOneJsonPlanEventPerLine) {
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json")});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_GE(lines.size(), 2u) << r.out;
+  int64_t last_iteration = -1;
+  for (size_t i = 0; i + 1 < lines.size(); ++i) {
+    const PlanEvent event = ParseJson<PlanEvent>(lines[i]);
+    ASSERT_TRUE(event.has_progress()) << lines[i];
+    EXPECT_GT(static_cast<int64_t>(event.progress().iteration()), last_iteration);
+    EXPECT_EQ(event.progress().segment_durations_s_size(), 3) << lines[i];
+    last_iteration = event.progress().iteration();
+  }
+  const PlanEvent last = ParseJson<PlanEvent>(lines.back());
+  ASSERT_TRUE(last.has_result()) << lines.back();
+  EXPECT_EQ(last.result().status(), planner::v1::PLAN_STATUS_CONVERGED);
+  EXPECT_EQ(last.result().segments_size(), 3);
+}
+
+TEST_F(ClientCliTest, InvalidMissionListsEveryFieldViolationOnOneLine) {
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", TestData("invalid_mission.json")});
+  EXPECT_EQ(r.exit_code, 3) << Describe(r);
+  EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("invalid request"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("waypoints[1].pose.x_m"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("vehicle.speed_m_s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("min_segment_duration_s"), std::string::npos) << r.err;
+}
+
+TEST_F(ClientCliTest, InvalidMissionIsRejectedByTheEmbeddedServiceToo) {
+  const ProcessResult r =
+      Client({"plan", "--embedded", "--mission", TestData("invalid_mission.json")});
+  EXPECT_EQ(r.exit_code, 3) << Describe(r);
+  EXPECT_NE(r.err.find("waypoints[1].pose.x_m"), std::string::npos) << r.err;
+}
+
+TEST_F(ClientCliTest, MalformedMissionFileIsNamedWithTheBadField) {
+  const std::string path = TestData("malformed_mission.json");
+  const ProcessResult r = Client({"plan", "--server", Target(), "--mission", path});
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("top_speed_knots"), std::string::npos) << r.err;
+}
+
+TEST_F(ClientCliTest, MissingMissionFileIsAUsageError) {
+  const ProcessResult r = Client({"plan", "--embedded", "--mission", "/nonexistent/mission.json"});
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_NE(r.err.find("cannot open"), std::string::npos) << r.err;
+}
+
+TEST_F(ClientCliTest, UnreachableServerGivesOneClearLine) {
+  const int port = testing_util::FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  const ProcessResult r = Client({"plan", "--server", absl::StrCat("127.0.0.1:", port), "--mission",
+                                  Mission("scenario2_mspddp.json"), "--deadline", "20"});
+  EXPECT_EQ(r.exit_code, 4) << Describe(r);
+  EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("server unreachable"), std::string::npos) << r.err;
+  const ProcessResult health = Client({"health", "--server", absl::StrCat("127.0.0.1:", port)});
+  EXPECT_EQ(health.exit_code, 4) << Describe(health);
+}
+
+TEST_F(ClientCliTest, CsvAndSvgAreWrittenAndWellFormed) {
+  const std::string csv = UniqueTempPath(".csv"), svg = UniqueTempPath(".svg");
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario1_case3.json"), "--csv",
+              csv, "--svg", svg, "--output", out, "--progress", "none"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
+  const std::vector<std::string> rows = Lines(ReadFile(csv));
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows[0], "t_s,x_m,y_m,heading_deg,lateral_accel");
+  EXPECT_EQ(static_cast<int>(rows.size()) - 1, result.trajectory_size());
+  double last_t_s = -1;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> cells = absl::StrSplit(rows[i], ',');
+    ASSERT_EQ(cells.size(), 5u) << rows[i];
+    for (const std::string& cell : cells) ASSERT_TRUE(std::isfinite(std::stod(cell))) << rows[i];
+    EXPECT_GE(std::stod(cells[0]), last_t_s) << rows[i];
+    last_t_s = std::stod(cells[0]);
+  }
+  const ProcessResult check = RunProcess(
+      {MSPDDP_PYTHON, std::string(MSPDDP_SOURCE_DIR) + "/tests/client/check_svg.py", svg, "1"});
+  EXPECT_EQ(check.exit_code, 0) << Describe(check);
+}
+
+TEST_F(ClientCliTest, SvgCheckerRejectsBrokenXml) {
+  // The checker itself must be able to fail.
+  const std::string svg = UniqueTempPath(".svg");
+  ASSERT_EQ(RunProcess({"/bin/sh", "-c", "printf '<svg><polyline></svg>' > " + svg}).exit_code, 0);
+  const ProcessResult check = RunProcess(
+      {MSPDDP_PYTHON, std::string(MSPDDP_SOURCE_DIR) + "/tests/client/check_svg.py", svg, "1"});
+  EXPECT_NE(check.exit_code, 0) << Describe(check);
+}
+
+TEST_F(ClientCliTest, DemoPrintsBothAlgorithmsNextToThePaper) {
+  const std::string svg = UniqueTempPath(".svg");
+  const ProcessResult r = Client(
+      {"demo", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"), "--svg", svg});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  for (const char* text :
+       {"MSPDDP: PLAN_STATUS_CONVERGED", "MSDDP: PLAN_STATUS_CONVERGED", "15.5034", "16.6591",
+        "(1.2e-3, -3.4e-4, 5.6e-3)", "(0.0026, 0.0029, 0.0114)", "defect at goal"}) {
+    EXPECT_NE(r.out.find(text), std::string::npos) << text << "\n" << r.out;
+  }
+  const ProcessResult check = RunProcess(
+      {MSPDDP_PYTHON, std::string(MSPDDP_SOURCE_DIR) + "/tests/client/check_svg.py", svg, "2"});
+  EXPECT_EQ(check.exit_code, 0) << Describe(check);
+}
+
+TEST_F(ClientCliTest, ComparePaperOnPlanPrintsTheTable) {
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--progress", "none", "--compare-paper"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("next to the paper"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("15.5034"), std::string::npos) << r.out;
+}
+
+TEST_F(ClientCliTest, NotConvergedExitsOneWithTheStatusButStillWritesTheResult) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--max-iterations", "1", "--output", out, "--progress", "none"});
+  EXPECT_EQ(r.exit_code, 1) << Describe(r);
+  EXPECT_NE(r.err.find("not converged: PLAN_STATUS_MAX_ITERATIONS"), std::string::npos) << r.err;
+  EXPECT_EQ(ParseJson<PlanResult>(ReadFile(out)).status(), planner::v1::PLAN_STATUS_MAX_ITERATIONS);
+}
+
+TEST_F(ClientCliTest, SolverOptionFlagsOverrideTheMission) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--algorithm", "msddp", "--initial-segment-duration-s", "20",
+              "--steps-per-segment=90", "--output", out, "--progress", "none"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
+  ASSERT_EQ(result.segments_size(), 3);
+  for (const auto& segment : result.segments()) EXPECT_DOUBLE_EQ(segment.duration_s(), 20.0);
+  // steps_per_segment=90: 90 (or 91 with the segment's end) points per segment.
+  EXPECT_GE(result.trajectory_size(), 3 * 90);
+  EXPECT_LE(result.trajectory_size(), 3 * 91 + 1);
+}
+
+TEST_F(ClientCliTest, ShortDeadlineIsReported) {
+  const ProcessResult r = Client({"plan", "--server", Target(), "--mission",
+                                  Mission("scenario2_mspddp.json"), "--deadline", "0.001"});
+  EXPECT_EQ(r.exit_code, 5) << Describe(r);
+  EXPECT_NE(r.err.find("deadline exceeded"), std::string::npos) << r.err;
+}
+
+TEST_F(ClientCliTest, InfoPrintsServerInfoWithTheInstanceId) {
+  const ProcessResult r = Client({"info", "--server", Target()});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const ServerInfo info = ParseJson<ServerInfo>(r.out);
+  EXPECT_EQ(info.instance_id(), kInstanceId);
+  EXPECT_EQ(info.workers(), 2u);
+}
+
+TEST_F(ClientCliTest, HealthReportsServing) {
+  const ProcessResult r = Client({"health", "--server", Target()});
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(r.out, "SERVING\n");
+  const ProcessResult embedded = Client({"health", "--embedded"});
+  EXPECT_EQ(embedded.exit_code, 0) << Describe(embedded);
+}
+
+TEST_F(ClientCliTest, BadCommandLinesAreUsageErrorsNamingTheFlag) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--bogus", "1"},
+       "--bogus"},
+      {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--algorithm", "ilqr"},
+       "--algorithm"},
+      {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--max-iterations",
+        "-3"},
+       "--max-iterations"},
+      {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--tolerance", "abc"},
+       "--tolerance"},
+      {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--deadline", "0"},
+       "--deadline"},
+      {{"plan", "--embedded"}, "--mission"},
+      {{"fly"}, "unknown command"},
+      {{}, "missing command"},
+  };
+  for (const Case& c : cases) {
+    const ProcessResult r = Client(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.expected << "\n" << Describe(r);
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.expected << "\n" << r.err;
+  }
+}
+
+// The real mspddp-server program on a loopback port: plan, info, then SIGTERM drains and exits 0.
+TEST(ClientAgainstServerBinary, PlansScenario2AndServerStopsCleanly) {
+  const int port = testing_util::FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  const std::string target = absl::StrCat("127.0.0.1:", port);
+  const std::string log = UniqueTempPath(".log");
+  const int pid = testing_util::SpawnBackground(
+      {MSPDDP_SERVER_BIN, "--listen=" + target, "--workers=1", "--instance_id=binary-under-test"},
+      log);
+  ASSERT_GT(pid, 0);
+  bool serving = false;
+  for (int attempt = 0; attempt < 100 && !serving; ++attempt) {  // at most ~10 s
+    serving = Client({"health", "--server", target}).exit_code == 0;
+    if (!serving) usleep(100 * 1000);
+  }
+  ASSERT_TRUE(serving) << ReadFile(log);
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult plan = Client(
+      {"plan", "--server", target, "--mission", Mission("scenario2_mspddp.json"), "--output", out});
+  EXPECT_EQ(plan.exit_code, 0) << Describe(plan);
+  EXPECT_EQ(ParseJson<PlanResult>(ReadFile(out)).status(), planner::v1::PLAN_STATUS_CONVERGED);
+  const ProcessResult info = Client({"info", "--server", target});
+  EXPECT_EQ(ParseJson<ServerInfo>(info.out).instance_id(), "binary-under-test") << Describe(info);
+  EXPECT_EQ(testing_util::StopProcess(pid, SIGTERM, 30), 0) << ReadFile(log);
+}
+
+}  // namespace
+}  // namespace mspddp
