@@ -16,6 +16,7 @@ namespace mspddp {
 //                                              adds sum_i lambda_i * d2F_i, for full (second-order)
 //                                              DDP
 //   Difference(a, b)                          a - b on the state manifold (angles wrapped)
+//   SteadyTurnControl(from, to, duration_s)   a plausible constant control for the initial guess
 struct PlanarUav {
   static constexpr int kStateDim = 3;
   static constexpr int kControlDim = 1;
@@ -45,6 +46,12 @@ struct PlanarUav {
                              const State& lambda, StateMatrix* h_xx, InputMatrix* /*h_xu*/,
                              ControlMatrix* /*h_uu*/) const {
     (*h_xx)(2, 2) -= lambda[0] * xdot[0] + lambda[1] * xdot[1];
+  }
+
+  // The control that turns steadily from `from`'s heading to `to`'s, the shorter way, in
+  // duration_s.
+  Control SteadyTurnControl(const State& from, const State& to, double duration_s) const {
+    return Control(speed_m_s * WrapAngle(to[2] - from[2]) / duration_s);
   }
 
   State Difference(const State& a, const State& b) const {

@@ -17,6 +17,14 @@ enum class ShootingMode {
   kContinuous,
 };
 
+// The controls the first iterate is rolled out with (when Problem::initial_controls is empty).
+enum class InitialGuess {
+  // Each segment turns steadily by its heading change (the shorter way) over its initial
+  // duration: starts the solver in the basin of the optimum without loops.
+  kSteadyTurn,
+  kZero,  // the paper's initial guess
+};
+
 // One trajectory segment: flown in `steps` forward-Euler steps of duration_s / steps each.
 template <class Model>
 struct Segment {
@@ -43,7 +51,8 @@ struct Problem {
   Control control_min = Control::Constant(-1e300);
   Control control_max = Control::Constant(1e300);
   ShootingMode shooting = ShootingMode::kPinnedAtWaypoints;
-  // Initial controls, one per step over all segments; empty means zeros.
+  InitialGuess initial_guess = InitialGuess::kSteadyTurn;
+  // Initial controls, one per step over all segments; empty means initial_guess decides.
   std::vector<Control> initial_controls;
 
   int TotalSteps() const {

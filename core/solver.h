@@ -36,9 +36,15 @@ struct SolveOptions {
   double min_regularization = 1e-9;
   double max_regularization = 1e9;
   double regularization_factor = 10.0;  // raised on a failed factorisation or a rejected step
-  double line_search_factor = 0.9;      // alpha_l: step size shrink per rejected trial
-  int max_line_search_trials = 10;      // then the regularisation is raised instead
-  bool second_order = true;             // full DDP (dynamics Hessians); false gives iLQR
+  // Step size shrink per rejected trial. Table 1's damping coefficient is 0.9; 0.5 reaches the
+  // same optima in fewer iterations on the paper's scenarios (measured), so it is the default.
+  double line_search_factor = 0.5;
+  int max_line_search_trials = 10;  // then the regularisation is raised instead
+  // The regularisation is lowered only after a step at least this long (crocoddyl's rule), so
+  // that it does not oscillate between a rejected and an accepted iteration.
+  double regularization_decrease_min_step = 0.5;
+  bool second_order = true;           // full DDP (dynamics Hessians); false gives iLQR
+  bool gauss_newton_fallback = true;  // on an indefinite full-DDP pass, step Gauss-Newton
   // Called after every accepted iteration; keep it cheap, it runs on the solver's thread.
   std::function<void(const IterationInfo&)> on_iteration;
   // Checked every iteration: a set flag or a passed deadline stops the solve (status kStopped).

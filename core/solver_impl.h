@@ -57,8 +57,8 @@ class SolverWorkspace {
 
   void Resize(const Problem<Model>& problem);
   void InitialIterate(const Problem<Model>& problem, Iterate<Model>* it) const;
-  bool BackwardPass(const Problem<Model>& problem, const SolveOptions& options);
-  void BackwardSegment(const Problem<Model>& problem, const SolveOptions& options, int j, State* s,
+  bool BackwardPass(const Problem<Model>& problem, bool second_order);
+  void BackwardSegment(const Problem<Model>& problem, bool second_order, int j, State* s,
                        StateMatrix* S, StateRow* M, double* g, double* G);
   bool SolveDuration(const Problem<Model>& problem, int j, const State& s, const StateMatrix& S,
                      const StateRow& M, double g, double G);
@@ -122,10 +122,14 @@ void SolverWorkspace<Model>::InitialIterate(const Problem<Model>& problem,
     const Segment<Model>& segment = problem.segments[j];
     it->durations_s[j] = segment.initial_duration_s;
     const double dt_s = segment.initial_duration_s / segment.steps;
-    State x = j == 0 ? problem.start : problem.segments[j - 1].target;
+    const State segment_start = j == 0 ? problem.start : problem.segments[j - 1].target;
+    State x = segment_start;
     for (int k = 0; k < segment.steps; ++k) {
       const int ku = control_offset_[j] + k;
       Control u = problem.initial_controls.empty() ? Control::Zero() : problem.initial_controls[ku];
+      if (problem.initial_controls.empty() && problem.initial_guess == InitialGuess::kSteadyTurn) {
+        u = model_->SteadyTurnControl(segment_start, segment.target, segment.initial_duration_s);
+      }
       u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);
       it->xs[state_offset_[j] + k] = x;
       it->us[ku] = u;
@@ -176,8 +180,7 @@ void SolverWorkspace<Model>::Evaluate(const Problem<Model>& problem, Iterate<Mod
 // Eqs. 12-16 over every segment, last to first, with the duration theta_j as the segment's
 // parameter (Remark 1). False when a factorisation fails (the caller raises the regularisation).
 template <class Model>
-bool SolverWorkspace<Model>::BackwardPass(const Problem<Model>& problem,
-                                          const SolveOptions& options) {
+bool SolverWorkspace<Model>::BackwardPass(const Problem<Model>& problem, bool second_order) {
   const bool continuous = problem.shooting == ShootingMode::kContinuous;
   expected_decrease_ = 0.0;
   for (int j = static_cast<int>(problem.segments.size()) - 1; j >= 0; --j) {
@@ -194,7 +197,7 @@ bool SolverWorkspace<Model>::BackwardPass(const Problem<Model>& problem,
     }
     StateRow M = StateRow::Zero();
     double g = 0.0, G = 0.0;
-    BackwardSegment(problem, options, j, &s, &S, &M, &g, &G);
+    BackwardSegment(problem, second_order, j, &s, &S, &M, &g, &G);
     if (!std::isfinite(g) || !std::isfinite(G) || !s.allFinite()) return false;
     if (!SolveDuration(problem, j, s, S, M, g, G)) return false;
   }
@@ -202,10 +205,9 @@ bool SolverWorkspace<Model>::BackwardPass(const Problem<Model>& problem,
 }
 
 template <class Model>
-void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem,
-                                             const SolveOptions& options, int j, State* s_io,
-                                             StateMatrix* S_io, StateRow* M_io, double* g_io,
-                                             double* G_io) {
+void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool second_order,
+                                             int j, State* s_io, StateMatrix* S_io, StateRow* M_io,
+                                             double* g_io, double* G_io) {
   const Segment<Model>& segment = problem.segments[j];
   const double theta_s = current_.durations_s[j];
   const double inv_steps = 1.0 / segment.steps;
@@ -255,7 +257,7 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem,
     State Qxtheta = lxtheta + Phi.transpose() * SgammaM;
     Control Qutheta = Ru * inv_steps + beta.transpose() * SgammaM;
     const double Qthetatheta = G + gamma.dot(S * gamma) + 2.0 * M.dot(gamma);
-    if (options.second_order) {
+    if (second_order) {
       // lambda^T d2f with f = x + F theta / N: the Hessians of F times dt, and d2f/dx dtheta = F_x
       // / N.
       StateMatrix h_xx = StateMatrix::Zero();
@@ -406,12 +408,14 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
   };
   SolveStatus status = SolveStatus::kMaxIterations;
   std::string message;
-  int iteration = 0;
+  int iteration = 0;  // accepted steps
+  int passes = 0;     // backward passes, bounded by max_iterations as well
   if (!std::isfinite(current_.merit)) {
     status = SolveStatus::kFailed;
     message = "the initial guess evaluates to a non-finite cost";
   }
-  while (status == SolveStatus::kMaxIterations && iteration < options.max_iterations) {
+  while (status == SolveStatus::kMaxIterations && iteration < options.max_iterations &&
+         passes < 2 * options.max_iterations) {
     if ((options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) ||
         (options.deadline && Clock::now() >= *options.deadline)) {
       status = SolveStatus::kStopped;
@@ -419,8 +423,15 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
           options.cancel != nullptr && options.cancel->load() ? "cancelled" : "deadline passed";
       break;
     }
-    ++iteration;
-    if (!BackwardPass(problem, options)) {
+    ++passes;
+    bool backward_ok = BackwardPass(problem, options.second_order);
+    if (!backward_ok && options.second_order && options.gauss_newton_fallback) {
+      // Far from a minimum the dynamics' curvature can make the full-DDP Hessian indefinite: take
+      // a Gauss-Newton step now, and try full DDP again next time with more regularisation.
+      raise_regularization();
+      backward_ok = BackwardPass(problem, /*second_order=*/false);
+    }
+    if (!backward_ok) {
       if (!raise_regularization()) {
         status = SolveStatus::kFailed;
         message = "regularisation limit reached: the Hessian is not positive definite";
@@ -428,6 +439,12 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
       continue;
     }
     if (StepNorm() < options.tolerance) {
+      // Within the tolerance of a minimiser: one last full (Newton) step, not counted as an
+      // iteration, makes the answer accurate well past the tolerance where it lowers the merit.
+      ForwardPass(problem, 1.0, &trial_);
+      if (std::isfinite(trial_.merit) && trial_.merit <= current_.merit) {
+        std::swap(current_, trial_);
+      }
       status = SolveStatus::kConverged;
       break;
     }
@@ -453,10 +470,13 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
       continue;
     }
     std::swap(current_, trial_);
-    regularization_ =
-        std::max(regularization_ / options.regularization_factor, options.min_regularization);
-    duration_regularization_ = std::max(duration_regularization_ / options.regularization_factor,
-                                        options.min_regularization);
+    ++iteration;
+    if (alpha >= options.regularization_decrease_min_step) {
+      regularization_ =
+          std::max(regularization_ / options.regularization_factor, options.min_regularization);
+      duration_regularization_ = std::max(duration_regularization_ / options.regularization_factor,
+                                          options.min_regularization);
+    }
     if (options.on_iteration) {
       options.on_iteration(IterationInfo{iteration, current_.cost, current_.merit,
                                          current_.max_defect, current_.durations_s, alpha,

@@ -1,7 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # Each area's tests live in their own folder; areas are added as they appear.
-foreach(area core server client deploy peer reliability)
+set(areas core peer)
+if(MSPDDP_BUILD_SERVICE)
+  list(APPEND areas server client deploy reliability)
+endif()
+foreach(area ${areas})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

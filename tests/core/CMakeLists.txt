@@ -1,0 +1,5 @@
+foreach(name model lq paper solver)
+  add_executable(core_${name}_test ${name}_test.cc)
+  target_link_libraries(core_${name}_test PRIVATE mspddp_core GTest::gtest_main)
+  gtest_discover_tests(core_${name}_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
+endforeach()

@@ -1,0 +1,282 @@
+// Behaviour of the solver beyond the paper's numbers: limits, monotone merit, reuse, the duration
+// gradient, stopping, validation and the continuous shooting mode.
+#include "core/solver.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+
+#include "core/angles.h"
+#include "core/mission.h"
+
+namespace mspddp {
+namespace {
+
+Problem<PlanarUav> Scenario2(bool free_durations) {
+  return BuildProblem(PaperScenario2(free_durations)).value();
+}
+
+TEST(SolverTest, ControlLimitHoldsAtEveryStepAndBinds) {
+  Mission mission = PaperScenario2(true);
+  mission.max_lateral_accel_deg_s2 = 8.0;  // tight enough to be active on the optimum
+  const Problem<PlanarUav> problem = BuildProblem(mission).value();
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> result = solver.Solve(problem, SolveOptions{}).value();
+  ASSERT_NE(result.status, SolveStatus::kFailed) << result.message;
+  const double limit = DegToRad(8.0);
+  double largest = 0.0;
+  for (const PlanarUav::Control& u : result.controls) {
+    ASSERT_LE(std::abs(u[0]), limit + 1e-12);
+    largest = std::max(largest, std::abs(u[0]));
+  }
+  EXPECT_NEAR(largest, limit, 1e-9) << "the limit should be active somewhere";
+}
+
+TEST(SolverTest, PaperScenarioStaysInsideTheLimit) {
+  for (bool free_durations : {true, false}) {
+    Solver<PlanarUav> solver;
+    const Result<PlanarUav> result = solver.Solve(Scenario2(free_durations), {}).value();
+    for (const PlanarUav::Control& u : result.controls) {
+      ASSERT_LE(std::abs(u[0]), DegToRad(30.0) + 1e-12);
+    }
+  }
+}
+
+TEST(SolverTest, MeritNeverRisesBetweenAcceptedIterations) {
+  for (int scenario = 0; scenario < 3; ++scenario) {
+    const Problem<PlanarUav> problem =
+        scenario == 2 ? BuildProblem(PaperScenario1(4)).value() : Scenario2(scenario == 0);
+    std::vector<double> merits;
+    std::vector<int> iterations;
+    SolveOptions options;
+    options.on_iteration = [&](const IterationInfo& info) {
+      merits.push_back(info.merit);
+      iterations.push_back(info.iteration);
+      EXPECT_EQ(info.durations_s.size(), problem.segments.size());
+    };
+    Solver<PlanarUav> solver;
+    const Result<PlanarUav> result = solver.Solve(problem, options).value();
+    ASSERT_GE(merits.size(), 2u);
+    EXPECT_EQ(static_cast<int>(merits.size()), result.iterations);
+    for (size_t i = 1; i < merits.size(); ++i) {
+      EXPECT_LT(merits[i], merits[i - 1]) << "iteration " << iterations[i];
+      EXPECT_EQ(iterations[i], iterations[i - 1] + 1);
+    }
+  }
+}
+
+TEST(SolverTest, ReusedInstanceMatchesAFreshOneAcrossSizes) {
+  Mission large = PaperScenario1(2);
+  large.steps_per_segment = 1800;
+  const Problem<PlanarUav> problems[] = {Scenario2(true), BuildProblem(large).value(),
+                                         Scenario2(false), Scenario2(true)};
+  Solver<PlanarUav> reused;
+  for (const Problem<PlanarUav>& problem : problems) {
+    const Result<PlanarUav> again = reused.Solve(problem, {}).value();
+    Solver<PlanarUav> fresh;
+    const Result<PlanarUav> expected = fresh.Solve(problem, {}).value();
+    EXPECT_EQ(again.iterations, expected.iterations);
+    EXPECT_EQ(again.cost, expected.cost);
+    ASSERT_EQ(again.segments.size(), expected.segments.size());
+    for (size_t j = 0; j < again.segments.size(); ++j) {
+      EXPECT_EQ(again.segments[j].duration_s, expected.segments[j].duration_s);
+    }
+    EXPECT_EQ(again.states.size(), expected.states.size());
+  }
+}
+
+// The envelope theorem: at the optimum with a fixed duration, dJ*/dtheta_j is the value
+// function's g at the segment's node. Checked against a central difference of two solves.
+TEST(SolverTest, DurationGradientMatchesFiniteDifferenceOfOptimalCosts) {
+  SolveOptions options;
+  options.tolerance = 1e-10;
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> base = solver.Solve(Scenario2(false), options).value();
+  ASSERT_EQ(base.status, SolveStatus::kConverged);
+  const double h_s = 1e-3;
+  for (int j = 0; j < 3; ++j) {
+    double costs[2];
+    for (int side = 0; side < 2; ++side) {
+      Problem<PlanarUav> problem = Scenario2(false);
+      problem.segments[j].initial_duration_s += side == 0 ? h_s : -h_s;
+      costs[side] = solver.Solve(problem, options).value().cost;
+    }
+    const double fd = (costs[0] - costs[1]) / (2 * h_s);
+    const double analytic = base.segments[j].cost_gradient_per_s;
+    EXPECT_GT(std::abs(analytic), 1e-3) << "segment " << j;
+    EXPECT_NEAR(analytic, fd, 1e-5 * std::abs(fd) + 1e-8) << "segment " << j;
+  }
+}
+
+TEST(SolverTest, FreeDurationGradientVanishesAtTheOptimum) {
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> result = solver.Solve(Scenario2(true), {}).value();
+  for (const SegmentResult<PlanarUav>& segment : result.segments) {
+    EXPECT_LT(std::abs(segment.cost_gradient_per_s), 1e-6);
+  }
+}
+
+TEST(SolverTest, CancelFlagStopsWithinOneIteration) {
+  std::atomic<bool> cancel{false};
+  SolveOptions options;
+  options.cancel = &cancel;
+  options.on_iteration = [&](const IterationInfo& info) {
+    if (info.iteration == 3) cancel = true;
+  };
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> result = solver.Solve(Scenario2(true), options).value();
+  EXPECT_EQ(result.status, SolveStatus::kStopped);
+  EXPECT_EQ(result.iterations, 3);
+  EXPECT_EQ(result.message, "cancelled");
+  EXPECT_TRUE(std::isfinite(result.cost));
+  EXPECT_EQ(result.segments.size(), 3u);
+}
+
+TEST(SolverTest, PassedDeadlineStopsBeforeTheFirstIteration) {
+  SolveOptions options;
+  options.deadline = std::chrono::steady_clock::now();
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> result = solver.Solve(Scenario2(true), options).value();
+  EXPECT_EQ(result.status, SolveStatus::kStopped);
+  EXPECT_EQ(result.iterations, 0);
+  EXPECT_EQ(result.message, "deadline passed");
+  EXPECT_EQ(result.segments[0].duration_s, 18.0);  // the initial iterate
+}
+
+TEST(SolverTest, IterationLimitIsReported) {
+  SolveOptions options;
+  options.max_iterations = 2;
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> result = solver.Solve(Scenario2(true), options).value();
+  EXPECT_EQ(result.status, SolveStatus::kMaxIterations);
+  EXPECT_EQ(result.iterations, 2);
+  EXPECT_TRUE(std::isfinite(result.cost));
+}
+
+TEST(SolverTest, TrajectoryCoversEveryStepWithTimesAddingUp) {
+  Solver<PlanarUav> solver;
+  const Problem<PlanarUav> problem = Scenario2(true);
+  const Result<PlanarUav> result = solver.Solve(problem, {}).value();
+  ASSERT_EQ(result.states.size(), 541u);
+  ASSERT_EQ(result.times_s.size(), 541u);
+  for (size_t i = 1; i < result.times_s.size(); ++i) {
+    ASSERT_GT(result.times_s[i], result.times_s[i - 1]);
+  }
+  double total_s = 0.0;
+  for (const auto& segment : result.segments) total_s += segment.duration_s;
+  EXPECT_NEAR(result.times_s.back(), total_s, 1e-9);
+  EXPECT_EQ(result.states.front(), problem.start);
+  // In the paper's mode segment 2 starts exactly at waypoint 1.
+  EXPECT_EQ(result.states[180], problem.segments[0].target);
+  EXPECT_EQ(result.segment_of_point[180], 1);
+}
+
+TEST(SolverTest, ContinuousModeClosesEveryGap) {
+  Problem<PlanarUav> problem = Scenario2(true);
+  problem.shooting = ShootingMode::kContinuous;
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> result = solver.Solve(problem, {}).value();
+  ASSERT_EQ(result.status, SolveStatus::kConverged) << result.message;
+  PlanarUav model;
+  for (int j = 1; j < 3; ++j) {
+    EXPECT_LT(result.segments[j].start_gap.lpNorm<Eigen::Infinity>(), 1e-9) << "node " << j;
+    EXPECT_LT(result.segments[j - 1].end_defect.lpNorm<Eigen::Infinity>(), 1e-2);
+  }
+  // Continuity: one Euler step from the last point of a segment lands on the next one's first.
+  const int last = 179;
+  const double dt_s = result.segments[0].duration_s / 180;
+  const PlanarUav::State next =
+      result.states[last] + model.Derivative(result.states[last], result.controls[last]) * dt_s;
+  EXPECT_LT(model.Difference(next, result.states[180]).norm(), 1e-9);
+  // Its durations differ from the pinned mode's only by the waypoint mismatch's effect.
+  EXPECT_NEAR(result.segments[0].duration_s, 15.50, 0.05);
+}
+
+TEST(SolverTest, HeadingTargetsAreComparedModulo360) {
+  Mission wrapped = PaperScenario2(true);
+  wrapped.goal.heading_deg = 90.0 - 360.0;
+  wrapped.waypoints[0].heading_deg = 60.0 + 720.0;
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> a = solver.Solve(BuildProblem(wrapped).value(), {}).value();
+  const Result<PlanarUav> b = solver.Solve(Scenario2(true), {}).value();
+  EXPECT_NEAR(a.cost, b.cost, 1e-9);
+  EXPECT_NEAR(a.segments[2].duration_s, b.segments[2].duration_s, 1e-6);
+}
+
+struct BadProblemCase {
+  const char* name;
+  void (*mutate)(Problem<PlanarUav>*);
+  const char* field;
+};
+
+void PrintTo(const BadProblemCase& bad, std::ostream* os) { *os << bad.name; }
+
+class ValidationTest : public ::testing::TestWithParam<BadProblemCase> {};
+
+TEST_P(ValidationTest, NamesTheField) {
+  Problem<PlanarUav> problem = Scenario2(true);
+  GetParam().mutate(&problem);
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  const absl::Status status = solver.Solve(problem, {}, &result);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find(GetParam().field), absl::string_view::npos) << status;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BadProblems, ValidationTest,
+    ::testing::Values(
+        BadProblemCase{"no_segments", [](Problem<PlanarUav>* p) { p->segments.clear(); },
+                       "segments"},
+        BadProblemCase{"nan_start", [](Problem<PlanarUav>* p) { p->start[0] = NAN; }, "start"},
+        BadProblemCase{"zero_steps", [](Problem<PlanarUav>* p) { p->segments[1].steps = 0; },
+                       "segments[1].steps"},
+        BadProblemCase{"inf_target",
+                       [](Problem<PlanarUav>* p) { p->segments[2].target[1] = INFINITY; },
+                       "segments[2].target"},
+        BadProblemCase{"min_above_max",
+                       [](Problem<PlanarUav>* p) { p->segments[0].min_duration_s = 40; },
+                       "segments[0].max_duration_s"},
+        BadProblemCase{"initial_outside",
+                       [](Problem<PlanarUav>* p) { p->segments[0].initial_duration_s = 50; },
+                       "segments[0].initial_duration_s"},
+        BadProblemCase{"negative_weight",
+                       [](Problem<PlanarUav>* p) { p->segments[0].endpoint_weight[0] = -1; },
+                       "segments[0].endpoint_weight"},
+        BadProblemCase{"zero_control_weight",
+                       [](Problem<PlanarUav>* p) { p->control_weight[0] = 0; }, "control_weight"},
+        BadProblemCase{"inverted_limits", [](Problem<PlanarUav>* p) { p->control_min[0] = 1; },
+                       "control_min"},
+        BadProblemCase{"initial_controls_size",
+                       [](Problem<PlanarUav>* p) { p->initial_controls.resize(3); },
+                       "initial_controls"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(MissionTest, BadMissionFieldsAreNamed) {
+  Mission mission = PaperScenario2(true);
+  mission.waypoints[1].y_m = NAN;
+  EXPECT_NE(BuildProblem(mission).status().message().find("waypoints[1].y_m"),
+            absl::string_view::npos);
+  mission = PaperScenario2(true);
+  mission.speed_m_s = 0.0;
+  EXPECT_NE(BuildProblem(mission).status().message().find("speed_m_s"), absl::string_view::npos);
+  mission = PaperScenario2(true);
+  mission.min_segment_duration_s = 40.0;
+  EXPECT_FALSE(BuildProblem(mission).ok());
+  mission = PaperScenario2(true);
+  mission.steps_per_segment = 0;
+  EXPECT_NE(BuildProblem(mission).status().message().find("steps_per_segment"),
+            absl::string_view::npos);
+}
+
+TEST(SolverTest, BadOptionsAreRejected) {
+  SolveOptions options;
+  options.tolerance = 0.0;
+  Solver<PlanarUav> solver;
+  EXPECT_EQ(solver.Solve(Scenario2(true), options).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace mspddp
