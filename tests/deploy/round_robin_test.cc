@@ -21,7 +21,8 @@ namespace {
 using planner::v1::TrajectoryPlanner;
 
 constexpr int kInstances = 3;
-constexpr int kCalls = 30;  // bounded: 30 unary calls, each with a 10 s deadline
+constexpr int kWarmupCalls = 30;  // bounded: unary calls, each with a 10 s deadline
+constexpr int kCalls = 30;
 
 class RoundRobinTest : public ::testing::Test {
  protected:
@@ -46,24 +47,30 @@ class RoundRobinTest : public ::testing::Test {
     return "ipv4:" + absl::StrJoin(addresses, ",");
   }
 
-  // Instance id -> number of GetServerInfo calls it answered.
+  static std::string InstanceOf(TrajectoryPlanner::Stub* stub) {
+    grpc::ClientContext context;
+    context.set_wait_for_ready(true);  // the policy connects to the backends in the background
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    planner::v1::ServerInfo info;
+    const grpc::Status status =
+        stub->GetServerInfo(&context, planner::v1::GetServerInfoRequest(), &info);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return status.ok() ? info.instance_id() : "(failed)";
+  }
+
+  // Instance id -> number of GetServerInfo calls it answered, counted after a warm-up that lets
+  // every backend connection come up (bounded: at most kWarmupCalls calls).
   std::map<std::string, int> CallsPerInstance(const std::string& service_config) {
     grpc::ChannelArguments args;
     args.SetServiceConfigJSON(service_config);
     auto channel =
         grpc::CreateCustomChannel(StaticTarget(), grpc::InsecureChannelCredentials(), args);
     auto stub = TrajectoryPlanner::NewStub(channel);
+    std::map<std::string, int> warmup;
+    for (int i = 0; i < kWarmupCalls && warmup.size() < kInstances; ++i)
+      ++warmup[InstanceOf(stub.get())];
     std::map<std::string, int> counts;
-    for (int i = 0; i < kCalls; ++i) {
-      grpc::ClientContext context;
-      context.set_wait_for_ready(true);  // round_robin connects to the backends in the background
-      context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-      planner::v1::ServerInfo info;
-      const grpc::Status status =
-          stub->GetServerInfo(&context, planner::v1::GetServerInfoRequest(), &info);
-      EXPECT_TRUE(status.ok()) << status.error_message();
-      if (status.ok()) ++counts[info.instance_id()];
-    }
+    for (int i = 0; i < kCalls; ++i) ++counts[InstanceOf(stub.get())];
     return counts;
   }
 
@@ -78,7 +85,9 @@ TEST_F(RoundRobinTest, RoundRobinSpreadsCallsOverEveryInstance) {
   int total = 0;
   for (const auto& [id, n] : counts) {
     std::cout << id << ": " << n << " calls\n";
-    EXPECT_GE(n, kCalls / kInstances / 2) << id << " got " << n << " of " << kCalls;
+    // Once every backend is ready, round_robin cycles through them: 10 calls each (1 of slack
+    // for a connection that flaps).
+    EXPECT_GE(n, kCalls / kInstances - 1) << id << " got " << n << " of " << kCalls;
     total += n;
   }
   EXPECT_EQ(total, kCalls);
