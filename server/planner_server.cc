@@ -65,6 +65,9 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
+  // gRPC sets SO_REUSEPORT by default: a second server on a taken port would then start and
+  // silently share the traffic. Make binding a taken port an error instead.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   if (!config.listen_address.empty()) {
     builder.AddListeningPort(config.listen_address, grpc::InsecureServerCredentials(),
                              &self->port_);

@@ -1,0 +1,199 @@
+// End-to-end call control: cancel, deadline, a full queue, health and shutdown.
+
+#include <gtest/gtest.h>
+
+#include <future>
+#include <thread>
+
+#include "tests/server/server_test_util.h"
+
+namespace mspddp::server::testing {
+namespace {
+
+namespace health = ::grpc::health::v1;
+
+std::unique_ptr<PlannerServer> OneWorkerServer(int max_queue = 64, double grace_s = 30) {
+  ServerConfig config;
+  config.workers = 1;
+  config.max_queue = max_queue;
+  config.grace_s = grace_s;
+  return StartLoopbackServer(config);
+}
+
+void ExpectServed(pb::TrajectoryPlanner::Stub* stub) {
+  // Bounded: a worker still stuck in the cancelled solve makes this fail, not hang.
+  const CallOutcome outcome = Plan(stub, Scenario2Request(), std::chrono::seconds(60));
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_CONVERGED);
+}
+
+TEST(ControlTest, CancelledCallEndsCancelledAndFreesItsWorker) {
+  auto server = OneWorkerServer();
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  StreamingCall slow(stub.get(), SlowRequest());
+  ASSERT_TRUE(slow.WaitForProgress());
+  slow.Cancel();
+  const CallOutcome outcome = slow.Finish();
+  EXPECT_EQ(outcome.status.error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_EQ(outcome.result(), nullptr);
+  ExpectServed(stub.get());
+}
+
+TEST(ControlTest, ShortDeadlineGivesDeadlineExceededAndFreesItsWorker) {
+  auto server = OneWorkerServer();
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const CallOutcome outcome = Plan(stub.get(), SlowRequest(), std::chrono::milliseconds(300));
+  EXPECT_EQ(outcome.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED)
+      << outcome.status.error_message();
+  EXPECT_EQ(outcome.result(), nullptr);
+  ExpectServed(stub.get());
+}
+
+TEST(ControlTest, FullQueueGivesResourceExhaustedAtOnce) {
+  auto server = OneWorkerServer(/*max_queue=*/1);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  StreamingCall running(stub.get(), SlowRequest());
+  ASSERT_TRUE(running.WaitForProgress());  // holds the only worker
+  StreamingCall queued(stub.get(), SlowRequest());
+  ASSERT_TRUE(WaitForQueued(stub.get(), 1));  // holds the only queue slot
+  const CallOutcome rejected = Plan(stub.get(), Scenario2Request());
+  EXPECT_EQ(rejected.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
+      << rejected.status.error_message();
+  EXPECT_TRUE(rejected.events.empty());
+  running.Cancel();
+  queued.Cancel();
+  EXPECT_EQ(running.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_EQ(queued.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  // The client sees CANCELLED at once; the server drops the queued call when a worker takes it.
+  ASSERT_TRUE(WaitForQueued(stub.get(), 0));
+  ExpectServed(stub.get());
+}
+
+TEST(ControlTest, QueuedCallIsServedWhenTheWorkerFrees) {
+  auto server = OneWorkerServer(/*max_queue=*/1);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  StreamingCall first(stub.get(), SlowRequest());
+  ASSERT_TRUE(first.WaitForProgress());
+  StreamingCall second(stub.get(), Scenario2Request());
+  ASSERT_TRUE(WaitForQueued(stub.get(), 1));
+  first.Cancel();
+  EXPECT_EQ(first.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  const CallOutcome outcome = second.Finish();
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_CONVERGED);
+  EXPECT_GT(outcome.result()->queue_time_ms(), 0.0);
+}
+
+TEST(ControlTest, SlowReaderStillGetsOrderedProgressAndTheResult) {
+  auto server = OneWorkerServer();
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  // Not reading while the server solves: progress piles up server-side and is coalesced.
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  auto reader = stub->PlanTrajectory(&context, SlowRequest(10, 20000, 0));
+  ASSERT_TRUE(WaitForQueued(stub.get(), 0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::vector<pb::PlanEvent> events;
+  pb::PlanEvent event;
+  while (reader->Read(&event)) events.push_back(event);
+  const grpc::Status status = reader->Finish();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_FALSE(events.empty());
+  ASSERT_TRUE(events.back().has_result());
+  EXPECT_EQ(events.back().result().iterations(), 10u);
+  uint32_t previous = 0;
+  for (size_t i = 0; i + 1 < events.size(); ++i) {
+    ASSERT_TRUE(events[i].has_progress());
+    EXPECT_GT(events[i].progress().iteration(), previous);
+    previous = events[i].progress().iteration();
+  }
+}
+
+health::HealthCheckResponse::ServingStatus Check(health::Health::Stub* stub,
+                                                 const std::string& service) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  health::HealthCheckRequest request;
+  request.set_service(service);
+  health::HealthCheckResponse response;
+  const grpc::Status status = stub->Check(&context, request, &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  return response.status();
+}
+
+TEST(ControlTest, HealthIsServingThenNotServingOnShutdown) {
+  auto server = OneWorkerServer(64, /*grace_s=*/30);
+  ASSERT_NE(server, nullptr);
+  auto health_stub = health::Health::NewStub(LoopbackChannel(server->port()));
+  const std::string service_name = pb::TrajectoryPlanner::service_full_name();
+  EXPECT_EQ(Check(health_stub.get(), ""), health::HealthCheckResponse::SERVING);
+  EXPECT_EQ(Check(health_stub.get(), service_name), health::HealthCheckResponse::SERVING);
+
+  grpc::ClientContext watch_context;
+  health::HealthCheckRequest request;
+  request.set_service(service_name);
+  auto watch = health_stub->Watch(&watch_context, request);
+  health::HealthCheckResponse response;
+  ASSERT_TRUE(watch->Read(&response));
+  EXPECT_EQ(response.status(), health::HealthCheckResponse::SERVING);
+
+  std::thread shutdown([&] { server->Shutdown(); });
+  ASSERT_TRUE(watch->Read(&response));
+  EXPECT_EQ(response.status(), health::HealthCheckResponse::NOT_SERVING);
+  watch_context.TryCancel();  // the watch is an in-flight call too: let the drain end
+  while (watch->Read(&response)) {
+  }
+  watch->Finish();
+  shutdown.join();
+  // Stopped: no new calls are accepted.
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const CallOutcome after = Plan(stub.get(), Scenario2Request(), std::chrono::seconds(5));
+  EXPECT_FALSE(after.status.ok());
+}
+
+TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
+  ServerConfig config;
+  config.workers = 2;
+  config.grace_s = 120;
+  auto server = StartLoopbackServer(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  // About 0.1 s per iteration: still solving when Shutdown starts after the first one.
+  const pb::PlanRequest request = SlowRequest(4, 50000, 5);
+  StreamingCall a(stub.get(), request);
+  StreamingCall b(stub.get(), request);
+  ASSERT_TRUE(a.WaitForProgress());
+  ASSERT_TRUE(b.WaitForProgress());
+  // Shutdown waits for both calls, so read them meanwhile (their results are large).
+  std::thread shutdown([&] { server->Shutdown(); });
+  for (StreamingCall* call : {&a, &b}) {
+    const CallOutcome outcome = call->Finish();
+    ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+    ASSERT_NE(outcome.result(), nullptr);
+    EXPECT_EQ(outcome.result()->iterations(), 4u);
+    EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);
+  }
+  shutdown.join();
+}
+
+TEST(ControlTest, ShutdownCancelsCallsStillRunningAfterTheGrace) {
+  auto server = OneWorkerServer(64, /*grace_s=*/0.2);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  StreamingCall slow(stub.get(), SlowRequest());
+  ASSERT_TRUE(slow.WaitForProgress());
+  server->Shutdown();  // bounded by the grace: the solve is stopped, not waited for
+  const CallOutcome outcome = slow.Finish();
+  EXPECT_FALSE(outcome.status.ok());
+  EXPECT_EQ(outcome.result(), nullptr);
+}
+
+}  // namespace
+}  // namespace mspddp::server::testing

@@ -1,0 +1,174 @@
+// End-to-end: scenario 2 over a real loopback channel equals the core's own solve.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/mission.h"
+#include "core/solver.h"
+#include "tests/server/server_test_util.h"
+
+namespace mspddp::server::testing {
+namespace {
+
+class PlanTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ServerConfig config;
+    config.workers = 2;
+    server_ = StartLoopbackServer(config);
+    ASSERT_NE(server_, nullptr);
+    ASSERT_GT(server_->port(), 0);
+    stub_ = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server_->port()));
+  }
+
+  std::unique_ptr<PlannerServer> server_;
+  std::unique_ptr<pb::TrajectoryPlanner::Stub> stub_;
+};
+
+Result<PlanarUav> DirectSolve(bool free_durations) {
+  auto problem = BuildProblem(PaperScenario2(free_durations));
+  EXPECT_TRUE(problem.ok()) << problem.status();
+  Solver<PlanarUav> solver;
+  auto result = solver.Solve(*problem, SolveOptions());
+  EXPECT_TRUE(result.ok()) << result.status();
+  return *result;
+}
+
+TEST_F(PlanTest, Scenario2ViaRpcEqualsCoreSolve) {
+  const Result<PlanarUav> core = DirectSolve(true);
+  const CallOutcome outcome = Plan(stub_.get(), Scenario2Request());
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  const pb::PlanResult* result = outcome.result();
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ(result->status(), pb::PLAN_STATUS_CONVERGED);
+  EXPECT_EQ(result->iterations(), static_cast<uint32_t>(core.iterations));
+  EXPECT_NEAR(result->cost(), core.cost, 1e-9 * std::abs(core.cost));
+  ASSERT_EQ(result->segments_size(), 3);
+  ASSERT_EQ(core.segments.size(), 3u);
+  const double paper_durations_s[] = {15.503, 16.634, 16.659};
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(result->segments(j).duration_s(), core.segments[j].duration_s, 1e-9);
+    EXPECT_NEAR(result->segments(j).duration_s(), paper_durations_s[j], 1e-3);
+    EXPECT_NEAR(result->segments(j).end_defect().heading_rad(), core.segments[j].end_defect[2],
+                1e-12);
+  }
+  EXPECT_EQ(result->request_id(), "scenario2");
+  // The trajectory: one point per state, headings in degrees.
+  ASSERT_EQ(result->trajectory_size(), static_cast<int>(core.states.size()));
+  const auto& last = result->trajectory(result->trajectory_size() - 1);
+  EXPECT_NEAR(last.x_m(), core.states.back()[0], 1e-9);
+  EXPECT_NEAR(last.heading_deg(), core.states.back()[2] * 180.0 / M_PI, 1e-9);
+  EXPECT_NEAR(last.t_s(), core.times_s.back(), 1e-9);
+}
+
+TEST_F(PlanTest, MsddpKeepsDurationsFixed) {
+  const Result<PlanarUav> core = DirectSolve(false);
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_options()->set_algorithm(pb::ALGORITHM_MSDDP);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  ASSERT_EQ(outcome.result()->segments_size(), 3);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_DOUBLE_EQ(outcome.result()->segments(j).duration_s(), 18.0);
+  }
+  EXPECT_NEAR(outcome.result()->cost(), core.cost, 1e-9 * std::abs(core.cost));
+}
+
+TEST_F(PlanTest, ProgressIterationsIncreaseAndResultIsLast) {
+  pb::PlanRequest request = Scenario2Request();
+  request.set_progress_every(1);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_GE(outcome.events.size(), 2u);
+  ASSERT_NE(outcome.result(), nullptr);
+  uint32_t previous = 0;
+  for (size_t i = 0; i + 1 < outcome.events.size(); ++i) {
+    ASSERT_TRUE(outcome.events[i].has_progress()) << "event " << i << " is not progress";
+    const pb::Progress& progress = outcome.events[i].progress();
+    EXPECT_GT(progress.iteration(), previous);
+    EXPECT_EQ(progress.segment_durations_s_size(), 3);
+    previous = progress.iteration();
+  }
+  EXPECT_LE(previous, outcome.result()->iterations());
+}
+
+TEST_F(PlanTest, ProgressEveryThinsTheEvents) {
+  pb::PlanRequest request = Scenario2Request();
+  request.set_progress_every(3);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  ASSERT_GE(outcome.result()->iterations(), 3u);
+  for (size_t i = 0; i + 1 < outcome.events.size(); ++i) {
+    EXPECT_EQ(outcome.events[i].progress().iteration() % 3, 0u);
+  }
+}
+
+TEST_F(PlanTest, NonConvergedSolveIsStillAResult) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_options()->set_max_iterations(1);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);
+  EXPECT_EQ(outcome.result()->iterations(), 1u);
+}
+
+TEST_F(PlanTest, ServerInfoReportsVersionLimitsAndWorkers) {
+  grpc::ClientContext context;
+  pb::ServerInfo info;
+  ASSERT_TRUE(stub_->GetServerInfo(&context, pb::GetServerInfoRequest(), &info).ok());
+  EXPECT_FALSE(info.version().empty());
+  EXPECT_EQ(info.workers(), 2u);
+  EXPECT_EQ(info.limits().max_waypoints(), 1000u);
+  EXPECT_EQ(info.limits().max_steps_per_segment(), 100000u);
+  EXPECT_EQ(info.limits().max_queue(), 64u);
+  EXPECT_FALSE(info.instance_id().empty());
+  ASSERT_EQ(info.algorithms_size(), 2);
+  EXPECT_EQ(info.algorithms(0), pb::ALGORITHM_MSPDDP);
+}
+
+TEST(PlanServerTest, InProcessOnlyServerHasNoPortAndServesItsChannel) {
+  ServerConfig config;
+  config.listen_address = "";
+  config.workers = 1;
+  config.instance_id = "embedded-1";
+  auto server = PlannerServer::Start(config);
+  ASSERT_TRUE(server.ok()) << server.status();
+  EXPECT_EQ((*server)->port(), 0);
+  auto stub = pb::TrajectoryPlanner::NewStub((*server)->InProcessChannel());
+  const CallOutcome outcome = Plan(stub.get(), Scenario2Request());
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_CONVERGED);
+  grpc::ClientContext context;
+  pb::ServerInfo info;
+  ASSERT_TRUE(stub->GetServerInfo(&context, pb::GetServerInfoRequest(), &info).ok());
+  EXPECT_EQ(info.instance_id(), "embedded-1");
+}
+
+TEST(PlanServerTest, BadConfigIsRejected) {
+  ServerConfig config;
+  config.listen_address = "";
+  config.workers = -1;
+  auto server = PlannerServer::Start(config);
+  EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument);
+  config.workers = 1;
+  config.max_steps = 0;
+  EXPECT_EQ(PlannerServer::Start(config).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(PlanServerTest, PortInUseIsUnavailable) {
+  ServerConfig config;
+  config.workers = 1;
+  auto first = StartLoopbackServer(config);
+  ASSERT_NE(first, nullptr);
+  config.listen_address = "127.0.0.1:" + std::to_string(first->port());
+  auto second = PlannerServer::Start(config);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable) << second.status();
+}
+
+}  // namespace
+}  // namespace mspddp::server::testing

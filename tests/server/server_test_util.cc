@@ -1,0 +1,113 @@
+#include "tests/server/server_test_util.h"
+
+#include <thread>
+
+#include "grpcpp/create_channel.h"
+
+namespace mspddp::server::testing {
+
+std::unique_ptr<PlannerServer> StartLoopbackServer(ServerConfig config) {
+  config.listen_address = "127.0.0.1:0";
+  auto server = PlannerServer::Start(config);
+  if (!server.ok()) return nullptr;
+  return std::move(*server);
+}
+
+std::shared_ptr<grpc::Channel> LoopbackChannel(int port) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(-1);
+  return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port),
+                                   grpc::InsecureChannelCredentials(), args);
+}
+
+namespace {
+void SetPose(pb::Pose2D* pose, double x_m, double y_m, double heading_deg) {
+  pose->set_x_m(x_m);
+  pose->set_y_m(y_m);
+  pose->set_heading_deg(heading_deg);
+}
+}  // namespace
+
+pb::PlanRequest Scenario2Request() {
+  pb::PlanRequest request;
+  request.set_request_id("scenario2");
+  SetPose(request.mutable_start(), 0, 0, 0);
+  SetPose(request.add_waypoints()->mutable_pose(), 8, 12, 60);
+  SetPose(request.add_waypoints()->mutable_pose(), 23, 18, 30);
+  SetPose(request.mutable_goal(), 28, 33, 90);
+  request.mutable_options()->set_algorithm(pb::ALGORITHM_MSPDDP);
+  return request;
+}
+
+pb::PlanRequest SlowRequest(uint32_t max_iterations, uint32_t steps_per_segment,
+                            int extra_waypoints) {
+  pb::PlanRequest request = Scenario2Request();
+  request.set_request_id("slow");
+  // Further waypoints 10 m apart beyond scenario 2's goal, then the goal past them.
+  for (int i = 0; i < extra_waypoints; ++i) {
+    SetPose(request.add_waypoints()->mutable_pose(), 28.0 + 10 * (i + 1), 33.0 + 5 * (i % 2), 0);
+  }
+  if (extra_waypoints > 0)
+    SetPose(request.mutable_goal(), 28.0 + 10 * (extra_waypoints + 1), 40, 90);
+  request.mutable_options()->set_steps_per_segment(steps_per_segment);
+  request.mutable_options()->set_max_iterations(max_iterations);
+  request.set_progress_every(1);
+  return request;
+}
+
+const pb::PlanResult* CallOutcome::result() const {
+  if (events.empty() || !events.back().has_result()) return nullptr;
+  return &events.back().result();
+}
+
+CallOutcome Plan(pb::TrajectoryPlanner::Stub* stub, const pb::PlanRequest& request,
+                 std::optional<std::chrono::milliseconds> timeout) {
+  grpc::ClientContext context;
+  if (timeout) context.set_deadline(std::chrono::system_clock::now() + *timeout);
+  CallOutcome outcome;
+  auto reader = stub->PlanTrajectory(&context, request);
+  pb::PlanEvent event;
+  while (reader->Read(&event)) outcome.events.push_back(event);
+  outcome.status = reader->Finish();
+  return outcome;
+}
+
+StreamingCall::StreamingCall(pb::TrajectoryPlanner::Stub* stub, const pb::PlanRequest& request,
+                             std::chrono::milliseconds timeout) {
+  context_.set_deadline(std::chrono::system_clock::now() + timeout);
+  reader_ = stub->PlanTrajectory(&context_, request);
+}
+
+bool StreamingCall::WaitForProgress() {
+  pb::PlanEvent event;
+  while (reader_->Read(&event)) {
+    events_.push_back(event);
+    if (event.has_progress()) return true;
+  }
+  return false;
+}
+
+CallOutcome StreamingCall::Finish() {
+  pb::PlanEvent event;
+  while (reader_->Read(&event)) events_.push_back(event);
+  CallOutcome outcome;
+  outcome.status = reader_->Finish();
+  outcome.events = events_;
+  return outcome;
+}
+
+bool WaitForQueued(pb::TrajectoryPlanner::Stub* stub, uint32_t queued, int tries) {
+  for (int i = 0; i < tries; ++i) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    pb::ServerInfo info;
+    if (stub->GetServerInfo(&context, pb::GetServerInfoRequest(), &info).ok() &&
+        info.queued_calls() == queued) {
+      return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+}  // namespace mspddp::server::testing

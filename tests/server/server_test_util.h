@@ -1,0 +1,64 @@
+#pragma once
+
+// Helpers for end-to-end tests: a PlannerServer on 127.0.0.1 (port 0), stubs over a real TCP
+// channel, and call drivers that collect every event and the final status.
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "grpcpp/grpcpp.h"
+#include "mspddp/planner/v1/planner.grpc.pb.h"
+#include "server/planner_server.h"
+
+namespace mspddp::server::testing {
+
+namespace pb = ::mspddp::planner::v1;
+
+// Loopback only; aborts the test binary (via gtest ASSERT in the caller) when Start fails.
+std::unique_ptr<PlannerServer> StartLoopbackServer(ServerConfig config);
+
+// Receives results of any size (a long trajectory exceeds gRPC's default 4 MiB).
+std::shared_ptr<grpc::Channel> LoopbackChannel(int port);
+
+// The paper's scenario 2 (REPRODUCTION.md), written the way a client would.
+pb::PlanRequest Scenario2Request();
+
+// Scenario 2 made slow but bounded: more waypoints and many steps per segment (by default 13
+// segments of 50000 steps: about 0.2 s per iteration here, some 30 iterations to converge).
+pb::PlanRequest SlowRequest(uint32_t max_iterations = 1000, uint32_t steps_per_segment = 50000,
+                            int extra_waypoints = 10);
+
+struct CallOutcome {
+  grpc::Status status;
+  std::vector<pb::PlanEvent> events;
+  const pb::PlanResult* result() const;  // the last event's result, or nullptr
+};
+
+CallOutcome Plan(pb::TrajectoryPlanner::Stub* stub, const pb::PlanRequest& request,
+                 std::optional<std::chrono::milliseconds> timeout = std::chrono::seconds(120));
+
+// A call driven step by step, for cancel/queue/shutdown tests.
+class StreamingCall {
+ public:
+  StreamingCall(pb::TrajectoryPlanner::Stub* stub, const pb::PlanRequest& request,
+                std::chrono::milliseconds timeout = std::chrono::seconds(120));
+  // Reads until the first Progress event; false if the stream ended first.
+  bool WaitForProgress();
+  void Cancel() { context_.TryCancel(); }
+  // Reads the rest of the stream and returns the final status.
+  CallOutcome Finish();
+  const std::vector<pb::PlanEvent>& events() const { return events_; }
+
+ private:
+  grpc::ClientContext context_;
+  std::unique_ptr<grpc::ClientReader<pb::PlanEvent>> reader_;
+  std::vector<pb::PlanEvent> events_;
+};
+
+// Polls GetServerInfo (bounded: at most `tries` times, 10 ms apart) until `queued` calls wait.
+bool WaitForQueued(pb::TrajectoryPlanner::Stub* stub, uint32_t queued, int tries = 1000);
+
+}  // namespace mspddp::server::testing
