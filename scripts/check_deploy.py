@@ -224,6 +224,19 @@ def check_entrypoint(deploy_dir, dep, chk):
             chk.require("${" + var in text, f"entrypoint.sh ignores {var} set by the Deployment")
 
 
+def check_server_flags(root, deploy_dir, chk):
+    """Every flag entrypoint.sh passes must exist in server/main.cc, or the container cannot start."""
+    main_cc = os.path.join(root, "server", "main.cc")
+    if not chk.require(os.path.exists(main_cc), "server/main.cc not found"):
+        return
+    with open(main_cc, encoding="utf-8") as f:
+        defined = set(re.findall(r"ABSL_FLAG\(\s*[^,]+,\s*(\w+)", f.read()))
+    with open(os.path.join(deploy_dir, "entrypoint.sh"), encoding="utf-8") as f:
+        passed = re.findall(r"^\s*--(\w+)=", f.read(), re.MULTILINE)
+    for flag in passed:
+        chk.require(flag in defined, f"entrypoint.sh passes --{flag}, which server/main.cc does not define")
+
+
 def check_compose(deploy_dir, server_port, chk):
     with open(os.path.join(deploy_dir, "compose.yaml"), encoding="utf-8") as f:
         compose = yaml.safe_load(f)
@@ -260,6 +273,7 @@ def main():
         check_hpa_pdb(docs, dep, pod_labels, chk)
         check_dockerfile(deploy_dir, server_port, chk)
         check_entrypoint(deploy_dir, dep, chk)
+        check_server_flags(args.root, deploy_dir, chk)
         check_compose(deploy_dir, server_port, chk)
     for error in chk.errors:
         print("check_deploy: FAIL " + error)

@@ -23,6 +23,8 @@ MUTATIONS = [
     ("no max connection age", "k8s/deployment.yaml", "MSPDDP_MAX_CONNECTION_AGE_S",
      "MSPDDP_UNUSED_AGE", "MSPDDP_MAX_CONNECTION_AGE_S"),
     ("runtime as root", "Dockerfile", "USER 10001:10001", "USER root", "non-root"),
+    ("entrypoint passes an unknown flag", "entrypoint.sh", '--workers="${MSPDDP_WORKERS:-0}"',
+     '--workers="${MSPDDP_WORKERS:-0}" \\\n  --no_such_flag=1', "--no_such_flag"),
     ("yaml syntax broken", "k8s/pdb.yaml", "  minAvailable: 1", "  minAvailable: 1\n bad: [", "yamllint"),
 ]
 
@@ -42,6 +44,8 @@ def main():
     for desc, rel, old, new, expected in MUTATIONS:
         with tempfile.TemporaryDirectory() as tmp:
             shutil.copytree(os.path.join(ROOT, "deploy"), os.path.join(tmp, "deploy"))
+            os.makedirs(os.path.join(tmp, "server"))
+            shutil.copy(os.path.join(ROOT, "server", "main.cc"), os.path.join(tmp, "server"))
             path = os.path.join(tmp, "deploy", rel)
             with open(path, encoding="utf-8") as f:
                 text = f.read()
