@@ -166,8 +166,14 @@ void PlanarUavTranscription::InitialPoint(double* x) const {
     for (int k = 0; k <= segment.steps; ++k) {
       for (int i = 0; i < 3; ++i) x[StateIndex(j, k) + i] = state[i];
       if (k == segment.steps) break;
+      // The same first iterate as core's solver (InitialIterate in core/solver_impl.h).
       PlanarUav::Control u = PlanarUav::Control::Zero();
-      if (!problem_.initial_controls.empty()) u = problem_.initial_controls[global_step];
+      if (!problem_.initial_controls.empty()) {
+        u = problem_.initial_controls[global_step];
+      } else if (problem_.initial_guess == InitialGuess::kSteadyTurn) {
+        u = problem_.model.SteadyTurnControl(SegmentStart(j), segment.target,
+                                             segment.initial_duration_s);
+      }
       u = u.cwiseMax(problem_.control_min).cwiseMin(problem_.control_max);
       x[ControlIndex(j, k)] = u[0];
       state += dt_s * problem_.model.Derivative(state, u);

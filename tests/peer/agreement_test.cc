@@ -108,6 +108,35 @@ void Compare(const Mission& mission) {
   ExpectSameOptimum(problem, core, ipopt);
 }
 
+// Both start from the same first iterate: core stopped before its first step returns it.
+TEST(PeerAgreement, SameInitialPoint) {
+  for (InitialGuess guess : {InitialGuess::kSteadyTurn, InitialGuess::kZero}) {
+    Problem<PlanarUav> problem = Build(PaperScenario2(true));
+    problem.initial_guess = guess;
+    SolveOptions options;
+    options.max_iterations = 0;
+    Solver<PlanarUav> solver;
+    auto core = solver.Solve(problem, options);
+    ASSERT_TRUE(core.ok()) << core.status();
+    auto nlp = PlanarUavTranscription::Create(problem);
+    ASSERT_TRUE(nlp.ok()) << nlp.status();
+    std::vector<double> x(nlp->num_variables());
+    nlp->InitialPoint(x.data());
+    ASSERT_GE(core->controls.size(), static_cast<size_t>(problem.TotalSteps()));
+    size_t point = 0;
+    for (int j = 0; j < nlp->num_segments(); ++j) {
+      EXPECT_EQ(x[nlp->DurationIndex(j)], core->segments[j].duration_s);
+      for (int k = 0; k < problem.segments[j].steps; ++k, ++point) {
+        EXPECT_NEAR(x[nlp->ControlIndex(j, k)], core->controls[point][0], 1e-15);
+        for (int i = 0; i < 3; ++i) {
+          EXPECT_NEAR(x[nlp->StateIndex(j, k) + i], core->states[point][i], 1e-12);
+        }
+      }
+    }
+    EXPECT_NEAR(nlp->Objective(x.data()), core->cost, 1e-12 * core->cost);
+  }
+}
+
 TEST(PeerAgreement, Scenario2Mspddp) {
   const Problem<PlanarUav> problem = Build(PaperScenario2(true));
   const Result<PlanarUav> core = SolveCore(problem);
@@ -128,6 +157,15 @@ TEST(PeerAgreement, Scenario2Msddp) {
   ExpectSameOptimum(problem, core, ipopt);
   EXPECT_NEAR(ipopt.cost, 0.460047, 1e-6);
   for (double duration_s : ipopt.durations_s) EXPECT_EQ(duration_s, 18.0);
+}
+
+// The paper's zero initial controls: both must still find the same optimum.
+TEST(PeerAgreement, Scenario2MspddpFromZeroControls) {
+  Problem<PlanarUav> problem = Build(PaperScenario2(true));
+  problem.initial_guess = InitialGuess::kZero;
+  const Result<PlanarUav> core = SolveCore(problem);
+  const IpoptPeerResult ipopt = SolveIpopt(problem);
+  ExpectSameOptimum(problem, core, ipopt);
 }
 
 class PeerScenario1 : public ::testing::TestWithParam<int> {};

@@ -167,6 +167,7 @@ TEST(PeerTranscription, EndDefectWrapsTheHeading) {
   problem.segments.resize(1);
   problem.start = State(0.0, 0.0, DegToRad(-179.0));
   problem.segments[0].target = State(0.0, 0.0, DegToRad(179.0));
+  problem.initial_guess = InitialGuess::kZero;
   auto nlp = PlanarUavTranscription::Create(problem);
   ASSERT_TRUE(nlp.ok()) << nlp.status();
   std::vector<double> x(nlp->num_variables());
