@@ -37,7 +37,9 @@ void BM_Core(benchmark::State& state, const Problem<PlanarUav>& problem) {
   absl::Status status = solver.Solve(problem, options, &result);  // warm-up
   for (auto _ : state) {
     status.Update(solver.Solve(problem, options, &result));
-    benchmark::DoNotOptimize(result.cost);
+    // Not DoNotOptimize(result.cost): with GCC its "+m,r" constraint corrupts doubles
+    // (google/benchmark#903). The solve is an opaque library call; this keeps its stores.
+    benchmark::ClobberMemory();
   }
   if (!status.ok() || result.status != SolveStatus::kConverged) {
     state.SkipWithError(("core: " + std::string(status.message()) + result.message).c_str());
@@ -53,7 +55,7 @@ void BM_Ipopt(benchmark::State& state, const Problem<PlanarUav>& problem) {
   absl::StatusOr<peer::IpoptPeerResult> result;
   for (auto _ : state) {
     result = peer::SolveWithIpopt(problem, options);
-    benchmark::DoNotOptimize(result);
+    benchmark::ClobberMemory();
   }
   if (!result.ok() || !result->solved) {
     state.SkipWithError(
@@ -78,7 +80,9 @@ class SideBySideReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& run : runs) {
-      if (run.run_type != Run::RT_Aggregate || run.aggregate_name != "median") continue;
+      const bool is_median = run.run_type == Run::RT_Aggregate && run.aggregate_name == "median";
+      const bool single = run.run_type == Run::RT_Iteration && run.repetitions <= 1;
+      if (!is_median && !single) continue;
       const std::string& name = run.run_name.function_name;  // "core/<case>" or "ipopt/<case>"
       const size_t slash = name.find('/');
       Median& median = medians_[name.substr(slash + 1)][name.substr(0, slash)];

@@ -78,7 +78,9 @@ void BM_Solve(benchmark::State& state, const Problem<PlanarUav>& problem) {
   SolveOrDie(solver, problem, options, &result);  // warm-up: sizes the workspace and the result
   for (auto _ : state) {
     SolveOrDie(solver, problem, options, &result);
-    benchmark::DoNotOptimize(result.cost);
+    // Not DoNotOptimize(result.cost): with GCC its "+m,r" constraint corrupts doubles
+    // (google/benchmark#903). The solve is an opaque library call; this keeps its stores.
+    benchmark::ClobberMemory();
   }
   if (result.status != SolveStatus::kConverged) {
     state.SkipWithError(("not converged: " + result.message).c_str());
