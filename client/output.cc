@@ -1,6 +1,7 @@
 #include "client/output.h"
 
 #include <array>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -55,7 +56,7 @@ void AppendAlgorithmRows(const LabeledResult& run, std::string* out) {
                           d - paper_durations[i]);
   }
   for (int i = 0; i < r.segments_size() && i < 3; ++i) {
-    absl::StrAppendFormat(out, "  %-22s %-32s %-32s\n", absl::StrCat("defect at ", kSegmentEnds[i]),
+    absl::StrAppendFormat(out, "  %-22s %-32s %s\n", absl::StrCat("defect at ", kSegmentEnds[i]),
                           DefectText(r.segments(i).end_defect()), paper_defects[i]);
   }
 }
@@ -88,6 +89,10 @@ std::string ToJson(const google::protobuf::Message& message, bool pretty) {
 }
 
 absl::Status WriteTextFile(const std::string& path, const std::string& text) {
+  // Create missing parent folders so `--svg out/plot.svg` works in a fresh checkout.
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code ignored;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ignored);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << text;
   out.close();

@@ -177,7 +177,8 @@ TEST_F(ClientCliTest, UnreachableServerGivesOneClearLine) {
 }
 
 TEST_F(ClientCliTest, CsvAndSvgAreWrittenAndWellFormed) {
-  const std::string csv = UniqueTempPath(".csv"), svg = UniqueTempPath(".svg");
+  // The SVG goes into a folder that does not exist yet: the client creates it.
+  const std::string csv = UniqueTempPath(".csv"), svg = UniqueTempPath("_dir/plot.svg");
   const std::string out = UniqueTempPath(".json");
   const ProcessResult r =
       Client({"plan", "--server", Target(), "--mission", Mission("scenario1_case3.json"), "--csv",
@@ -199,6 +200,14 @@ TEST_F(ClientCliTest, CsvAndSvgAreWrittenAndWellFormed) {
   const ProcessResult check = RunProcess(
       {MSPDDP_PYTHON, std::string(MSPDDP_SOURCE_DIR) + "/tests/client/check_svg.py", svg, "1"});
   EXPECT_EQ(check.exit_code, 0) << Describe(check);
+}
+
+TEST_F(ClientCliTest, UnwritableOutputIsReported) {
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--output", "/dev/null/result.json", "--progress", "none"});
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_NE(r.err.find("/dev/null/result.json: cannot write"), std::string::npos) << r.err;
 }
 
 TEST_F(ClientCliTest, SvgCheckerRejectsBrokenXml) {
