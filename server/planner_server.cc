@@ -103,7 +103,6 @@ void PlannerServer::Shutdown() {
   std::call_once(shutdown_once_, [this] {
     spdlog::info("shutting down: draining for up to {} s", config_.grace_s);
     SetServing(false);
-    service_->StartDraining();
     const auto grace = std::chrono::duration_cast<std::chrono::system_clock::duration>(
         std::chrono::duration<double>(config_.grace_s));
     // Waits for in-flight calls; at the deadline gRPC cancels the rest, which stops their solves.

@@ -106,10 +106,6 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
 };
 
 void PlanCall::Start(const pb::PlanRequest& request) {
-  if (service_->draining()) {
-    FinishWith(grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down"));
-    return;
-  }
   const google::rpc::BadRequest bad = ValidateRequest(request, service_->options().limits);
   if (bad.field_violations_size() > 0) {
     FinishWith(InvalidArgumentStatus(bad));

@@ -32,18 +32,13 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
       const ::mspddp::planner::v1::GetServerInfoRequest* request,
       ::mspddp::planner::v1::ServerInfo* info) override;
 
-  // From now on new PlanTrajectory calls end UNAVAILABLE; calls already accepted go on.
-  void StartDraining() { draining_.store(true); }
-
   const ServiceOptions& options() const { return options_; }
   WorkerPool* pool() const { return pool_; }
-  bool draining() const { return draining_.load(); }
   std::string NextRequestId();
 
  private:
   const ServiceOptions options_;
   WorkerPool* const pool_;
-  std::atomic<bool> draining_{false};
   std::atomic<uint64_t> next_call_{1};
 };
 

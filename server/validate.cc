@@ -29,6 +29,9 @@ class Violations {
   void Positive(const std::string& field, double value) {
     if (Finite(field, value) && value <= 0) Add(field, absl::StrCat("must be > 0, got ", value));
   }
+  void NonNegative(const std::string& field, double value) {
+    if (Finite(field, value) && value < 0) Add(field, absl::StrCat("must be >= 0, got ", value));
+  }
 
  private:
   google::rpc::BadRequest* out_;
@@ -97,14 +100,13 @@ void CheckOptions(const pb::PlanRequest& request, const RequestLimits& limits, V
   if (!pb::Algorithm_IsValid(o.algorithm())) {
     v->Add("options.algorithm", absl::StrCat("unknown algorithm ", o.algorithm()));
   }
-  if (o.has_steps_per_segment()) {
-    if (o.steps_per_segment() == 0) {
-      v->Add("options.steps_per_segment", "must be > 0");
-    } else if (o.steps_per_segment() > static_cast<uint32_t>(limits.max_steps_per_segment)) {
-      v->Add("options.steps_per_segment",
-             absl::StrCat(o.steps_per_segment(), " exceeds this server's limit of ",
-                          limits.max_steps_per_segment));
-    }
+  // The effective value (unset is the paper's 180) must fit this server's limit too.
+  const uint32_t steps = o.has_steps_per_segment() ? o.steps_per_segment() : 180;
+  if (steps == 0) {
+    v->Add("options.steps_per_segment", "must be > 0");
+  } else if (steps > static_cast<uint32_t>(limits.max_steps_per_segment)) {
+    v->Add("options.steps_per_segment",
+           absl::StrCat(steps, " exceeds this server's limit of ", limits.max_steps_per_segment));
   }
   if (o.has_max_iterations() && o.max_iterations() == 0) {
     v->Add("options.max_iterations", "must be > 0");
@@ -113,7 +115,7 @@ void CheckOptions(const pb::PlanRequest& request, const RequestLimits& limits, V
     v->Add("options.max_iterations", "must be <= 100000");
   }
   if (o.has_tolerance()) v->Positive("options.tolerance", o.tolerance());
-  if (o.has_waypoint_weight()) v->Positive("options.waypoint_weight", o.waypoint_weight());
+  if (o.has_waypoint_weight()) v->NonNegative("options.waypoint_weight", o.waypoint_weight());
   if (o.has_control_weight()) v->Positive("options.control_weight", o.control_weight());
   CheckDurations(o, v);
 }

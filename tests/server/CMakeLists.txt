@@ -3,9 +3,19 @@ add_library(server_test_util STATIC server_test_util.cc)
 target_include_directories(server_test_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_test_util PUBLIC mspddp_service mspddp_proto gRPC::grpc++)
 
-foreach(test server_plan_test server_control_test)
+foreach(test server_plan_test server_control_test server_validate_test)
   add_executable(${test} ${test}.cc)
   target_link_libraries(${test} PRIVATE server_test_util GTest::gtest_main)
   gtest_discover_tests(${test} TEST_PREFIX "server." DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The Python ground-station client (Debian's /usr/bin/python3, not whatever python3 is on PATH).
+add_test(NAME server_python_scenario2
+  COMMAND /usr/bin/python3 -I ${CMAKE_CURRENT_SOURCE_DIR}/python/plan_scenario2.py
+    --server $<TARGET_FILE:mspddp-server>
+    --proto-root ${PROJECT_SOURCE_DIR}/proto
+    --third-party ${PROJECT_SOURCE_DIR}/proto/third_party
+    --mission ${PROJECT_SOURCE_DIR}/examples/missions/scenario2_mspddp.json
+    --out ${CMAKE_CURRENT_BINARY_DIR}/python_gen)
+set_tests_properties(server_python_scenario2 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,291 @@
+// Bad requests end INVALID_ARGUMENT with a google.rpc.BadRequest naming each bad field, over a
+// real loopback channel; and the pieces of the adapter (conversion, pool) on their own.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
+#include "grpcpp/support/error_details.h"
+#include "server/convert.h"
+#include "server/validate.h"
+#include "server/worker_pool.h"
+#include "tests/server/server_test_util.h"
+
+namespace mspddp::server::testing {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct BadCase {
+  const char* name;
+  std::function<void(pb::PlanRequest*)> spoil;
+  const char* field;  // the expected BadRequest field path
+};
+
+const BadCase kBadCases[] = {
+    {"nan_waypoint_x",
+     [](pb::PlanRequest* r) {
+       *r->add_waypoints() = r->waypoints(0);
+       r->mutable_waypoints(2)->mutable_pose()->set_x_m(kNaN);
+     },
+     "waypoints[2].pose.x_m"},
+    {"inf_start_heading", [](pb::PlanRequest* r) { r->mutable_start()->set_heading_deg(kInf); },
+     "start.heading_deg"},
+    {"nan_goal_y", [](pb::PlanRequest* r) { r->mutable_goal()->set_y_m(kNaN); }, "goal.y_m"},
+    {"missing_goal", [](pb::PlanRequest* r) { r->clear_goal(); }, "goal"},
+    {"missing_start", [](pb::PlanRequest* r) { r->clear_start(); }, "start"},
+    {"waypoint_without_pose", [](pb::PlanRequest* r) { r->mutable_waypoints(1)->clear_pose(); },
+     "waypoints[1].pose"},
+    {"negative_speed",
+     [](pb::PlanRequest* r) {
+       r->mutable_vehicle()->set_speed_m_s(-1);
+       r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30);
+     },
+     "vehicle.speed_m_s"},
+    {"zero_speed",
+     [](pb::PlanRequest* r) { r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30); },
+     "vehicle.speed_m_s"},
+    {"zero_lateral_accel", [](pb::PlanRequest* r) { r->mutable_vehicle()->set_speed_m_s(1); },
+     "vehicle.max_lateral_accel_deg_s2"},
+    {"nan_speed",
+     [](pb::PlanRequest* r) {
+       r->mutable_vehicle()->set_speed_m_s(kNaN);
+       r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30);
+     },
+     "vehicle.speed_m_s"},
+    {"zero_steps", [](pb::PlanRequest* r) { r->mutable_options()->set_steps_per_segment(0); },
+     "options.steps_per_segment"},
+    {"too_many_steps",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_steps_per_segment(100001); },
+     "options.steps_per_segment"},
+    {"too_many_waypoints",
+     [](pb::PlanRequest* r) {
+       for (int i = 0; i < 1000; ++i) *r->add_waypoints() = r->waypoints(0);
+     },
+     "waypoints"},
+    {"min_above_max",
+     [](pb::PlanRequest* r) {
+       r->mutable_options()->set_min_segment_duration_s(20);
+       r->mutable_options()->set_max_segment_duration_s(10);
+     },
+     "options.min_segment_duration_s"},
+    {"min_above_default_max",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_min_segment_duration_s(40); },
+     "options.min_segment_duration_s"},
+    {"zero_min_duration",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_min_segment_duration_s(0); },
+     "options.min_segment_duration_s"},
+    {"inf_max_duration",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_max_segment_duration_s(kInf); },
+     "options.max_segment_duration_s"},
+    {"initial_outside_bounds",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_initial_segment_duration_s(50); },
+     "options.initial_segment_duration_s"},
+    {"zero_tolerance", [](pb::PlanRequest* r) { r->mutable_options()->set_tolerance(0); },
+     "options.tolerance"},
+    {"nan_tolerance", [](pb::PlanRequest* r) { r->mutable_options()->set_tolerance(kNaN); },
+     "options.tolerance"},
+    {"huge_max_iterations",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_max_iterations(100001); },
+     "options.max_iterations"},
+    {"nan_waypoint_weight",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_waypoint_weight(kNaN); },
+     "options.waypoint_weight"},
+    {"zero_max_iterations", [](pb::PlanRequest* r) { r->mutable_options()->set_max_iterations(0); },
+     "options.max_iterations"},
+    {"negative_waypoint_weight",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_waypoint_weight(-2); },
+     "options.waypoint_weight"},
+    {"zero_control_weight", [](pb::PlanRequest* r) { r->mutable_options()->set_control_weight(0); },
+     "options.control_weight"},
+    {"unknown_algorithm",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_algorithm(static_cast<pb::Algorithm>(7)); },
+     "options.algorithm"},
+    {"long_request_id", [](pb::PlanRequest* r) { r->set_request_id(std::string(200, 'x')); },
+     "request_id"},
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name << " -> " << c.field; }
+
+class BadRequestTest : public ::testing::TestWithParam<BadCase> {
+ protected:
+  static void SetUpTestSuite() {
+    ServerConfig config;
+    config.workers = 1;
+    server_ = StartLoopbackServer(config).release();
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  static PlannerServer* server_;
+};
+PlannerServer* BadRequestTest::server_ = nullptr;
+
+google::rpc::BadRequest ExtractBadRequest(const grpc::Status& status) {
+  google::rpc::Status details;
+  EXPECT_TRUE(grpc::ExtractErrorDetails(status, &details).ok());
+  EXPECT_EQ(details.code(), grpc::StatusCode::INVALID_ARGUMENT);
+  google::rpc::BadRequest bad;
+  EXPECT_EQ(details.details_size(), 1);
+  if (details.details_size() == 1) {
+    EXPECT_TRUE(details.details(0).UnpackTo(&bad));
+  }
+  return bad;
+}
+
+TEST_P(BadRequestTest, GivesInvalidArgumentNamingTheField) {
+  ASSERT_NE(server_, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server_->port()));
+  pb::PlanRequest request = Scenario2Request();
+  GetParam().spoil(&request);
+  const CallOutcome outcome = Plan(stub.get(), request, std::chrono::seconds(30));
+  ASSERT_EQ(outcome.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+      << outcome.status.error_message();
+  EXPECT_TRUE(outcome.events.empty());
+  const google::rpc::BadRequest bad = ExtractBadRequest(outcome.status);
+  ASSERT_EQ(bad.field_violations_size(), 1) << bad.DebugString();
+  EXPECT_EQ(bad.field_violations(0).field(), GetParam().field);
+  EXPECT_FALSE(bad.field_violations(0).description().empty());
+  EXPECT_NE(outcome.status.error_message().find(GetParam().field), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadRequestTest, ::testing::ValuesIn(kBadCases),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(ValidateTest, ListsEveryViolation) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_waypoints(0)->mutable_pose()->set_y_m(kNaN);
+  request.mutable_goal()->set_heading_deg(kInf);
+  request.mutable_options()->set_steps_per_segment(0);
+  const google::rpc::BadRequest bad = ValidateRequest(request, RequestLimits());
+  ASSERT_EQ(bad.field_violations_size(), 3);
+  EXPECT_EQ(bad.field_violations(0).field(), "waypoints[0].pose.y_m");
+  EXPECT_EQ(bad.field_violations(1).field(), "goal.heading_deg");
+  EXPECT_EQ(bad.field_violations(2).field(), "options.steps_per_segment");
+}
+
+TEST(ValidateTest, PaperRequestAndServerLimitsAreHonoured) {
+  EXPECT_EQ(ValidateRequest(Scenario2Request(), RequestLimits()).field_violations_size(), 0);
+  RequestLimits tight;
+  tight.max_waypoints = 1;
+  tight.max_steps_per_segment = 100;
+  const google::rpc::BadRequest bad = ValidateRequest(Scenario2Request(), tight);  // 180 steps
+  ASSERT_EQ(bad.field_violations_size(), 2);
+  EXPECT_EQ(bad.field_violations(0).field(), "waypoints");
+  EXPECT_EQ(bad.field_violations(1).field(), "options.steps_per_segment");
+}
+
+TEST(ConvertTest, UnsetVehicleAndOptionsGiveThePaperValues) {
+  pb::PlanRequest request = Scenario2Request();
+  request.clear_options();
+  const Mission mission = ToMission(request);
+  const Mission paper = PaperScenario2(true);
+  EXPECT_EQ(mission.speed_m_s, paper.speed_m_s);
+  EXPECT_EQ(mission.max_lateral_accel_deg_s2, paper.max_lateral_accel_deg_s2);
+  EXPECT_EQ(mission.steps_per_segment, paper.steps_per_segment);
+  EXPECT_EQ(mission.free_durations, true);
+  EXPECT_EQ(mission.waypoint_weight, paper.waypoint_weight);
+  ASSERT_EQ(mission.waypoints.size(), 2u);
+  EXPECT_EQ(mission.waypoints[1].heading_deg, 30);
+  EXPECT_EQ(ToSolveOptions(request.options()).max_iterations, SolveOptions().max_iterations);
+}
+
+TEST(ConvertTest, SetOptionsAreApplied) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_vehicle()->set_speed_m_s(2);
+  request.mutable_vehicle()->set_max_lateral_accel_deg_s2(45);
+  pb::SolverOptions* o = request.mutable_options();
+  o->set_algorithm(pb::ALGORITHM_MSDDP);
+  o->set_steps_per_segment(90);
+  o->set_initial_segment_duration_s(12);
+  o->set_min_segment_duration_s(6);
+  o->set_max_segment_duration_s(30);
+  o->set_waypoint_weight(7);
+  o->set_control_weight(3);
+  o->set_max_iterations(17);
+  o->set_tolerance(1e-4);
+  const Mission m = ToMission(request);
+  EXPECT_EQ(m.speed_m_s, 2);
+  EXPECT_EQ(m.max_lateral_accel_deg_s2, 45);
+  EXPECT_FALSE(m.free_durations);
+  EXPECT_EQ(m.steps_per_segment, 90);
+  EXPECT_EQ(m.initial_segment_duration_s, 12);
+  EXPECT_EQ(m.min_segment_duration_s, 6);
+  EXPECT_EQ(m.max_segment_duration_s, 30);
+  EXPECT_EQ(m.waypoint_weight, 7);
+  EXPECT_EQ(m.control_weight, 3);
+  const SolveOptions s = ToSolveOptions(request.options());
+  EXPECT_EQ(s.max_iterations, 17);
+  EXPECT_EQ(s.tolerance, 1e-4);
+}
+
+TEST(ConvertTest, ResultHeadingsInDegreesDefectsInRadians) {
+  Result<PlanarUav> result;
+  result.status = SolveStatus::kMaxIterations;
+  result.iterations = 4;
+  result.segments.resize(1);
+  result.segments[0].duration_s = 12.5;
+  result.segments[0].end_defect = PlanarUav::State(0.1, -0.2, 0.5);
+  result.times_s = {0.0, 1.0};
+  result.states = {PlanarUav::State(1, 2, M_PI / 2), PlanarUav::State(3, 4, -M_PI / 4)};
+  result.controls = {PlanarUav::Control(0.25), PlanarUav::Control(-0.5)};
+  pb::PlanResult out;
+  ToPlanResult(result, &out);
+  EXPECT_EQ(out.status(), pb::PLAN_STATUS_MAX_ITERATIONS);
+  EXPECT_EQ(out.iterations(), 4u);
+  ASSERT_EQ(out.segments_size(), 1);
+  EXPECT_EQ(out.segments(0).duration_s(), 12.5);
+  EXPECT_DOUBLE_EQ(out.segments(0).end_defect().heading_rad(), 0.5);
+  EXPECT_DOUBLE_EQ(out.segments(0).end_defect().y_m(), -0.2);
+  ASSERT_EQ(out.trajectory_size(), 2);
+  EXPECT_DOUBLE_EQ(out.trajectory(0).heading_deg(), 90.0);
+  EXPECT_DOUBLE_EQ(out.trajectory(1).heading_deg(), -45.0);
+  EXPECT_DOUBLE_EQ(out.trajectory(1).lateral_accel(), -0.5);
+  EXPECT_DOUBLE_EQ(out.trajectory(1).t_s(), 1.0);
+  EXPECT_EQ(ToPlanStatus(SolveStatus::kConverged), pb::PLAN_STATUS_CONVERGED);
+  EXPECT_EQ(ToPlanStatus(SolveStatus::kFailed), pb::PLAN_STATUS_FAILED);
+}
+
+TEST(WorkerPoolTest, RejectsWhenTheQueueIsFullAndRunsQueuedJobsOnStop) {
+  WorkerPool pool(1, 1);
+  pool.WaitReady();
+  std::mutex mu;
+  std::condition_variable cv;
+  bool release = false, started = false;
+  int ran = 0;
+  ASSERT_TRUE(pool.TrySubmit([&](WorkerContext&) {
+    std::unique_lock lock(mu);
+    started = true;
+    cv.notify_all();
+    cv.wait(lock, [&] { return release; });
+    ++ran;
+  }));
+  {
+    std::unique_lock lock(mu);
+    cv.wait(lock, [&] { return started; });
+  }
+  ASSERT_TRUE(pool.TrySubmit([&](WorkerContext&) {
+    std::lock_guard lock(mu);
+    ++ran;
+  }));
+  EXPECT_EQ(pool.queued(), 1);
+  EXPECT_EQ(pool.running(), 1);
+  EXPECT_FALSE(pool.TrySubmit([](WorkerContext&) {}));  // queue full
+  {
+    std::lock_guard lock(mu);
+    release = true;
+  }
+  cv.notify_all();
+  pool.Stop();
+  EXPECT_EQ(ran, 2);
+  EXPECT_FALSE(pool.TrySubmit([](WorkerContext&) {}));  // stopped
+}
+
+}  // namespace
+}  // namespace mspddp::server::testing
