@@ -43,10 +43,6 @@ absl::Status CheckProblem(const Problem<PlanarUav>& problem) {
   if (!(problem.model.speed_m_s > 0) || !std::isfinite(problem.model.speed_m_s)) {
     return absl::InvalidArgumentError("model.speed_m_s must be > 0");
   }
-  if (problem.shooting != ShootingMode::kPinnedAtWaypoints) {
-    return absl::InvalidArgumentError(
-        "shooting: the Ipopt peer transcribes only kPinnedAtWaypoints");
-  }
   if (problem.segments.empty()) return absl::InvalidArgumentError("segments is empty");
   if (!IsFinite(problem.start)) return absl::InvalidArgumentError("start is not finite");
   if (!(problem.control_min[0] <= problem.control_max[0])) {
@@ -83,6 +79,10 @@ PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem
     constraint_offsets_.push_back(num_constraints_);
     num_variables_ += 3 * (segment.steps + 1) + segment.steps + 1;
     num_constraints_ += 3 * segment.steps;
+  }
+  if (Continuous()) {
+    link_offset_ = num_constraints_;
+    num_constraints_ += 3 * (num_segments() - 1);
   }
   BuildPatterns();
 }
@@ -122,6 +122,12 @@ void PlanarUavTranscription::BuildPatterns() {
       add(jacobian_pattern_, row + 2, ControlIndex(j, k));
       add(jacobian_pattern_, row + 2, theta);
     }
+    if (Continuous() && j > 0) {  // link rows: x_{j,0} - x_{j-1,N}
+      for (int i = 0; i < 3; ++i) {
+        add(jacobian_pattern_, LinkRow(j) + i, StateIndex(j, 0) + i);
+        add(jacobian_pattern_, LinkRow(j) + i, StateIndex(j - 1, Steps(j - 1)) + i);
+      }
+    }
     // Same order as HessianValues: state diagonals, then per step u-u, theta-x, theta-u.
     for (int k = 0; k <= Steps(j); ++k) {
       for (int i = 0; i < 3; ++i) add(hessian_pattern_, StateIndex(j, k) + i, StateIndex(j, k) + i);
@@ -140,8 +146,11 @@ void PlanarUavTranscription::VariableBounds(double* lower, double* upper) const 
   for (int j = 0; j < num_segments(); ++j) {
     const Segment<PlanarUav>& segment = problem_.segments[j];
     const State start = SegmentStart(j);
-    for (int i = 0; i < 3; ++i)
-      lower[StateIndex(j, 0) + i] = upper[StateIndex(j, 0) + i] = start[i];
+    if (j == 0 || !Continuous()) {  // pinned at its start; free shooting state otherwise
+      for (int i = 0; i < 3; ++i) {
+        lower[StateIndex(j, 0) + i] = upper[StateIndex(j, 0) + i] = start[i];
+      }
+    }
     for (int k = 0; k < segment.steps; ++k) {
       lower[ControlIndex(j, k)] = IpoptBound(problem_.control_min[0]);
       upper[ControlIndex(j, k)] = IpoptBound(problem_.control_max[0]);
@@ -237,6 +246,11 @@ void PlanarUavTranscription::Constraints(const double* x, double* defects) const
       double* c = defects + constraint_offsets_[j] + 3 * k;
       for (int i = 0; i < 3; ++i) c[i] = next[i] - s[i] - dt_s * xdot[i];
     }
+    if (Continuous() && j > 0) {
+      const double* start = x + StateIndex(j, 0);
+      const double* previous_end = x + StateIndex(j - 1, Steps(j - 1));
+      for (int i = 0; i < 3; ++i) defects[LinkRow(j) + i] = start[i] - previous_end[i];
+    }
   }
 }
 
@@ -263,6 +277,12 @@ void PlanarUavTranscription::JacobianValues(const double* x, double* values) con
       *out++ = -1.0;
       *out++ = -dt_s / v;
       *out++ = -u / (v * n);
+    }
+    if (Continuous() && j > 0) {
+      for (int i = 0; i < 3; ++i) {
+        *out++ = 1.0;
+        *out++ = -1.0;
+      }
     }
   }
 }

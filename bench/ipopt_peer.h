@@ -19,12 +19,14 @@ struct SparsityPattern {
   std::vector<int> cols;
 };
 
-// Full (direct) transcription of a pinned-mode Problem<PlanarUav>. Variables per segment j, in
-// this order: states x_{j,0..N} (3 each), controls u_{j,0..N-1}, duration theta_j. The duration
-// comes last in its block so that every Hessian entry coupling it lies in the lower triangle.
+// Full (direct) transcription of a Problem<PlanarUav>. Variables per segment j, in this order:
+// states x_{j,0..N} (3 each), controls u_{j,0..N-1}, duration theta_j. The duration comes last in
+// its block so that every Hessian entry coupling it lies in the lower triangle.
 // Constraints: the forward-Euler defects x_{j,k+1} - x_{j,k} - F(x_{j,k}, u_{j,k}) theta_j / N_j
-// = 0. x_{j,0} is fixed by its bounds to the segment's start (the start, else waypoint j-1); a
-// fixed duration (MSDDP) likewise has equal bounds.
+// = 0, segment by segment; in the continuous mode then the links x_{j,0} - x_{j-1,N} = 0 for
+// j >= 1 (plain differences: equal headings, not equal modulo 2 pi). x_{0,0} is fixed by its
+// bounds to the start, and in the pinned (paper) mode every x_{j,0} to waypoint j-1; a fixed
+// duration (MSDDP) likewise has equal bounds.
 // Cost: sum_k (1/2 R u^2 + 1/2 e_k^T Q_s e_k) theta_j / N_j over k < N, plus 1/2 e_N^T W e_N,
 // with e_k = x_{j,k} - target_j (heading wrapped to (-pi, pi]).
 class PlanarUavTranscription {
@@ -66,12 +68,15 @@ class PlanarUavTranscription {
  private:
   explicit PlanarUavTranscription(const Problem<PlanarUav>& problem);
   int Steps(int segment) const { return problem_.segments[segment].steps; }
+  bool Continuous() const { return problem_.shooting == ShootingMode::kContinuous; }
+  int LinkRow(int segment) const { return link_offset_ + 3 * (segment - 1); }
   PlanarUav::State SegmentStart(int segment) const;
   void BuildPatterns();
 
   Problem<PlanarUav> problem_;
   std::vector<int> offsets_;             // first variable of each segment
   std::vector<int> constraint_offsets_;  // first defect row of each segment
+  int link_offset_ = 0;                  // first link row (continuous mode)
   int num_variables_ = 0;
   int num_constraints_ = 0;
   SparsityPattern jacobian_pattern_;

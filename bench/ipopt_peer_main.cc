@@ -1,5 +1,6 @@
 // Solves a mission with the Ipopt peer and prints the optimum, for comparison with core's solver.
-//   ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag WAYPOINTS] [--fixed] [--steps N]
+//   ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag WAYPOINTS] [--fixed] [--continuous]
+//   [--steps N]
 //              [--tol TOL] [--derivative-test] [--print-level L]
 
 #include <cstdio>
@@ -16,7 +17,7 @@ namespace {
 int Usage(const char* message) {
   std::fprintf(stderr,
                "ipopt_peer: %s\nusage: ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag "
-               "WAYPOINTS] [--fixed] [--steps N] [--tol TOL] [--derivative-test] "
+               "WAYPOINTS] [--fixed] [--continuous] [--steps N] [--tol TOL] [--derivative-test] "
                "[--print-level L]\n",
                message);
   return 2;
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
   enum class Kind { kScenario2, kScenario1, kZigzag } kind = Kind::kScenario2;
   int number = 0;
   bool fixed = false;
+  bool continuous = false;
   int steps = 180;
   mspddp::peer::IpoptPeerOptions options;
   options.tolerance = 1e-10;
@@ -52,6 +54,8 @@ int main(int argc, char** argv) {
     } else if (arg == "--zigzag" && has_value) {
       kind = Kind::kZigzag;
       if (!ParseInt(argv[++i], &number)) return Usage("--zigzag takes a waypoint count");
+    } else if (arg == "--continuous") {
+      continuous = true;
     } else if (arg == "--fixed") {
       fixed = true;
     } else if (arg == "--steps" && has_value) {
@@ -81,6 +85,7 @@ int main(int argc, char** argv) {
   }
   mission.free_durations = !fixed;
   mission.steps_per_segment = steps;
+  if (continuous) mission.shooting = mspddp::ShootingMode::kContinuous;
   auto problem = mspddp::BuildProblem(mission);
   if (!problem.ok()) return Usage(std::string(problem.status().message()).c_str());
   auto result = mspddp::peer::SolveWithIpopt(*problem, options);

@@ -59,7 +59,9 @@ std::vector<double> CorePoint(const PlanarUavTranscription& nlp, const Problem<P
     const Segment<PlanarUav>& segment = problem.segments[j];
     const double duration_s = core.segments[j].duration_s;
     x[nlp.DurationIndex(j)] = duration_s;
+    // Pinned: each segment starts at its waypoint. Continuous: at core's own shooting state.
     State state = j == 0 ? problem.start : problem.segments[j - 1].target;
+    if (problem.shooting == ShootingMode::kContinuous) state = core.states[point];
     for (int k = 0; k <= segment.steps; ++k) {
       for (int i = 0; i < 3; ++i) x[nlp.StateIndex(j, k) + i] = state[i];
       if (k == segment.steps) break;
@@ -166,6 +168,19 @@ TEST(PeerAgreement, Scenario2MspddpFromZeroControls) {
   const Result<PlanarUav> core = SolveCore(problem);
   const IpoptPeerResult ipopt = SolveIpopt(problem);
   ExpectSameOptimum(problem, core, ipopt);
+}
+
+// The continuous shooting mode: gaps closed, waypoints penalised at the segment ends.
+TEST(PeerAgreement, Scenario2MspddpContinuous) {
+  Mission mission = PaperScenario2(true);
+  mission.shooting = ShootingMode::kContinuous;
+  Compare(mission);
+}
+
+TEST(PeerAgreement, Scenario2MsddpContinuous) {
+  Mission mission = PaperScenario2(false);
+  mission.shooting = ShootingMode::kContinuous;
+  Compare(mission);
 }
 
 class PeerScenario1 : public ::testing::TestWithParam<int> {};

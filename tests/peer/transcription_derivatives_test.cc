@@ -20,8 +20,9 @@ using State = PlanarUav::State;
 
 // A small problem with every cost term active (state weight, uneven endpoint weights, speed != 1)
 // and a heading target near +-pi, so that the wrapped heading error is exercised.
-Problem<PlanarUav> SmallProblem() {
+Problem<PlanarUav> SmallProblem(ShootingMode shooting = ShootingMode::kPinnedAtWaypoints) {
   Problem<PlanarUav> problem;
+  problem.shooting = shooting;
   problem.model.speed_m_s = 1.7;
   problem.start = State(0.5, -1.0, 0.3);
   problem.control_weight << 0.8;
@@ -61,11 +62,18 @@ std::vector<double> Dense(const SparsityPattern& pattern, const std::vector<doub
   return dense;
 }
 
+// Every derivative test runs for the pinned (paper) and the continuous shooting mode.
+class PeerTranscriptionModes : public ::testing::TestWithParam<ShootingMode> {};
+
+INSTANTIATE_TEST_SUITE_P(Shooting, PeerTranscriptionModes,
+                         ::testing::Values(ShootingMode::kPinnedAtWaypoints,
+                                           ShootingMode::kContinuous));
+
 constexpr double kStep = 1e-6;
 constexpr double kTolerance = 1e-6;
 
-TEST(PeerTranscription, GradientMatchesFiniteDifferences) {
-  auto nlp = PlanarUavTranscription::Create(SmallProblem());
+TEST_P(PeerTranscriptionModes, GradientMatchesFiniteDifferences) {
+  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()));
   ASSERT_TRUE(nlp.ok()) << nlp.status();
   std::vector<double> x = TestPoint(*nlp);
   std::vector<double> gradient(nlp->num_variables());
@@ -79,8 +87,8 @@ TEST(PeerTranscription, GradientMatchesFiniteDifferences) {
   }
 }
 
-TEST(PeerTranscription, JacobianMatchesFiniteDifferences) {
-  auto nlp = PlanarUavTranscription::Create(SmallProblem());
+TEST_P(PeerTranscriptionModes, JacobianMatchesFiniteDifferences) {
+  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()));
   ASSERT_TRUE(nlp.ok()) << nlp.status();
   const int n = nlp->num_variables();
   const int m = nlp->num_constraints();
@@ -104,8 +112,8 @@ TEST(PeerTranscription, JacobianMatchesFiniteDifferences) {
 }
 
 // The Hessian of sigma * cost + lambda . defects, differenced from the analytic gradients.
-TEST(PeerTranscription, LagrangianHessianMatchesFiniteDifferences) {
-  auto nlp = PlanarUavTranscription::Create(SmallProblem());
+TEST_P(PeerTranscriptionModes, LagrangianHessianMatchesFiniteDifferences) {
+  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()));
   ASSERT_TRUE(nlp.ok()) << nlp.status();
   const int n = nlp->num_variables();
   const int m = nlp->num_constraints();
@@ -144,8 +152,8 @@ TEST(PeerTranscription, LagrangianHessianMatchesFiniteDifferences) {
   }
 }
 
-TEST(PeerTranscription, InitialPointSatisfiesTheDefectsAndBounds) {
-  auto nlp = PlanarUavTranscription::Create(SmallProblem());
+TEST_P(PeerTranscriptionModes, InitialPointSatisfiesTheDefectsAndBounds) {
+  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()));
   ASSERT_TRUE(nlp.ok()) << nlp.status();
   std::vector<double> x(nlp->num_variables()), lower(x.size()), upper(x.size());
   nlp->InitialPoint(x.data());
@@ -156,10 +164,24 @@ TEST(PeerTranscription, InitialPointSatisfiesTheDefectsAndBounds) {
   }
   std::vector<double> defects(nlp->num_constraints());
   nlp->Constraints(x.data(), defects.data());
-  for (double d : defects) EXPECT_NEAR(d, 0.0, 1e-12);
-  // The second segment is pinned at the first one's target.
+  // The second segment starts at the first one's target, as core's first iterate does; it is
+  // pinned there only in the paper's mode.
   EXPECT_DOUBLE_EQ(x[nlp->StateIndex(1, 0)], 5.0);
-  EXPECT_DOUBLE_EQ(lower[nlp->StateIndex(1, 0) + 2], upper[nlp->StateIndex(1, 0) + 2]);
+  const int heading = nlp->StateIndex(1, 0) + 2;
+  if (GetParam() == ShootingMode::kPinnedAtWaypoints) {
+    EXPECT_EQ(nlp->num_constraints(), 3 * 7);
+    EXPECT_DOUBLE_EQ(lower[heading], upper[heading]);
+  } else {
+    EXPECT_EQ(nlp->num_constraints(), 3 * 7 + 3);
+    EXPECT_LT(lower[heading], upper[heading]);
+    // The only violated constraints are the link rows, by the initial gap.
+    const State gap =
+        State(x[nlp->StateIndex(1, 0)], x[nlp->StateIndex(1, 0) + 1], x[heading]) -
+        State(x[nlp->StateIndex(0, 4)], x[nlp->StateIndex(0, 4) + 1], x[nlp->StateIndex(0, 4) + 2]);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(defects[3 * 7 + i], gap[i], 1e-12);
+    defects.resize(3 * 7);
+  }
+  for (double d : defects) EXPECT_NEAR(d, 0.0, 1e-12);
 }
 
 TEST(PeerTranscription, EndDefectWrapsTheHeading) {
@@ -178,8 +200,8 @@ TEST(PeerTranscription, EndDefectWrapsTheHeading) {
 // Ipopt's own finite-difference checker over first and second derivatives, at the start point.
 // Its forward differences lose digits to cancellation when the cost is large, so the endpoint
 // weights are scaled down to keep the cost near 1.
-TEST(PeerTranscription, IpoptDerivativeCheckerFindsNoErrors) {
-  Problem<PlanarUav> problem = SmallProblem();
+TEST_P(PeerTranscriptionModes, IpoptDerivativeCheckerFindsNoErrors) {
+  Problem<PlanarUav> problem = SmallProblem(GetParam());
   for (auto& segment : problem.segments) segment.endpoint_weight *= 1e-3;
   const std::string journal = ::testing::TempDir() + "peer_derivative_check.txt";
   std::remove(journal.c_str());
@@ -215,7 +237,6 @@ TEST(PeerTranscription, RejectsBadProblemsNamingTheField) {
       {"segments[1].min_duration_s",
        [](Problem<PlanarUav>* p) { p->segments[1].min_duration_s = 10.0; }},
       {"model.speed_m_s", [](Problem<PlanarUav>* p) { p->model.speed_m_s = 0.0; }},
-      {"shooting", [](Problem<PlanarUav>* p) { p->shooting = ShootingMode::kContinuous; }},
       {"start", [](Problem<PlanarUav>* p) { p->start[0] = INFINITY; }},
       {"control_min", [](Problem<PlanarUav>* p) { p->control_min << 1.0; }},
       {"state_weight", [](Problem<PlanarUav>* p) { p->state_weight[0] = -1.0; }},
