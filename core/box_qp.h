@@ -21,6 +21,7 @@ struct BoxQp {
 
   // False when H restricted to the free set is not positive definite.
   bool Solve(const Matrix& h, const Vector& q, const Vector& lo, const Vector& hi) {
+    if constexpr (N == 1) return SolveScalar(h(0, 0), q[0], lo[0], hi[0]);
     x = Vector::Zero().cwiseMax(lo).cwiseMin(hi);
     Eigen::LLT<Matrix> llt;
     Eigen::Matrix<bool, N, 1> clamped;
@@ -50,6 +51,17 @@ struct BoxQp {
 
  private:
   static constexpr int kMaxIterations = 50;
+
+  // One control: the unconstrained minimiser, clamped; no feedback where it is clamped.
+  bool SolveScalar(double h, double q, double lo, double hi) {
+    if (!(h > 0.0)) return false;
+    const double unconstrained = -q / h;
+    x[0] = std::clamp(unconstrained, lo, hi);
+    const bool clamped = x[0] != unconstrained;
+    clamped_count = clamped ? 1 : 0;
+    free_inverse(0, 0) = clamped ? 0.0 : 1.0 / h;
+    return true;
+  }
 
   // A bound is active only where x sits on it and the gradient pushes outward.
   void MarkClamped(const Vector& gradient, const Vector& lo, const Vector& hi,

@@ -27,6 +27,7 @@ struct Iterate {
   std::vector<double> durations_s;
   std::vector<State> end_defects;  // x_{j,N} - target_j
   std::vector<State> gaps;         // x_{j-1,N} - s_j at each shooting node (continuous mode)
+  std::vector<double> segment_costs;
   double cost = 0.0;
   double merit = 0.0;
   double max_defect = 0.0;
@@ -62,7 +63,15 @@ class SolverWorkspace {
                        StateMatrix* S, StateRow* M, double* g, double* G);
   bool SolveDuration(const Problem<Model>& problem, int j, const State& s, const StateMatrix& S,
                      const StateRow& M, double g, double G);
+  void RolloutSegment(const Problem<Model>& problem, int j, double alpha,
+                      Iterate<Model>* out) const;
   void ForwardPass(const Problem<Model>& problem, double alpha, Iterate<Model>* out) const;
+  void CopySegment(const Problem<Model>& problem, int j, const Iterate<Model>& from,
+                   Iterate<Model>* to) const;
+  double LineSearch(const Problem<Model>& problem, const SolveOptions& options,
+                    bool* every_segment);
+  void EvaluateSegment(const Problem<Model>& problem, int j, Iterate<Model>* it) const;
+  void Summarize(Iterate<Model>* it) const;
   void Evaluate(const Problem<Model>& problem, Iterate<Model>* it) const;
   double StepNorm() const;
   void FillResult(const Problem<Model>& problem, Result<Model>* result) const;
@@ -102,6 +111,7 @@ void SolverWorkspace<Model>::Resize(const Problem<Model>& problem) {
     it->durations_s.resize(segments);
     it->end_defects.resize(segments);
     it->gaps.resize(segments);
+    it->segment_costs.resize(segments);
   }
   k_.resize(controls);
   K_.resize(controls);
@@ -141,40 +151,54 @@ void SolverWorkspace<Model>::InitialIterate(const Problem<Model>& problem,
   Evaluate(problem, it);
 }
 
-// Cost (eq. 21, the running part weighted by dt), defects and merit (eq. 18) of an iterate.
+// Segment j's share of the cost (eq. 21, the running part weighted by dt) and its defects.
 template <class Model>
-void SolverWorkspace<Model>::Evaluate(const Problem<Model>& problem, Iterate<Model>* it) const {
+void SolverWorkspace<Model>::EvaluateSegment(const Problem<Model>& problem, int j,
+                                             Iterate<Model>* it) const {
+  const Segment<Model>& segment = problem.segments[j];
   const bool state_cost = (problem.state_weight.array() != 0.0).any();
-  const bool continuous = problem.shooting == ShootingMode::kContinuous;
+  double running = 0.0;
+  for (int k = 0; k < segment.steps; ++k) {
+    const Control& u = it->us[control_offset_[j] + k];
+    running += u.dot(problem.control_weight.cwiseProduct(u));
+    if (state_cost) {
+      const State e = model_->Difference(it->xs[state_offset_[j] + k], segment.target);
+      running += e.dot(problem.state_weight.cwiseProduct(e));
+    }
+  }
+  const State& end = it->xs[state_offset_[j] + segment.steps];
+  State& defect = it->end_defects[j];
+  defect = model_->Difference(end, segment.target);
+  it->segment_costs[j] = 0.5 * running * it->durations_s[j] / segment.steps +
+                         0.5 * defect.dot(segment.endpoint_weight.cwiseProduct(defect));
+  if (problem.shooting == ShootingMode::kContinuous && j > 0) {
+    it->gaps[j] = model_->Difference(it->xs[state_offset_[j] - 1], it->xs[state_offset_[j]]);
+  } else {
+    it->gaps[j].setZero();
+  }
+}
+
+// Totals of an iterate whose segments are evaluated: cost, merit (eq. 18), largest defect.
+template <class Model>
+void SolverWorkspace<Model>::Summarize(Iterate<Model>* it) const {
   double cost = 0.0, gap_norm = 0.0, max_defect = 0.0;
-  for (int j = 0; j < static_cast<int>(problem.segments.size()); ++j) {
-    const Segment<Model>& segment = problem.segments[j];
-    const double dt_s = it->durations_s[j] / segment.steps;
-    double running = 0.0;
-    for (int k = 0; k < segment.steps; ++k) {
-      const Control& u = it->us[control_offset_[j] + k];
-      running += u.dot(problem.control_weight.cwiseProduct(u));
-      if (state_cost) {
-        const State e = model_->Difference(it->xs[state_offset_[j] + k], segment.target);
-        running += e.dot(problem.state_weight.cwiseProduct(e));
-      }
-    }
-    const State& end = it->xs[state_offset_[j] + segment.steps];
-    it->end_defects[j] = model_->Difference(end, segment.target);
-    cost += 0.5 * running * dt_s +
-            0.5 * it->end_defects[j].dot(segment.endpoint_weight.cwiseProduct(it->end_defects[j]));
-    max_defect = std::max(max_defect, it->end_defects[j].template lpNorm<Eigen::Infinity>());
-    if (continuous && j > 0) {
-      it->gaps[j] = model_->Difference(it->xs[state_offset_[j] - 1], it->xs[state_offset_[j]]);
-      gap_norm += it->gaps[j].template lpNorm<1>();
-      max_defect = std::max(max_defect, it->gaps[j].template lpNorm<Eigen::Infinity>());
-    } else {
-      it->gaps[j].setZero();
-    }
+  for (size_t j = 0; j < it->segment_costs.size(); ++j) {
+    cost += it->segment_costs[j];
+    gap_norm += it->gaps[j].template lpNorm<1>();
+    max_defect = std::max({max_defect, it->end_defects[j].template lpNorm<Eigen::Infinity>(),
+                           it->gaps[j].template lpNorm<Eigen::Infinity>()});
   }
   it->cost = cost;
   it->merit = cost + merit_weight_ * gap_norm;
   it->max_defect = max_defect;
+}
+
+template <class Model>
+void SolverWorkspace<Model>::Evaluate(const Problem<Model>& problem, Iterate<Model>* it) const {
+  for (int j = 0; j < static_cast<int>(problem.segments.size()); ++j) {
+    EvaluateSegment(problem, j, it);
+  }
+  Summarize(it);
 }
 
 // Eqs. 12-16 over every segment, last to first, with the duration theta_j as the segment's
@@ -334,42 +358,104 @@ bool SolverWorkspace<Model>::SolveDuration(const Problem<Model>& problem, int j,
   return true;
 }
 
-// The nonlinear rollout of a step of size alpha: durations first (at their nodes), then the
-// controls with their feedback on the state and duration steps; in the continuous mode a fraction
-// (1 - alpha) of each gap is kept, so alpha = 1 closes every gap.
+// The nonlinear rollout of segment j for a step of size alpha: the duration first (at its node),
+// then the controls with their feedback on the state and duration steps. In the continuous mode
+// the segment starts a fraction (1 - alpha) of its gap away from the previous segment's new end,
+// so alpha = 1 closes every gap.
+template <class Model>
+void SolverWorkspace<Model>::RolloutSegment(const Problem<Model>& problem, int j, double alpha,
+                                            Iterate<Model>* out) const {
+  const Segment<Model>& segment = problem.segments[j];
+  const int sx = state_offset_[j];
+  State x = current_.xs[sx];
+  if (problem.shooting == ShootingMode::kContinuous && j > 0) {
+    x = out->xs[sx - 1] - (1.0 - alpha) * current_.gaps[j];
+  }
+  const State dx_node = model_->Difference(x, current_.xs[sx]);
+  double theta_s = current_.durations_s[j];
+  if (segment.duration_free) {
+    theta_s = std::clamp(theta_s + alpha * node_k_theta_[j] + node_K_theta_[j].dot(dx_node),
+                         segment.min_duration_s, segment.max_duration_s);
+  }
+  const double dtheta_s = theta_s - current_.durations_s[j];
+  const double dt_s = theta_s / segment.steps;
+  out->durations_s[j] = theta_s;
+  for (int k = 0; k < segment.steps; ++k) {
+    const int ku = control_offset_[j] + k;
+    const State dx = x - current_.xs[sx + k];
+    Control u = current_.us[ku] + alpha * k_[ku] + K_[ku] * dx + K_theta_[ku] * dtheta_s;
+    u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);
+    out->xs[sx + k] = x;
+    out->us[ku] = u;
+    out->xdots[ku] = model_->Derivative(x, u);
+    x += out->xdots[ku] * dt_s;
+  }
+  out->xs[sx + segment.steps] = x;
+  EvaluateSegment(problem, j, out);
+}
+
 template <class Model>
 void SolverWorkspace<Model>::ForwardPass(const Problem<Model>& problem, double alpha,
                                          Iterate<Model>* out) const {
-  const bool continuous = problem.shooting == ShootingMode::kContinuous;
   for (int j = 0; j < static_cast<int>(problem.segments.size()); ++j) {
-    const Segment<Model>& segment = problem.segments[j];
-    const int sx = state_offset_[j];
-    State x = current_.xs[sx];
-    if (continuous && j > 0) {
-      x = out->xs[sx - 1] - (1.0 - alpha) * current_.gaps[j];
-    }
-    const State dx_node = model_->Difference(x, current_.xs[sx]);
-    double theta_s = current_.durations_s[j];
-    if (segment.duration_free) {
-      theta_s = std::clamp(theta_s + alpha * node_k_theta_[j] + node_K_theta_[j].dot(dx_node),
-                           segment.min_duration_s, segment.max_duration_s);
-    }
-    const double dtheta_s = theta_s - current_.durations_s[j];
-    const double dt_s = theta_s / segment.steps;
-    out->durations_s[j] = theta_s;
-    for (int k = 0; k < segment.steps; ++k) {
-      const int ku = control_offset_[j] + k;
-      const State dx = x - current_.xs[sx + k];
-      Control u = current_.us[ku] + alpha * k_[ku] + K_[ku] * dx + K_theta_[ku] * dtheta_s;
-      u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);
-      out->xs[sx + k] = x;
-      out->us[ku] = u;
-      out->xdots[ku] = model_->Derivative(x, u);
-      x += out->xdots[ku] * dt_s;
-    }
-    out->xs[sx + segment.steps] = x;
+    RolloutSegment(problem, j, alpha, out);
   }
-  Evaluate(problem, out);
+  Summarize(out);
+}
+
+// Copies segment j of `from` into `to` (the segment keeps its current iterate).
+template <class Model>
+void SolverWorkspace<Model>::CopySegment(const Problem<Model>& problem, int j,
+                                         const Iterate<Model>& from, Iterate<Model>* to) const {
+  const int steps = problem.segments[j].steps;
+  std::copy_n(from.xs.begin() + state_offset_[j], steps + 1, to->xs.begin() + state_offset_[j]);
+  std::copy_n(from.us.begin() + control_offset_[j], steps, to->us.begin() + control_offset_[j]);
+  std::copy_n(from.xdots.begin() + control_offset_[j], steps,
+              to->xdots.begin() + control_offset_[j]);
+  to->durations_s[j] = from.durations_s[j];
+  to->end_defects[j] = from.end_defects[j];
+  to->gaps[j] = from.gaps[j];
+  to->segment_costs[j] = from.segment_costs[j];
+}
+
+// Line search on the merit (eqs. 18-19). In the paper's pinned mode the segments are independent,
+// so each takes its own step size: one hard segment does not hold the others back. Returns the
+// smallest accepted step size (0 when nothing decreased) and whether every segment decreased.
+template <class Model>
+double SolverWorkspace<Model>::LineSearch(const Problem<Model>& problem,
+                                          const SolveOptions& options, bool* every_segment) {
+  *every_segment = true;
+  if (problem.shooting == ShootingMode::kContinuous) {
+    double alpha = 1.0;
+    for (int trial = 0; trial < options.max_line_search_trials; ++trial) {
+      ForwardPass(problem, alpha, &trial_);
+      if (std::isfinite(trial_.merit) && trial_.merit < current_.merit) return alpha;  // eq. 19
+      alpha *= options.line_search_factor;
+    }
+    *every_segment = false;
+    return 0.0;
+  }
+  double smallest = 1.0;
+  bool any = false;
+  for (int j = 0; j < static_cast<int>(problem.segments.size()); ++j) {
+    double alpha = 1.0;
+    bool accepted = false;
+    for (int trial = 0; trial < options.max_line_search_trials && !accepted; ++trial) {
+      RolloutSegment(problem, j, alpha, &trial_);
+      accepted = std::isfinite(trial_.segment_costs[j]) &&
+                 trial_.segment_costs[j] < current_.segment_costs[j];
+      if (!accepted) alpha *= options.line_search_factor;
+    }
+    if (accepted) {
+      smallest = std::min(smallest, alpha);
+      any = true;
+    } else {
+      CopySegment(problem, j, current_, &trial_);
+      *every_segment = false;
+    }
+  }
+  Summarize(&trial_);
+  return any ? smallest : 0.0;
 }
 
 // The size of the full step the backward pass proposes: the stopping measure.
@@ -448,17 +534,9 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
       status = SolveStatus::kConverged;
       break;
     }
-    double alpha = 1.0;
-    bool accepted = false;
-    for (int trial = 0; trial < options.max_line_search_trials; ++trial) {
-      ForwardPass(problem, alpha, &trial_);
-      if (std::isfinite(trial_.merit) && trial_.merit < current_.merit) {  // eq. 19
-        accepted = true;
-        break;
-      }
-      alpha *= options.line_search_factor;
-    }
-    if (!accepted) {
+    bool every_segment = false;
+    const double alpha = LineSearch(problem, options, &every_segment);
+    if (alpha == 0.0) {
       // No decrease left to find at this precision: the iterate is a minimiser.
       if (std::abs(expected_decrease_) < 1e-13 * (1.0 + std::abs(current_.merit))) {
         status = SolveStatus::kConverged;
@@ -471,7 +549,9 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
     }
     std::swap(current_, trial_);
     ++iteration;
-    if (alpha >= options.regularization_decrease_min_step) {
+    if (!every_segment) {
+      raise_regularization();
+    } else if (alpha >= options.regularization_decrease_min_step) {
       regularization_ =
           std::max(regularization_ / options.regularization_factor, options.min_regularization);
       duration_regularization_ = std::max(duration_regularization_ / options.regularization_factor,
