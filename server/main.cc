@@ -2,9 +2,11 @@
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
@@ -20,10 +22,36 @@ ABSL_FLAG(int, max_steps, 100000, "largest steps_per_segment accepted");
 ABSL_FLAG(double, grace, 10.0, "seconds in-flight calls get to finish on shutdown");
 ABSL_FLAG(int, progress_every, 1, "default progress interval in iterations");
 ABSL_FLAG(std::string, instance_id, "", "instance id reported by GetServerInfo; empty = generated");
+ABSL_FLAG(double, max_connection_age, 0,
+          "seconds after which a client connection is closed (clients re-resolve); 0 = never");
+ABSL_FLAG(double, max_connection_age_grace, 600,
+          "seconds calls in flight on an aged connection get to finish");
+
+namespace {
+
+// Accepts --max-queue as well as absl's --max_queue: dashes in a flag's name become underscores.
+std::vector<char*> NormalizeFlagNames(int argc, char** argv, std::vector<std::string>* storage) {
+  storage->reserve(argc);
+  std::vector<char*> out;
+  for (int i = 0; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (i > 0 && arg.rfind("--", 0) == 0 && arg.size() > 2) {
+      const size_t name_end = std::min(arg.find('='), arg.size());
+      std::replace(arg.begin() + 2, arg.begin() + name_end, '-', '_');
+    }
+    storage->push_back(std::move(arg));
+    out.push_back(storage->back().data());
+  }
+  return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("mspddp-server: gRPC trajectory planning service (MSPDDP)");
-  absl::ParseCommandLine(argc, argv);
+  std::vector<std::string> storage;
+  std::vector<char*> args = NormalizeFlagNames(argc, argv, &storage);
+  absl::ParseCommandLine(static_cast<int>(args.size()), args.data());
 
   // Block the signals before any thread exists so that only sigwait below receives them.
   sigset_t signals;
@@ -41,6 +69,8 @@ int main(int argc, char** argv) {
   config.grace_s = absl::GetFlag(FLAGS_grace);
   config.default_progress_every = absl::GetFlag(FLAGS_progress_every);
   config.instance_id = absl::GetFlag(FLAGS_instance_id);
+  config.max_connection_age_s = absl::GetFlag(FLAGS_max_connection_age);
+  config.max_connection_age_grace_s = absl::GetFlag(FLAGS_max_connection_age_grace);
   if (config.listen_address.empty()) {
     spdlog::error("--listen must not be empty");
     return EXIT_FAILURE;

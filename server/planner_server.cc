@@ -39,6 +39,12 @@ absl::Status CheckConfig(const ServerConfig& c) {
     return absl::InvalidArgumentError("default_progress_every must be >= 1");
   }
   if (!(c.grace_s >= 0)) return absl::InvalidArgumentError("grace_s must be >= 0");
+  if (!(c.max_connection_age_s >= 0 && c.max_connection_age_s < 2e6)) {
+    return absl::InvalidArgumentError("max_connection_age_s must be in [0, 2e6)");
+  }
+  if (!(c.max_connection_age_grace_s >= 0 && c.max_connection_age_grace_s < 2e6)) {
+    return absl::InvalidArgumentError("max_connection_age_grace_s must be in [0, 2e6)");
+  }
   return absl::OkStatus();
 }
 
@@ -68,6 +74,12 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   // gRPC sets SO_REUSEPORT by default: a second server on a taken port would then start and
   // silently share the traffic. Make binding a taken port an error instead.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  if (config.max_connection_age_s > 0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
+                               static_cast<int>(config.max_connection_age_s * 1000));
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                               static_cast<int>(config.max_connection_age_grace_s * 1000));
+  }
   if (!config.listen_address.empty()) {
     builder.AddListeningPort(config.listen_address, grpc::InsecureServerCredentials(),
                              &self->port_);

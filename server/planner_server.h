@@ -22,6 +22,10 @@ struct ServerConfig {
   int default_progress_every = 1;
   double grace_s = 10;      // drain time on shutdown
   std::string instance_id;  // "" = generated (hostname + random)
+  // Close client connections after this age (0 = never) so that clients re-resolve and spread
+  // over replicas; calls in flight get max_connection_age_grace_s more to finish.
+  double max_connection_age_s = 0;
+  double max_connection_age_grace_s = 600;
   // TLS fields may be added later (tls_cert_file, tls_key_file, tls_client_ca_file).
 };
 

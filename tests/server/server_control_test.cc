@@ -195,5 +195,20 @@ TEST(ControlTest, ShutdownCancelsCallsStillRunningAfterTheGrace) {
   EXPECT_EQ(outcome.result(), nullptr);
 }
 
+TEST(ControlTest, AgedConnectionLetsItsCallFinishAndClientsReconnect) {
+  ServerConfig config;
+  config.workers = 1;
+  config.max_connection_age_s = 0.1;  // far shorter than the call below
+  config.max_connection_age_grace_s = 120;
+  auto server = StartLoopbackServer(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const CallOutcome slow = Plan(stub.get(), SlowRequest(4, 50000, 5));
+  ASSERT_TRUE(slow.status.ok()) << slow.status.error_message();
+  ASSERT_NE(slow.result(), nullptr);
+  EXPECT_EQ(slow.result()->iterations(), 4u);
+  ExpectServed(stub.get());  // the same channel reconnects after the GOAWAY
+}
+
 }  // namespace
 }  // namespace mspddp::server::testing

@@ -43,7 +43,9 @@ class Server:
 
     def __init__(self, binary):
         self.proc = subprocess.Popen(
-            [binary, "--listen=127.0.0.1:0", "--workers=1", "--grace=5"],
+            # Both flag spellings: --max-queue (dashes) and --progress_every (absl's own).
+            [binary, "--listen=127.0.0.1:0", "--workers=1", "--grace=5", "--max-queue=3",
+             "--progress_every=1", "--max-waypoints=50"],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         self.port = None
         self.lines = []
@@ -116,6 +118,8 @@ def main():
         stub = planner_pb2_grpc.TrajectoryPlannerStub(channel)
         info = stub.GetServerInfo(pb.GetServerInfoRequest(), timeout=10)
         check(info.workers == 1 and info.version, "server info: %s" % info)
+        check(info.limits.max_queue == 3 and info.limits.max_waypoints == 50,
+              "flags not applied: %s" % info)
 
         with open(args.mission) as f:
             request = json_format.Parse(f.read(), pb.PlanRequest())
