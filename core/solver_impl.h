@@ -74,6 +74,7 @@ class SolverWorkspace {
   void Summarize(Iterate<Model>* it) const;
   void Evaluate(const Problem<Model>& problem, Iterate<Model>* it) const;
   double StepNorm() const;
+  void RaiseMeritWeight(const Problem<Model>& problem);
   void FillResult(const Problem<Model>& problem, Result<Model>* result) const;
 
   const Model* model_ = nullptr;
@@ -458,6 +459,22 @@ double SolverWorkspace<Model>::LineSearch(const Problem<Model>& problem,
   return any ? smallest : 0.0;
 }
 
+// The l1 merit is an exact penalty only while its weight exceeds the multipliers of the gap
+// constraints (the value gradients at the shooting nodes); below that, closing the gaps can raise
+// the merit and the line search stalls. So mu only grows, to twice the largest multiplier.
+template <class Model>
+void SolverWorkspace<Model>::RaiseMeritWeight(const Problem<Model>& problem) {
+  if (problem.shooting != ShootingMode::kContinuous) return;
+  double multiplier = 0.0;
+  for (size_t j = 1; j < node_value_.size(); ++j) {
+    multiplier = std::max(multiplier, node_value_[j].s.template lpNorm<Eigen::Infinity>());
+  }
+  if (2.0 * multiplier > merit_weight_) {
+    merit_weight_ = 2.0 * multiplier;
+    Summarize(&current_);
+  }
+}
+
 // The size of the full step the backward pass proposes: the stopping measure.
 template <class Model>
 double SolverWorkspace<Model>::StepNorm() const {
@@ -524,6 +541,7 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
       }
       continue;
     }
+    RaiseMeritWeight(problem);
     if (StepNorm() < options.tolerance) {
       // Within the tolerance of a minimiser: one last full (Newton) step, not counted as an
       // iteration, makes the answer accurate well past the tolerance where it lowers the merit.

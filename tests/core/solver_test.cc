@@ -193,6 +193,17 @@ TEST(SolverTest, ContinuousModeClosesEveryGap) {
   EXPECT_NEAR(result.segments[0].duration_s, 15.50, 0.05);
 }
 
+TEST(SolverTest, ContinuousModeConvergesWithFixedDurationsToo) {
+  Problem<PlanarUav> problem = Scenario2(false);
+  problem.shooting = ShootingMode::kContinuous;
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> result = solver.Solve(problem, {}).value();
+  ASSERT_EQ(result.status, SolveStatus::kConverged) << result.message;
+  EXPECT_LT(result.max_defect, 2e-2);
+  EXPECT_LT(result.cost, 0.460047);  // continuity frees the start of every segment
+  for (int j = 1; j < 3; ++j) EXPECT_LT(result.segments[j].start_gap.norm(), 1e-9);
+}
+
 TEST(SolverTest, HeadingTargetsAreComparedModulo360) {
   Mission wrapped = PaperScenario2(true);
   wrapped.goal.heading_deg = 90.0 - 360.0;
