@@ -199,5 +199,8 @@ TEST(PeerAgreement, ZigzagWithStateWeight) {
   ExpectSameOptimum(problem, core, ipopt);
 }
 
+// The benchmarks' 10-waypoint survey, as bench_peer runs it.
+TEST(PeerAgreement, Zigzag10Waypoints) { Compare(bench::ZigzagMission(10, true, 180)); }
+
 }  // namespace
 }  // namespace mspddp::peer
