@@ -181,7 +181,7 @@ void PlanarUavTranscription::InitialPoint(double* x) const {
         u = problem_.initial_controls[global_step];
       } else if (problem_.initial_guess == InitialGuess::kSteadyTurn) {
         u = problem_.model.SteadyTurnControl(SegmentStart(j), segment.target,
-                                             segment.initial_duration_s);
+                                             segment.initial_duration_s, /*loops=*/0);
       }
       u = u.cwiseMax(problem_.control_min).cwiseMin(problem_.control_max);
       x[ControlIndex(j, k)] = u[0];

@@ -16,7 +16,7 @@ namespace mspddp {
 //                                              adds sum_i lambda_i * d2F_i, for full (second-order)
 //                                              DDP
 //   Difference(a, b)                          a - b on the state manifold (angles wrapped)
-//   SteadyTurnControl(from, to, duration_s)   a plausible constant control for the initial guess
+//   SteadyTurnControl(from, to, duration_s, loops)  a constant control for the initial guess
 struct PlanarUav {
   static constexpr int kStateDim = 3;
   static constexpr int kControlDim = 1;
@@ -48,10 +48,12 @@ struct PlanarUav {
     (*h_xx)(2, 2) -= lambda[0] * xdot[0] + lambda[1] * xdot[1];
   }
 
-  // The control that turns steadily from `from`'s heading to `to`'s, the shorter way, in
-  // duration_s.
-  Control SteadyTurnControl(const State& from, const State& to, double duration_s) const {
-    return Control(speed_m_s * WrapAngle(to[2] - from[2]) / duration_s);
+  // The control that turns steadily from `from`'s heading to `to`'s in duration_s: the shorter
+  // way, plus `loops` full turns (positive: to the left).
+  Control SteadyTurnControl(const State& from, const State& to, double duration_s,
+                            int loops) const {
+    const double turn_rad = WrapAngle(to[2] - from[2]) + 2.0 * std::numbers::pi * loops;
+    return Control(speed_m_s * turn_rad / duration_s);
   }
 
   State Difference(const State& a, const State& b) const {

@@ -45,6 +45,10 @@ struct SolveOptions {
   double regularization_decrease_min_step = 0.5;
   bool second_order = true;           // full DDP (dynamics Hessians); false gives iLQR
   bool gauss_newton_fallback = true;  // on an indefinite full-DDP pass, step Gauss-Newton
+  // A converged plan missing a target by more than this (m or rad) is solved again from guesses
+  // that loop once left and once right on the segments that missed; the cheapest is kept.
+  // 0 disables the retries.
+  double retry_defect = 0.5;
   // Called after every accepted iteration; keep it cheap, it runs on the solver's thread.
   std::function<void(const IterationInfo&)> on_iteration;
   // Checked every iteration: a set flag or a passed deadline stops the solve (status kStopped).

@@ -50,6 +50,8 @@ class SolverWorkspace {
                      Result<Model>* result);
 
  private:
+  void SolveOnce(const Problem<Model>& problem, const SolveOptions& options, Result<Model>* result);
+  double ElapsedMs() const;
   // The value function's expansion at a shooting node, passed to the previous segment's end.
   struct NodeValue {
     State s = State::Zero();
@@ -87,6 +89,10 @@ class SolverWorkspace {
   std::vector<StateRow> node_K_theta_;  // its feedback on the shooting state's step
   std::vector<double> node_gradient_;   // dJ/dtheta_j
   std::vector<NodeValue> node_value_;
+  std::chrono::steady_clock::time_point started_;
+  std::vector<int> loops_;    // extra full turns in each segment's initial guess
+  int iteration_offset_ = 0;  // iterations of earlier attempts, so progress keeps counting up
+  Result<Model> retry_result_;
   double merit_weight_ = 0.0;
   double regularization_ = 0.0;           // rho_mu, adapted
   double duration_regularization_ = 0.0;  // rho_nu, adapted alongside
@@ -139,7 +145,8 @@ void SolverWorkspace<Model>::InitialIterate(const Problem<Model>& problem,
       const int ku = control_offset_[j] + k;
       Control u = problem.initial_controls.empty() ? Control::Zero() : problem.initial_controls[ku];
       if (problem.initial_controls.empty() && problem.initial_guess == InitialGuess::kSteadyTurn) {
-        u = model_->SteadyTurnControl(segment_start, segment.target, segment.initial_duration_s);
+        u = model_->SteadyTurnControl(segment_start, segment.target, segment.initial_duration_s,
+                                      loops_[j]);
       }
       u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);
       it->xs[state_offset_[j] + k] = x;
@@ -487,14 +494,57 @@ double SolverWorkspace<Model>::StepNorm() const {
   return norm;
 }
 
+// Solves, and when the optimum found misses a target by more than options.retry_defect (a local
+// optimum that turns the short way where the target needs a loop, e.g. a waypoint behind the
+// vehicle), solves again from initial guesses looping once left and once right on the segments
+// that missed, and keeps the cheapest result.
 template <class Model>
 absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
                                            const SolveOptions& options, Result<Model>* result) {
+  started_ = std::chrono::steady_clock::now();
+  const int segments = static_cast<int>(problem.segments.size());
+  loops_.assign(segments, 0);
+  iteration_offset_ = 0;
+  SolveOnce(problem, options, result);
+  if (!(options.retry_defect > 0.0) || problem.initial_guess != InitialGuess::kSteadyTurn ||
+      !problem.initial_controls.empty() || result->status != SolveStatus::kConverged) {
+    return absl::OkStatus();
+  }
+  std::vector<int> missed;
+  for (int j = 0; j < segments; ++j) {
+    if (result->segments[j].end_defect.template lpNorm<Eigen::Infinity>() > options.retry_defect) {
+      missed.push_back(j);
+    }
+  }
+  int total_iterations = result->iterations;
+  for (int turn : {1, -1}) {
+    if (missed.empty() || result->status == SolveStatus::kStopped) break;
+    loops_.assign(segments, 0);
+    for (int j : missed) loops_[j] = turn;
+    iteration_offset_ = total_iterations;
+    SolveOnce(problem, options, &retry_result_);
+    total_iterations += retry_result_.iterations;
+    const bool better =
+        retry_result_.status != SolveStatus::kFailed &&
+        (retry_result_.cost < result->cost || result->status == SolveStatus::kFailed);
+    if (better || retry_result_.status == SolveStatus::kStopped) std::swap(*result, retry_result_);
+  }
+  result->iterations = total_iterations;
+  result->solve_time_ms = ElapsedMs();
+  return absl::OkStatus();
+}
+
+template <class Model>
+double SolverWorkspace<Model>::ElapsedMs() const {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_)
+      .count();
+}
+
+template <class Model>
+void SolverWorkspace<Model>::SolveOnce(const Problem<Model>& problem, const SolveOptions& options,
+                                       Result<Model>* result) {
   using Clock = std::chrono::steady_clock;
-  const Clock::time_point started = Clock::now();
-  const auto elapsed_ms = [&] {
-    return std::chrono::duration<double, std::milli>(Clock::now() - started).count();
-  };
+  const auto elapsed_ms = [&] { return ElapsedMs(); };
   model_ = &problem.model;
   merit_weight_ = options.merit_weight;
   regularization_ = options.state_regularization;
@@ -576,9 +626,9 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
                                           options.min_regularization);
     }
     if (options.on_iteration) {
-      options.on_iteration(IterationInfo{iteration, current_.cost, current_.merit,
-                                         current_.max_defect, current_.durations_s, alpha,
-                                         regularization_, elapsed_ms()});
+      options.on_iteration(IterationInfo{iteration_offset_ + iteration, current_.cost,
+                                         current_.merit, current_.max_defect, current_.durations_s,
+                                         alpha, regularization_, elapsed_ms()});
     }
   }
   if (status == SolveStatus::kMaxIterations) {
@@ -589,7 +639,6 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
   result->iterations = iteration;
   FillResult(problem, result);
   result->solve_time_ms = elapsed_ms();
-  return absl::OkStatus();
 }
 
 template <class Model>

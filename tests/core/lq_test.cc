@@ -29,7 +29,9 @@ struct LinearModel {
   }
   void AddHessianContraction(const State&, const Control&, const State&, const State&, StateMatrix*,
                              InputMatrix*, ControlMatrix*) const {}
-  Control SteadyTurnControl(const State&, const State&, double) const { return Control::Zero(); }
+  Control SteadyTurnControl(const State&, const State&, double, int) const {
+    return Control::Zero();
+  }
   State Difference(const State& x, const State& y) const { return x - y; }
 };
 
