@@ -113,7 +113,16 @@ TEST_F(PlanTest, NonConvergedSolveIsStillAResult) {
   ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
   ASSERT_NE(outcome.result(), nullptr);
   EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);
-  EXPECT_EQ(outcome.result()->iterations(), 1u);
+  // The same as the core's own solve with the same cap.
+  auto problem = BuildProblem(PaperScenario2(true));
+  ASSERT_TRUE(problem.ok());
+  SolveOptions options;
+  options.max_iterations = 1;
+  auto core = Solver<PlanarUav>().Solve(*problem, options);
+  ASSERT_TRUE(core.ok());
+  EXPECT_EQ(core->status, SolveStatus::kMaxIterations);
+  EXPECT_EQ(outcome.result()->iterations(), static_cast<uint32_t>(core->iterations));
+  EXPECT_NEAR(outcome.result()->cost(), core->cost, 1e-9 * std::abs(core->cost));
 }
 
 TEST_F(PlanTest, ServerInfoReportsVersionLimitsAndWorkers) {
