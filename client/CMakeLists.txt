@@ -5,6 +5,7 @@ add_library(mspddp_client_lib STATIC
   output.cc
   rpc.cc
   svg_plot.cc
+  tls.cc
 )
 target_include_directories(mspddp_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mspddp_client_lib PUBLIC

@@ -59,6 +59,15 @@ absl::StatusOr<uint32_t> ParseUint32(const std::string& flag, const std::string&
   return static_cast<uint32_t>(value);
 }
 
+// --tls-* flag name -> the ClientTls field it sets; nullptr for any other name.
+std::string* TlsField(const std::string& name, ClientTls* tls) {
+  if (name == "tls-ca") return &tls->ca_file;
+  if (name == "tls-cert") return &tls->cert_file;
+  if (name == "tls-key") return &tls->key_file;
+  if (name == "tls-server-name") return &tls->server_name;
+  return nullptr;
+}
+
 absl::StatusOr<ProgressMode> ParseProgressMode(const std::string& text) {
   if (text == "auto") return ProgressMode::kAuto;
   if (text == "line") return ProgressMode::kLine;
@@ -96,7 +105,8 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "compare-paper") return boolean(&out->compare_paper);
   if (name == "mission" || name == "server" || name == "output" || name == "csv" || name == "svg" ||
       name == "deadline" || name == "algorithm" || name == "progress" || name == "progress-every" ||
-      name == "request-id" || name == "service" || OverridableField(name) != nullptr) {
+      name == "request-id" || name == "service" || TlsField(name, &out->tls) != nullptr ||
+      OverridableField(name) != nullptr) {
     v = value();
     if (!v.ok()) return v.status();
   } else {
@@ -109,6 +119,7 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "svg") out->svg_path = *v;
   if (name == "request-id") out->request_id = *v;
   if (name == "service") out->health_service = *v;
+  if (std::string* tls_field = TlsField(name, &out->tls)) *tls_field = *v;
   if (name == "algorithm") {
     if (*v != "mspddp" && *v != "msddp") {
       return absl::InvalidArgumentError(
@@ -141,6 +152,9 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
 absl::Status CheckCommandArgs(const CliArgs& args) {
   if (args.command == "plan" || args.command == "demo") {
     if (args.mission_path.empty()) return absl::InvalidArgumentError("--mission FILE is required");
+  }
+  if (args.embedded && args.tls.enabled()) {
+    return absl::InvalidArgumentError("--tls-*: not used with --embedded (no network)");
   }
   if (args.command == "demo" && args.algorithm.has_value()) {
     return absl::InvalidArgumentError("--algorithm: demo runs both algorithms; use plan instead");
@@ -216,6 +230,10 @@ std::string UsageText() {
       "  --server TARGET       gRPC target, default localhost:50051; dns:///host:port balances\n"
       "                        calls over every address with round_robin\n"
       "  --embedded            run the planner service in-process (no server needed)\n"
+      "  --tls-ca FILE         use TLS; the server's certificate must chain to this PEM CA\n"
+      "                        (without it, but with another --tls-* flag: the system's roots)\n"
+      "  --tls-cert FILE --tls-key FILE   client certificate for mutual TLS\n"
+      "  --tls-server-name NAME   name the server's certificate must carry, if not the host\n"
       "  --output FILE         PlanResult as protobuf JSON (proto field names)\n"
       "  --csv FILE            trajectory as CSV\n"
       "  --svg FILE            plot: path, heading over time, segment durations per iteration\n"

@@ -10,6 +10,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/types/optional.h"
+#include "client/tls.h"
 #include "mspddp/planner/v1/planner.pb.h"
 
 namespace mspddp::client {
@@ -31,6 +32,7 @@ struct CliArgs {
   absl::optional<uint32_t> progress_every;
   absl::optional<std::string> request_id;
   std::string health_service;
+  ClientTls tls;  // --tls-ca, --tls-cert, --tls-key, --tls-server-name
   // SolverOptions field name -> text value, applied by ApplyOverrides.
   std::vector<std::pair<std::string, std::string>> option_overrides;
 };

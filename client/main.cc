@@ -69,7 +69,9 @@ struct Connection {
 absl::Status Connect(const CliArgs& args, Connection* connection) {
   if (!args.embedded) {
     connection->target = args.server;
-    connection->channel = MakeChannel(args.server);
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = MakeChannel(args.server, args.tls);
+    if (!channel.ok()) return channel.status();
+    connection->channel = std::move(*channel);
     return absl::OkStatus();
   }
   // The service's per-call log lines would interleave with the client's own output.
@@ -238,6 +240,8 @@ int Main(int argc, char** argv) {
   }
   Connection connection;
   if (absl::Status s = Connect(*args, &connection); !s.ok()) {
+    // Remote: only the TLS files can fail here, a usage error.
+    if (!args->embedded) return Fail(kExitUsage, std::string(s.message()));
     return Fail(kExitRpcError, absl::StrCat("cannot start the embedded planner: ", s.message()));
   }
   if (args->command == "plan") return RunPlanCommand(*args, connection, request);

@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/types/optional.h"
+#include "client/tls.h"
 #include "mspddp/planner/v1/planner.pb.h"
 
 namespace mspddp::client {
@@ -19,6 +20,9 @@ namespace mspddp::client {
 // Every target gets the round_robin policy: with dns:/// or ipv4:a,b,c targets the calls spread
 // over all addresses; with a single address it behaves like pick_first.
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& target);
+// The same over TLS when tls.enabled(); InvalidArgument naming the flag for bad TLS files.
+absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const std::string& target,
+                                                           const ClientTls& tls);
 
 struct PlanRun {
   planner::v1::PlanResult result;

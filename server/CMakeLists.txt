@@ -8,6 +8,7 @@ add_library(mspddp_service
   worker_pool.cc
   planner_service.cc
   planner_server.cc
+  tls.cc
 )
 target_include_directories(mspddp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_service PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")

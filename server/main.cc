@@ -19,6 +19,14 @@ ABSL_FLAG(int, workers, 0, "solver threads; 0 = number of cores");
 ABSL_FLAG(int, max_queue, 64, "calls waiting for a worker before RESOURCE_EXHAUSTED");
 ABSL_FLAG(int, max_waypoints, 1000, "largest number of waypoints accepted");
 ABSL_FLAG(int, max_steps, 100000, "largest steps_per_segment accepted");
+ABSL_FLAG(int, max_total_steps, 2000000,
+          "largest steps_per_segment x segments accepted (bounds one solve's memory)");
+ABSL_FLAG(int, max_request_bytes, 1 << 20,
+          "largest request message accepted; larger ones end RESOURCE_EXHAUSTED unread");
+ABSL_FLAG(std::string, tls_cert, "", "PEM server certificate chain; enables TLS (with --tls-key)");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
+ABSL_FLAG(std::string, tls_client_ca, "",
+          "PEM CA for client certificates: mutual TLS, clients without a valid one are refused");
 ABSL_FLAG(double, grace, 10.0, "seconds in-flight calls get to finish on shutdown");
 ABSL_FLAG(int, progress_every, 1, "default progress interval in iterations");
 ABSL_FLAG(std::string, instance_id, "", "instance id reported by GetServerInfo; empty = generated");
@@ -66,6 +74,11 @@ int main(int argc, char** argv) {
   config.max_queue = absl::GetFlag(FLAGS_max_queue);
   config.max_waypoints = absl::GetFlag(FLAGS_max_waypoints);
   config.max_steps = absl::GetFlag(FLAGS_max_steps);
+  config.max_total_steps = absl::GetFlag(FLAGS_max_total_steps);
+  config.max_request_bytes = absl::GetFlag(FLAGS_max_request_bytes);
+  config.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
+  config.tls_key_file = absl::GetFlag(FLAGS_tls_key);
+  config.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
   config.grace_s = absl::GetFlag(FLAGS_grace);
   config.default_progress_every = absl::GetFlag(FLAGS_progress_every);
   config.instance_id = absl::GetFlag(FLAGS_instance_id);

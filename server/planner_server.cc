@@ -13,6 +13,7 @@
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
 #include "server/planner_service.h"
+#include "server/tls.h"
 #include "server/worker_pool.h"
 #include "spdlog/spdlog.h"
 
@@ -35,6 +36,11 @@ absl::Status CheckConfig(const ServerConfig& c) {
   if (c.max_queue < 0) return absl::InvalidArgumentError("max_queue must be >= 0");
   if (c.max_waypoints < 0) return absl::InvalidArgumentError("max_waypoints must be >= 0");
   if (c.max_steps < 1) return absl::InvalidArgumentError("max_steps must be >= 1");
+  if (c.max_total_steps < 1) return absl::InvalidArgumentError("max_total_steps must be >= 1");
+  // gRPC needs some room for the request's framing; 0 or less would refuse every call.
+  if (c.max_request_bytes < 1024) {
+    return absl::InvalidArgumentError("max_request_bytes must be >= 1024");
+  }
   if (c.default_progress_every < 1) {
     return absl::InvalidArgumentError("default_progress_every must be >= 1");
   }
@@ -52,6 +58,9 @@ absl::Status CheckConfig(const ServerConfig& c) {
 
 absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const ServerConfig& config) {
   if (absl::Status status = CheckConfig(config); !status.ok()) return status;
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials({config.tls_cert_file, config.tls_key_file, config.tls_client_ca_file});
+  if (!credentials.ok()) return credentials.status();
   std::unique_ptr<PlannerServer> self(new PlannerServer());
   self->config_ = config;
   self->instance_id_ = config.instance_id.empty() ? GeneratedInstanceId() : config.instance_id;
@@ -63,6 +72,7 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   ServiceOptions options;
   options.limits.max_waypoints = config.max_waypoints;
   options.limits.max_steps_per_segment = config.max_steps;
+  options.limits.max_total_steps = config.max_total_steps;
   options.default_progress_every = config.default_progress_every;
   options.version = MSPDDP_VERSION;
   options.instance_id = self->instance_id_;
@@ -74,6 +84,8 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   // gRPC sets SO_REUSEPORT by default: a second server on a taken port would then start and
   // silently share the traffic. Make binding a taken port an error instead.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Bounds what one request can make the server buffer before validation sees it.
+  builder.SetMaxReceiveMessageSize(config.max_request_bytes);
   if (config.max_connection_age_s > 0) {
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
                                static_cast<int>(config.max_connection_age_s * 1000));
@@ -81,8 +93,7 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
                                static_cast<int>(config.max_connection_age_grace_s * 1000));
   }
   if (!config.listen_address.empty()) {
-    builder.AddListeningPort(config.listen_address, grpc::InsecureServerCredentials(),
-                             &self->port_);
+    builder.AddListeningPort(config.listen_address, *credentials, &self->port_);
   }
   builder.RegisterService(self->service_.get());
   self->server_ = builder.BuildAndStart();

@@ -19,6 +19,10 @@ struct ServerConfig {
   int max_queue = 64;
   int max_waypoints = 1000;
   int max_steps = 100000;  // per segment
+  // steps_per_segment x segments: bounds one solve's memory (roughly 1 KiB per step; measured
+  // in docs/security.md), whatever the split between waypoints and steps.
+  int max_total_steps = 2000000;
+  int max_request_bytes = 1 << 20;  // larger requests end RESOURCE_EXHAUSTED before parsing
   int default_progress_every = 1;
   double grace_s = 10;      // drain time on shutdown
   std::string instance_id;  // "" = generated (hostname + random)
@@ -26,7 +30,11 @@ struct ServerConfig {
   // over replicas; calls in flight get max_connection_age_grace_s more to finish.
   double max_connection_age_s = 0;
   double max_connection_age_grace_s = 600;
-  // TLS fields may be added later (tls_cert_file, tls_key_file, tls_client_ca_file).
+  // PEM files; all empty = plaintext (loopback and trusted networks only, see docs/security.md).
+  // A client CA makes it mutual TLS: clients without a certificate it signed are refused.
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  std::string tls_client_ca_file;
 };
 
 class PlannerService;

@@ -107,6 +107,16 @@ void CheckOptions(const pb::PlanRequest& request, const RequestLimits& limits, V
   } else if (steps > static_cast<uint32_t>(limits.max_steps_per_segment)) {
     v->Add("options.steps_per_segment",
            absl::StrCat(steps, " exceeds this server's limit of ", limits.max_steps_per_segment));
+  } else if (request.waypoints_size() <= limits.max_waypoints) {
+    // The solver's memory grows with the steps of all segments together.
+    const int64_t segments = int64_t{request.waypoints_size()} + 1;
+    const int64_t total = int64_t{steps} * segments;
+    if (total > limits.max_total_steps) {
+      v->Add("options.steps_per_segment",
+             absl::StrCat(steps, " steps x ", segments, " segments = ", total,
+                          " steps exceeds this server's limit of ", limits.max_total_steps,
+                          " in total"));
+    }
   }
   if (o.has_max_iterations() && o.max_iterations() == 0) {
     v->Add("options.max_iterations", "must be > 0");

@@ -14,6 +14,7 @@ namespace mspddp::server {
 struct RequestLimits {
   int max_waypoints = 1000;
   int max_steps_per_segment = 100000;
+  int max_total_steps = 2000000;  // steps_per_segment x (waypoints + 1)
   int max_request_id_chars = 128;
 };
 
