@@ -484,7 +484,9 @@ absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   SetOptions(options, *app->Options());
-  if (Ipopt::ApplicationReturnStatus init = app->Initialize(); init != Ipopt::Solve_Succeeded) {
+  // No options file: a stray ./ipopt.opt must not change what is measured.
+  if (Ipopt::ApplicationReturnStatus init = app->Initialize(std::string());
+      init != Ipopt::Solve_Succeeded) {
     return absl::InternalError(absl::StrCat("Ipopt Initialize failed: ", StatusName(init)));
   }
   Ipopt::SmartPtr<TranscriptionTnlp> tnlp = new TranscriptionTnlp(&*nlp);
