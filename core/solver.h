@@ -40,6 +40,10 @@ struct SolveOptions {
   // same optima in fewer iterations on the paper's scenarios (measured), so it is the default.
   double line_search_factor = 0.5;
   int max_line_search_trials = 10;  // then the regularisation is raised instead
+  // A step is accepted when the merit decreases (eq. 19) by at least this fraction of the
+  // decrease the backward pass predicts (Armijo). 0 is the paper's bare condition; 0.1 avoids
+  // long steps into poor local optima (measured: 100 waypoints in 32 iterations instead of 53).
+  double sufficient_decrease = 0.1;
   // The regularisation is lowered only after a step at least this long (crocoddyl's rule), so
   // that it does not oscillate between a rejected and an accepted iteration.
   double regularization_decrease_min_step = 0.5;

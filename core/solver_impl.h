@@ -60,22 +60,38 @@ class SolverWorkspace {
 
   void Resize(const Problem<Model>& problem);
   void InitialIterate(const Problem<Model>& problem, Iterate<Model>* it) const;
-  bool BackwardPass(const Problem<Model>& problem, bool second_order);
+  enum class BlockStatus { kActive, kConverged, kFailed };
+  // A block of segments coupled through their shooting states, solved as its own subproblem with
+  // its own regularisation (rho_mu, rho_nu) and step size; see InitBlocks.
+  struct Block {
+    int first = 0;
+    int end = 0;  // one past its last segment
+    double regularization = 0.0;
+    double duration_regularization = 0.0;
+    BlockStatus status = BlockStatus::kActive;
+    const char* note = nullptr;  // why it failed
+  };
+
+  void InitBlocks(const Problem<Model>& problem, const SolveOptions& options);
+  bool StepBlock(const Problem<Model>& problem, const SolveOptions& options, Block* block,
+                 double* alpha);
+  bool BackwardBlock(const Problem<Model>& problem, const Block& block, bool second_order);
+  bool TryStep(const Problem<Model>& problem, const Block& block, double alpha, bool allow_equal);
+  double BlockMerit(const Block& block, const Iterate<Model>& it) const;
+  double BlockStepNorm(const Problem<Model>& problem, const Block& block) const;
+  bool RaiseRegularization(const SolveOptions& options, Block* block) const;
+  SolveStatus BlocksStatus(const Problem<Model>& problem, std::string* message) const;
   void BackwardSegment(const Problem<Model>& problem, bool second_order, int j, State* s,
                        StateMatrix* S, StateRow* M, double* g, double* G);
   bool SolveDuration(const Problem<Model>& problem, int j, const State& s, const StateMatrix& S,
                      const StateRow& M, double g, double G);
   void RolloutSegment(const Problem<Model>& problem, int j, double alpha,
                       Iterate<Model>* out) const;
-  void ForwardPass(const Problem<Model>& problem, double alpha, Iterate<Model>* out) const;
   void CopySegment(const Problem<Model>& problem, int j, const Iterate<Model>& from,
                    Iterate<Model>* to) const;
-  double LineSearch(const Problem<Model>& problem, const SolveOptions& options,
-                    bool* every_segment);
   void EvaluateSegment(const Problem<Model>& problem, int j, Iterate<Model>* it) const;
   void Summarize(Iterate<Model>* it) const;
   void Evaluate(const Problem<Model>& problem, Iterate<Model>* it) const;
-  double StepNorm() const;
   void RaiseMeritWeight(const Problem<Model>& problem);
   void FillResult(const Problem<Model>& problem, Result<Model>* result) const;
 
@@ -94,9 +110,14 @@ class SolverWorkspace {
   int iteration_offset_ = 0;  // iterations of earlier attempts, so progress keeps counting up
   Result<Model> retry_result_;
   double merit_weight_ = 0.0;
-  double regularization_ = 0.0;           // rho_mu, adapted
-  double duration_regularization_ = 0.0;  // rho_nu, adapted alongside
-  double expected_decrease_ = 0.0;
+  double sufficient_decrease_ = 0.0;
+  std::vector<Block> blocks_;
+  double regularization_ = 0.0;           // rho_mu of the block in the backward pass
+  double duration_regularization_ = 0.0;  // rho_nu of the block in the backward pass
+  // The backward pass's predicted merit change for step size alpha:
+  // alpha * expected_linear_ + alpha^2 * expected_quadratic_ (negative: a decrease).
+  double expected_linear_ = 0.0;
+  double expected_quadratic_ = 0.0;
 };
 
 template <class Model>
@@ -209,20 +230,24 @@ void SolverWorkspace<Model>::Evaluate(const Problem<Model>& problem, Iterate<Mod
   Summarize(it);
 }
 
-// Eqs. 12-16 over every segment, last to first, with the duration theta_j as the segment's
+// Eqs. 12-16 over a block's segments, last to first, with the duration theta_j as the segment's
 // parameter (Remark 1). False when a factorisation fails (the caller raises the regularisation).
 template <class Model>
-bool SolverWorkspace<Model>::BackwardPass(const Problem<Model>& problem, bool second_order) {
+bool SolverWorkspace<Model>::BackwardBlock(const Problem<Model>& problem, const Block& block,
+                                           bool second_order) {
   const bool continuous = problem.shooting == ShootingMode::kContinuous;
-  expected_decrease_ = 0.0;
-  for (int j = static_cast<int>(problem.segments.size()) - 1; j >= 0; --j) {
+  regularization_ = block.regularization;
+  duration_regularization_ = block.duration_regularization;
+  expected_linear_ = 0.0;
+  expected_quadratic_ = 0.0;
+  for (int j = block.end - 1; j >= block.first; --j) {
     const Segment<Model>& segment = problem.segments[j];
     // Terminal expansion at the segment's end: its waypoint penalty, and in the continuous mode
     // the next segment's value reached through the gap d (delta s = delta x_end + d).
     const State& e = current_.end_defects[j];
     State s = segment.endpoint_weight.cwiseProduct(e);
     StateMatrix S = segment.endpoint_weight.asDiagonal();
-    if (continuous && j + 1 < static_cast<int>(problem.segments.size())) {
+    if (continuous && j + 1 < block.end) {
       const NodeValue& next = node_value_[j + 1];
       s += next.s + next.S * current_.gaps[j + 1];
       S += next.S;
@@ -314,7 +339,8 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
     k_[ku] = kff;
     K_[ku] = K;
     K_theta_[ku] = Ktheta;
-    expected_decrease_ += kff.dot(Qu) + 0.5 * kff.dot(Quu * kff);
+    expected_linear_ += kff.dot(Qu);
+    expected_quadratic_ += 0.5 * kff.dot(Quu * kff);
 
     // Value update, exact for a clamped (non-stationary) feedforward.
     const Gain QuuK = Quu * K;
@@ -355,7 +381,8 @@ bool SolverWorkspace<Model>::SolveDuration(const Problem<Model>& problem, int j,
     } else {
       K_theta = -M / G_reg;
     }
-    expected_decrease_ += k_theta * g + 0.5 * G * k_theta * k_theta;
+    expected_linear_ += k_theta * g;
+    expected_quadratic_ += 0.5 * G * k_theta * k_theta;
   }
   node_k_theta_[j] = k_theta;
   node_K_theta_[j] = K_theta;
@@ -402,15 +429,6 @@ void SolverWorkspace<Model>::RolloutSegment(const Problem<Model>& problem, int j
   EvaluateSegment(problem, j, out);
 }
 
-template <class Model>
-void SolverWorkspace<Model>::ForwardPass(const Problem<Model>& problem, double alpha,
-                                         Iterate<Model>* out) const {
-  for (int j = 0; j < static_cast<int>(problem.segments.size()); ++j) {
-    RolloutSegment(problem, j, alpha, out);
-  }
-  Summarize(out);
-}
-
 // Copies segment j of `from` into `to` (the segment keeps its current iterate).
 template <class Model>
 void SolverWorkspace<Model>::CopySegment(const Problem<Model>& problem, int j,
@@ -426,44 +444,36 @@ void SolverWorkspace<Model>::CopySegment(const Problem<Model>& problem, int j,
   to->segment_costs[j] = from.segment_costs[j];
 }
 
-// Line search on the merit (eqs. 18-19). In the paper's pinned mode the segments are independent,
-// so each takes its own step size: one hard segment does not hold the others back. Returns the
-// smallest accepted step size (0 when nothing decreased) and whether every segment decreased.
+// The merit (eq. 18) of one block of an iterate: its segments' costs and its inner gaps.
 template <class Model>
-double SolverWorkspace<Model>::LineSearch(const Problem<Model>& problem,
-                                          const SolveOptions& options, bool* every_segment) {
-  *every_segment = true;
-  if (problem.shooting == ShootingMode::kContinuous) {
-    double alpha = 1.0;
-    for (int trial = 0; trial < options.max_line_search_trials; ++trial) {
-      ForwardPass(problem, alpha, &trial_);
-      if (std::isfinite(trial_.merit) && trial_.merit < current_.merit) return alpha;  // eq. 19
-      alpha *= options.line_search_factor;
-    }
-    *every_segment = false;
-    return 0.0;
+double SolverWorkspace<Model>::BlockMerit(const Block& block, const Iterate<Model>& it) const {
+  double merit = 0.0;
+  for (int j = block.first; j < block.end; ++j) {
+    merit += it.segment_costs[j];
+    if (j > block.first) merit += merit_weight_ * it.gaps[j].template lpNorm<1>();
   }
-  double smallest = 1.0;
-  bool any = false;
-  for (int j = 0; j < static_cast<int>(problem.segments.size()); ++j) {
-    double alpha = 1.0;
-    bool accepted = false;
-    for (int trial = 0; trial < options.max_line_search_trials && !accepted; ++trial) {
-      RolloutSegment(problem, j, alpha, &trial_);
-      accepted = std::isfinite(trial_.segment_costs[j]) &&
-                 trial_.segment_costs[j] < current_.segment_costs[j];
-      if (!accepted) alpha *= options.line_search_factor;
-    }
-    if (accepted) {
-      smallest = std::min(smallest, alpha);
-      any = true;
-    } else {
-      CopySegment(problem, j, current_, &trial_);
-      *every_segment = false;
-    }
+  return merit;
+}
+
+// Rolls the block out with step size alpha into trial_; keeps it (copies it into current_) when
+// the block's merit decreases (eq. 19) by at least options.sufficient_decrease of the predicted
+// decrease, or does not rise if `allow_equal`.
+template <class Model>
+bool SolverWorkspace<Model>::TryStep(const Problem<Model>& problem, const Block& block,
+                                     double alpha, bool allow_equal) {
+  for (int j = block.first; j < block.end; ++j) RolloutSegment(problem, j, alpha, &trial_);
+  const double merit = BlockMerit(block, trial_), before = BlockMerit(block, current_);
+  if (!std::isfinite(merit) || merit > before || (merit == before && !allow_equal)) return false;
+  // Closing a fraction alpha of the gaps lowers the l1 term by alpha * mu * |gaps|.
+  double gaps = 0.0;
+  for (int j = block.first + 1; j < block.end; ++j) gaps += current_.gaps[j].template lpNorm<1>();
+  const double expected =
+      alpha * (expected_linear_ - merit_weight_ * gaps) + alpha * alpha * expected_quadratic_;
+  if (!allow_equal && expected < 0.0 && merit - before > sufficient_decrease_ * expected) {
+    return false;
   }
-  Summarize(&trial_);
-  return any ? smallest : 0.0;
+  for (int j = block.first; j < block.end; ++j) CopySegment(problem, j, trial_, &current_);
+  return true;
 }
 
 // The l1 merit is an exact penalty only while its weight exceeds the multipliers of the gap
@@ -482,16 +492,99 @@ void SolverWorkspace<Model>::RaiseMeritWeight(const Problem<Model>& problem) {
   }
 }
 
-// The size of the full step the backward pass proposes: the stopping measure.
+// The size of the full step the backward pass proposes for a block: the stopping measure.
 template <class Model>
-double SolverWorkspace<Model>::StepNorm() const {
+double SolverWorkspace<Model>::BlockStepNorm(const Problem<Model>& problem,
+                                             const Block& block) const {
   double norm = 0.0;
-  for (const Control& k : k_) norm = std::max(norm, k.template lpNorm<Eigen::Infinity>());
-  for (double k_theta : node_k_theta_) norm = std::max(norm, std::abs(k_theta));
-  for (const State& gap : current_.gaps) {
-    norm = std::max(norm, gap.template lpNorm<Eigen::Infinity>());
+  for (int j = block.first; j < block.end; ++j) {
+    for (int k = 0; k < problem.segments[j].steps; ++k) {
+      norm = std::max(norm, k_[control_offset_[j] + k].template lpNorm<Eigen::Infinity>());
+    }
+    norm = std::max(norm, std::abs(node_k_theta_[j]));
+    if (j > block.first) norm = std::max(norm, current_.gaps[j].template lpNorm<Eigen::Infinity>());
   }
   return norm;
+}
+
+template <class Model>
+bool SolverWorkspace<Model>::RaiseRegularization(const SolveOptions& options, Block* block) const {
+  block->regularization =
+      std::max(block->regularization * options.regularization_factor, options.min_regularization);
+  block->duration_regularization = std::max(
+      block->duration_regularization * options.regularization_factor, options.min_regularization);
+  if (block->regularization <= options.max_regularization) return true;
+  block->status = BlockStatus::kFailed;
+  return false;
+}
+
+// One MSPDDP iteration on a block: backward pass (Gauss-Newton where full DDP is indefinite), the
+// stopping test, then the line search (eqs. 18-19). True when the block took a step.
+template <class Model>
+bool SolverWorkspace<Model>::StepBlock(const Problem<Model>& problem, const SolveOptions& options,
+                                       Block* block, double* alpha) {
+  const bool second_order = options.second_order;
+  bool backward_ok = BackwardBlock(problem, *block, second_order);
+  if (!backward_ok && second_order && options.gauss_newton_fallback) {
+    // Far from a minimum the dynamics' curvature can make the full-DDP Hessian indefinite: take a
+    // Gauss-Newton step now, and try full DDP again next time with more regularisation.
+    RaiseRegularization(options, block);
+    backward_ok = block->status == BlockStatus::kActive &&
+                  BackwardBlock(problem, *block, /*second_order=*/false);
+  }
+  if (!backward_ok) {
+    if (RaiseRegularization(options, block)) return false;
+    block->note = "regularisation limit reached: the Hessian is not positive definite";
+    return false;
+  }
+  RaiseMeritWeight(problem);
+  if (BlockStepNorm(problem, *block) < options.tolerance) {
+    // Within the tolerance of a minimiser: one last full (Newton) step, not counted as an
+    // iteration, makes the answer accurate well past the tolerance where it lowers the merit.
+    TryStep(problem, *block, 1.0, /*allow_equal=*/true);
+    block->status = BlockStatus::kConverged;
+    return false;
+  }
+  *alpha = 1.0;
+  for (int trial = 0; trial < options.max_line_search_trials; ++trial) {
+    if (TryStep(problem, *block, *alpha, /*allow_equal=*/false)) {
+      if (*alpha >= options.regularization_decrease_min_step) {
+        block->regularization = std::max(block->regularization / options.regularization_factor,
+                                         options.min_regularization);
+        block->duration_regularization =
+            std::max(block->duration_regularization / options.regularization_factor,
+                     options.min_regularization);
+      }
+      return true;
+    }
+    *alpha *= options.line_search_factor;
+  }
+  if (std::abs(expected_linear_ + expected_quadratic_) <
+      1e-13 * (1.0 + std::abs(BlockMerit(*block, current_)))) {
+    block->status = BlockStatus::kConverged;  // no decrease left to find at this precision
+  } else if (!RaiseRegularization(options, block)) {
+    block->note = "line search found no decrease of the merit function";
+  }
+  return false;
+}
+
+// The independent subproblems: each segment alone in the pinned mode (its start is fixed), all of
+// them together in the continuous mode (coupled through the shooting states).
+template <class Model>
+void SolverWorkspace<Model>::InitBlocks(const Problem<Model>& problem,
+                                        const SolveOptions& options) {
+  const int segments = static_cast<int>(problem.segments.size());
+  const bool continuous = problem.shooting == ShootingMode::kContinuous;
+  blocks_.resize(continuous ? 1 : segments);
+  for (size_t b = 0; b < blocks_.size(); ++b) {
+    Block& block = blocks_[b];
+    block.first = continuous ? 0 : static_cast<int>(b);
+    block.end = continuous ? segments : static_cast<int>(b) + 1;
+    block.regularization = options.state_regularization;
+    block.duration_regularization = options.duration_regularization;
+    block.status = BlockStatus::kActive;
+    block.note = nullptr;
+  }
 }
 
 // Solves, and when the optimum found misses a target by more than options.retry_defect (a local
@@ -547,22 +640,15 @@ void SolverWorkspace<Model>::SolveOnce(const Problem<Model>& problem, const Solv
   const auto elapsed_ms = [&] { return ElapsedMs(); };
   model_ = &problem.model;
   merit_weight_ = options.merit_weight;
-  regularization_ = options.state_regularization;
-  duration_regularization_ = options.duration_regularization;
+  sufficient_decrease_ = options.sufficient_decrease;
   Resize(problem);
   InitialIterate(problem, &current_);
+  InitBlocks(problem, options);
 
-  const auto raise_regularization = [&] {
-    regularization_ =
-        std::max(regularization_ * options.regularization_factor, options.min_regularization);
-    duration_regularization_ = std::max(duration_regularization_ * options.regularization_factor,
-                                        options.min_regularization);
-    return regularization_ <= options.max_regularization;
-  };
   SolveStatus status = SolveStatus::kMaxIterations;
   std::string message;
-  int iteration = 0;  // accepted steps
-  int passes = 0;     // backward passes, bounded by max_iterations as well
+  int iteration = 0;  // iterations in which some block took a step
+  int passes = 0;     // including those in which none did, bounded as well
   if (!std::isfinite(current_.merit)) {
     status = SolveStatus::kFailed;
     message = "the initial guess evaluates to a non-finite cost";
@@ -577,59 +663,28 @@ void SolverWorkspace<Model>::SolveOnce(const Problem<Model>& problem, const Solv
       break;
     }
     ++passes;
-    bool backward_ok = BackwardPass(problem, options.second_order);
-    if (!backward_ok && options.second_order && options.gauss_newton_fallback) {
-      // Far from a minimum the dynamics' curvature can make the full-DDP Hessian indefinite: take
-      // a Gauss-Newton step now, and try full DDP again next time with more regularisation.
-      raise_regularization();
-      backward_ok = BackwardPass(problem, /*second_order=*/false);
-    }
-    if (!backward_ok) {
-      if (!raise_regularization()) {
-        status = SolveStatus::kFailed;
-        message = "regularisation limit reached: the Hessian is not positive definite";
+    bool stepped = false, active = false;
+    double smallest_step = 1.0, largest_regularization = 0.0;
+    for (Block& block : blocks_) {
+      if (block.status != BlockStatus::kActive) continue;
+      double alpha = 0.0;
+      if (StepBlock(problem, options, &block, &alpha)) {
+        stepped = true;
+        smallest_step = std::min(smallest_step, alpha);
       }
-      continue;
+      active = active || block.status == BlockStatus::kActive;
+      largest_regularization = std::max(largest_regularization, block.regularization);
     }
-    RaiseMeritWeight(problem);
-    if (StepNorm() < options.tolerance) {
-      // Within the tolerance of a minimiser: one last full (Newton) step, not counted as an
-      // iteration, makes the answer accurate well past the tolerance where it lowers the merit.
-      ForwardPass(problem, 1.0, &trial_);
-      if (std::isfinite(trial_.merit) && trial_.merit <= current_.merit) {
-        std::swap(current_, trial_);
+    Summarize(&current_);
+    if (stepped) {
+      ++iteration;
+      if (options.on_iteration) {
+        options.on_iteration(IterationInfo{
+            iteration_offset_ + iteration, current_.cost, current_.merit, current_.max_defect,
+            current_.durations_s, smallest_step, largest_regularization, elapsed_ms()});
       }
-      status = SolveStatus::kConverged;
-      break;
     }
-    bool every_segment = false;
-    const double alpha = LineSearch(problem, options, &every_segment);
-    if (alpha == 0.0) {
-      // No decrease left to find at this precision: the iterate is a minimiser.
-      if (std::abs(expected_decrease_) < 1e-13 * (1.0 + std::abs(current_.merit))) {
-        status = SolveStatus::kConverged;
-        message = "no further decrease at machine precision";
-      } else if (!raise_regularization()) {
-        status = SolveStatus::kFailed;
-        message = "line search found no decrease of the merit function";
-      }
-      continue;
-    }
-    std::swap(current_, trial_);
-    ++iteration;
-    if (!every_segment) {
-      raise_regularization();
-    } else if (alpha >= options.regularization_decrease_min_step) {
-      regularization_ =
-          std::max(regularization_ / options.regularization_factor, options.min_regularization);
-      duration_regularization_ = std::max(duration_regularization_ / options.regularization_factor,
-                                          options.min_regularization);
-    }
-    if (options.on_iteration) {
-      options.on_iteration(IterationInfo{iteration_offset_ + iteration, current_.cost,
-                                         current_.merit, current_.max_defect, current_.durations_s,
-                                         alpha, regularization_, elapsed_ms()});
-    }
+    if (!active) status = BlocksStatus(problem, &message);
   }
   if (status == SolveStatus::kMaxIterations) {
     message = absl::StrCat("iteration limit ", options.max_iterations, " reached");
@@ -639,6 +694,20 @@ void SolverWorkspace<Model>::SolveOnce(const Problem<Model>& problem, const Solv
   result->iterations = iteration;
   FillResult(problem, result);
   result->solve_time_ms = elapsed_ms();
+}
+
+// Once no block is active: converged, or failed naming the first segment that failed.
+template <class Model>
+SolveStatus SolverWorkspace<Model>::BlocksStatus(const Problem<Model>& problem,
+                                                 std::string* message) const {
+  for (const Block& block : blocks_) {
+    if (block.status != BlockStatus::kFailed) continue;
+    *message = problem.shooting == ShootingMode::kContinuous
+                   ? std::string(block.note)
+                   : absl::StrCat("segment ", block.first, ": ", block.note);
+    return SolveStatus::kFailed;
+  }
+  return SolveStatus::kConverged;
 }
 
 template <class Model>
