@@ -33,3 +33,14 @@ if(benchmark_FOUND)
 else()
   message(STATUS "Google Benchmark not found: bench_solver and bench_peer are not built")
 endif()
+
+# bench_load: gRPC load generator for mspddp-server (wire contract only, like client/); see
+# docs/load.md and scripts/load.sh.
+if(TARGET mspddp_proto)
+  add_executable(bench_load load.cc)
+  target_link_libraries(bench_load PRIVATE mspddp_proto absl::flags absl::flags_parse
+                        absl::flags_usage absl::status absl::statusor absl::strings
+                        absl::str_format)
+else()
+  message(STATUS "gRPC service not built (MSPDDP_BUILD_SERVICE=OFF): bench_load is not built")
+endif()
