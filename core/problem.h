@@ -32,6 +32,9 @@ struct Segment {
   int steps = 180;
   State target = State::Zero();  // pose at the segment's end: its waypoint, or the goal
   State endpoint_weight = State::Constant(20.0);  // diagonal of W in 1/2 e^T W e
+  // lambda in a further lambda^T e: the multiplier of an augmented Lagrangian that makes the
+  // target a hard constraint (core/hard_targets.h); zero in the paper's formulation.
+  State endpoint_multiplier = State::Zero();
   double initial_duration_s = 18.0;
   double min_duration_s = 5.0;
   double max_duration_s = 38.0;

@@ -199,7 +199,8 @@ void SolverWorkspace<Model>::EvaluateSegment(const Problem<Model>& problem, int 
   State& defect = it->end_defects[j];
   defect = model_->Difference(end, segment.target);
   it->segment_costs[j] = 0.5 * running * it->durations_s[j] / segment.steps +
-                         0.5 * defect.dot(segment.endpoint_weight.cwiseProduct(defect));
+                         0.5 * defect.dot(segment.endpoint_weight.cwiseProduct(defect)) +
+                         segment.endpoint_multiplier.dot(defect);
   if (problem.shooting == ShootingMode::kContinuous && j > 0) {
     it->gaps[j] = model_->Difference(it->xs[state_offset_[j] - 1], it->xs[state_offset_[j]]);
   } else {
@@ -245,7 +246,7 @@ bool SolverWorkspace<Model>::BackwardBlock(const Problem<Model>& problem, const 
     // Terminal expansion at the segment's end: its waypoint penalty, and in the continuous mode
     // the next segment's value reached through the gap d (delta s = delta x_end + d).
     const State& e = current_.end_defects[j];
-    State s = segment.endpoint_weight.cwiseProduct(e);
+    State s = segment.endpoint_weight.cwiseProduct(e) + segment.endpoint_multiplier;
     StateMatrix S = segment.endpoint_weight.asDiagonal();
     if (continuous && j + 1 < block.end) {
       const NodeValue& next = node_value_[j + 1];

@@ -1,0 +1,56 @@
+// Hard waypoints by augmented Lagrangian against REPRODUCTION.md's hard-waypoint optimum.
+#include "core/hard_targets.h"
+
+#include <gtest/gtest.h>
+
+#include "core/mission.h"
+
+namespace mspddp {
+namespace {
+
+TEST(HardTargetsTest, Scenario2WithExactWaypointsReachesTheReferenceOptimum) {
+  const Problem<PlanarUav> problem = BuildProblem(PaperScenario2(true)).value();
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  ASSERT_TRUE(SolveWithHardTargets(&solver, problem, {true, true, false}, SolveOptions{},
+                                   HardTargetOptions{}, &result)
+                  .ok());
+  ASSERT_EQ(result.status, SolveStatus::kConverged) << result.message;
+  const double durations_s[] = {15.4991, 16.6337, 16.6590};
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(result.segments[j].duration_s, durations_s[j], 1e-3) << "segment " << j;
+  }
+  EXPECT_LT(result.segments[0].end_defect.lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LT(result.segments[1].end_defect.lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_GT(result.segments[2].end_defect.lpNorm<Eigen::Infinity>(), 1e-4);  // still penalised
+  EXPECT_NEAR(result.cost, 0.229340, 1e-5);
+}
+
+TEST(HardTargetsTest, NeedsOneFlagPerSegment) {
+  const Problem<PlanarUav> problem = BuildProblem(PaperScenario2(true)).value();
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  EXPECT_EQ(
+      SolveWithHardTargets(&solver, problem, {true}, SolveOptions{}, HardTargetOptions{}, &result)
+          .code(),
+      absl::StatusCode::kInvalidArgument);
+}
+
+TEST(HardTargetsTest, UnreachableHardWaypointFailsWithAReason) {
+  Mission mission = PaperScenario2(true);
+  mission.waypoints = {{100.0, 0.0, 0.0}};  // beyond 38 s at 1 m/s
+  mission.goal = {110.0, 0.0, 0.0};
+  const Problem<PlanarUav> problem = BuildProblem(mission).value();
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  HardTargetOptions al;
+  al.max_outer_iterations = 6;
+  ASSERT_TRUE(
+      SolveWithHardTargets(&solver, problem, {true, false}, SolveOptions{}, al, &result).ok());
+  EXPECT_EQ(result.status, SolveStatus::kFailed);
+  EXPECT_NE(result.message.find("hard waypoints"), std::string::npos);
+  EXPECT_TRUE(std::isfinite(result.cost));
+}
+
+}  // namespace
+}  // namespace mspddp
