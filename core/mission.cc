@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/hard_targets.h"
 
 namespace mspddp {
 namespace {
@@ -85,6 +86,18 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
   for (const Pose2D& waypoint : mission.waypoints) add_segment(waypoint);
   add_segment(mission.goal);
   return problem;
+}
+
+absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
+                          Solver<PlanarUav>* solver, Result<PlanarUav>* result) {
+  absl::StatusOr<Problem<PlanarUav>> problem = BuildProblem(mission);
+  if (!problem.ok()) return problem.status();
+  if (!mission.hard_waypoints || mission.waypoints.empty()) {
+    return solver->Solve(*problem, options, result);
+  }
+  std::vector<bool> hard(problem->segments.size(), true);
+  hard.back() = false;  // the goal stays penalised
+  return SolveWithHardTargets(solver, *problem, hard, options, HardTargetOptions{}, result);
 }
 
 Mission PaperScenario2(bool free_durations) {

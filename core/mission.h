@@ -5,6 +5,7 @@
 #include "absl/status/statusor.h"
 #include "core/planar_uav.h"
 #include "core/problem.h"
+#include "core/solver.h"
 
 namespace mspddp {
 
@@ -30,10 +31,17 @@ struct Mission {
   double waypoint_weight = 20.0;  // W = weight * I on each segment's end mismatch
   double control_weight = 1.0;    // R
   ShootingMode shooting = ShootingMode::kPinnedAtWaypoints;
+  // Waypoints as hard constraints (defect 0, by augmented Lagrangian) instead of penalised; the
+  // goal stays penalised.
+  bool hard_waypoints = false;
 };
 
 // InvalidArgument naming the field (e.g. "waypoints[2].x_m") when a number is out of range.
 absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission);
+
+// Builds and solves the mission on `solver`: InvalidArgument as BuildProblem, else the result.
+absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
+                          Solver<PlanarUav>* solver, Result<PlanarUav>* result);
 
 // The paper's scenarios (section 5), as given in ../shared/paper/REPRODUCTION.md.
 Mission PaperScenario2(bool free_durations);

@@ -26,6 +26,22 @@ TEST(HardTargetsTest, Scenario2WithExactWaypointsReachesTheReferenceOptimum) {
   EXPECT_NEAR(result.cost, 0.229340, 1e-5);
 }
 
+TEST(HardTargetsTest, MissionWithHardWaypointsMatchesTheDirectCall) {
+  Mission mission = PaperScenario2(true);
+  mission.hard_waypoints = true;
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  ASSERT_TRUE(SolveMission(mission, SolveOptions{}, &solver, &result).ok());
+  EXPECT_NEAR(result.cost, 0.229340, 1e-5);
+  EXPECT_LT(result.segments[1].end_defect.lpNorm<Eigen::Infinity>(), 1e-6);
+  mission.hard_waypoints = false;
+  ASSERT_TRUE(SolveMission(mission, SolveOptions{}, &solver, &result).ok());
+  EXPECT_NEAR(result.cost, 0.228679, 1e-6);
+  mission.speed_m_s = -1.0;
+  EXPECT_EQ(SolveMission(mission, SolveOptions{}, &solver, &result).code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST(HardTargetsTest, NeedsOneFlagPerSegment) {
   const Problem<PlanarUav> problem = BuildProblem(PaperScenario2(true)).value();
   Solver<PlanarUav> solver;
