@@ -128,6 +128,13 @@ print(f"best throughput: 1 worker {t1:.0f} plans/s (C={c1}), 2 workers {t2:.0f} 
 print(f"2 workers / 1 worker: {t2 / t1:.2f}x   target >= 1.8x: {'met' if t2 / t1 >= 1.8 else 'MISSED'}")
 print(f"p50 - solve (1 worker, C=1): {p50_gap:.3f} ms   target <= 0.5 ms: "
       f"{'met' if p50_gap <= 0.5 else 'MISSED'}")
+# What the 2 cores could give if nothing else ran: server + client CPU per plan (2 workers).
+k2 = (2, c2, "off")
+srv_ms = med(k2, "server_cpu_ms_per_call")
+cli_ms = statistics.median(10 * x["client_cpu_pct"] / x["plans_per_s"] for x in runs[k2])
+print(f"CPU per plan (2 workers, C={c2}): server {srv_ms:.3f} ms + load generator {cli_ms:.3f} ms"
+      f" -> ceiling on 2 otherwise idle cores {2000 / (srv_ms + cli_ms):.0f} plans/s "
+      f"(server alone: {2000 / srv_ms:.0f})")
 for workers in (1, 2):
     on, off = (workers, progress_c, "every 1"), (workers, progress_c, "off")
     loss = 1 - med(on, "plans_per_s") / med(off, "plans_per_s")
