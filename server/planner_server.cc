@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -128,8 +130,24 @@ void PlannerServer::Shutdown() {
     SetServing(false);
     const auto grace = std::chrono::duration_cast<std::chrono::system_clock::duration>(
         std::chrono::duration<double>(config_.grace_s));
-    // Waits for in-flight calls; at the deadline gRPC cancels the rest, which stops their solves.
-    server_->Shutdown(std::chrono::system_clock::now() + grace);
+    const auto deadline = std::chrono::system_clock::now() + grace;
+    // At the deadline the service stops the calls still in flight, which end CANCELLED within an
+    // iteration. gRPC's own cancel, later, is the backstop (e.g. for a client that stopped
+    // reading); clients see that one as UNAVAILABLE.
+    std::mutex mu;
+    std::condition_variable drained_cv;
+    bool drained = false;
+    std::thread at_deadline([&] {
+      std::unique_lock lock(mu);
+      if (!drained_cv.wait_until(lock, deadline, [&] { return drained; })) service_->CancelAll();
+    });
+    server_->Shutdown(deadline + std::chrono::seconds(5));
+    {
+      std::lock_guard lock(mu);
+      drained = true;
+    }
+    drained_cv.notify_all();
+    at_deadline.join();
     pool_->Stop();
     spdlog::info("shut down");
   });

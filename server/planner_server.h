@@ -19,8 +19,8 @@ struct ServerConfig {
   int max_queue = 64;
   int max_waypoints = 1000;
   int max_steps = 100000;  // per segment
-  // steps_per_segment x segments: bounds one solve's memory (roughly 1 KiB per step; measured
-  // in docs/security.md), whatever the split between waypoints and steps.
+  // steps_per_segment x segments: bounds one solve's memory (about 0.3 KiB per step, measured:
+  // docs/security.md), whatever the split between waypoints and steps.
   int max_total_steps = 2000000;
   int max_request_bytes = 1 << 20;  // larger requests end RESOURCE_EXHAUSTED before parsing
   int default_progress_every = 1;

@@ -61,12 +61,16 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
     const uint32_t every = request.progress_every();
     progress_every_ = every > 0 ? static_cast<int>(std::min<uint32_t>(every, 1u << 30))
                                 : std::max(1, service->options().default_progress_every);
+    service_->Register(&cancel_);
     Start(request);
   }
 
   void OnWriteDone(bool ok) override;
   void OnCancel() override { cancel_.store(true); }
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    service_->Unregister(&cancel_);
+    delete this;
+  }
 
  private:
   void Start(const pb::PlanRequest& request);
@@ -159,6 +163,9 @@ void PlanCall::Run(WorkerContext& worker) {
 }
 
 grpc::Status PlanCall::StoppedStatus() const {
+  if (service_->shutting_down()) {
+    return grpc::Status(grpc::StatusCode::CANCELLED, "the server is shutting down");
+  }
   if (deadline_ && Clock::now() >= *deadline_) {
     return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed during the solve");
   }
@@ -262,6 +269,22 @@ PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool)
 
 std::string PlannerService::NextRequestId() {
   return absl::StrCat(options_.instance_id, "-", next_call_.fetch_add(1));
+}
+
+void PlannerService::CancelAll() {
+  shutting_down_.store(true);
+  std::lock_guard lock(calls_mu_);
+  for (std::atomic<bool>* cancel : cancels_) cancel->store(true);
+}
+
+void PlannerService::Register(std::atomic<bool>* cancel) {
+  std::lock_guard lock(calls_mu_);
+  cancels_.insert(cancel);
+}
+
+void PlannerService::Unregister(std::atomic<bool>* cancel) {
+  std::lock_guard lock(calls_mu_);
+  cancels_.erase(cancel);
 }
 
 grpc::ServerWriteReactor<pb::PlanEvent>* PlannerService::PlanTrajectory(

@@ -5,7 +5,9 @@
 // solver (the newest unsent Progress replaces the older one); the result is always delivered.
 
 #include <atomic>
+#include <mutex>
 #include <string>
+#include <unordered_set>
 
 #include "mspddp/planner/v1/planner.grpc.pb.h"
 #include "server/validate.h"
@@ -36,10 +38,21 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
   WorkerPool* pool() const { return pool_; }
   std::string NextRequestId();
 
+  // Stops every call in flight (queued ones when a worker takes them): each ends CANCELLED. For a
+  // shutdown past its grace; gRPC's own cancellation at that point reaches clients as UNAVAILABLE.
+  void CancelAll();
+  bool shutting_down() const { return shutting_down_.load(); }
+  // A call's cancel flag, set by CancelAll while registered.
+  void Register(std::atomic<bool>* cancel);
+  void Unregister(std::atomic<bool>* cancel);
+
  private:
   const ServiceOptions options_;
   WorkerPool* const pool_;
   std::atomic<uint64_t> next_call_{1};
+  std::atomic<bool> shutting_down_{false};
+  std::mutex calls_mu_;
+  std::unordered_set<std::atomic<bool>*> cancels_;
 };
 
 }  // namespace mspddp::server

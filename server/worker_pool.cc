@@ -12,7 +12,10 @@ WorkerPool::~WorkerPool() { Stop(); }
 bool WorkerPool::TrySubmit(Job job) {
   {
     std::lock_guard lock(mu_);
-    if (stopping_ || static_cast<int>(queue_.size()) >= max_queue_) return false;
+    // Jobs that idle workers are about to take are not waiting: without this, calls arriving
+    // together were refused with workers free, and --max-queue=0 refused every call.
+    const int idle = workers_ - running_;
+    if (stopping_ || static_cast<int>(queue_.size()) >= max_queue_ + idle) return false;
     queue_.push_back(std::move(job));
   }
   wake_.notify_one();

@@ -32,7 +32,8 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  // False, without running the job, when the queue is full or the pool is stopping.
+  // False, without running the job, when max_queue jobs already wait for a busy worker or the
+  // pool is stopping.
   bool TrySubmit(Job job);
   // Blocks until every thread has built its solver.
   void WaitReady();

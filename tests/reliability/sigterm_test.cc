@@ -1,0 +1,113 @@
+// SIGTERM on the real mspddp-server binary with calls in flight: every admitted call ends with its
+// result or, once --grace has passed, CANCELLED; none hangs; the process exits 0.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <functional>
+#include <thread>
+#include <vector>
+
+#include "tests/client/client_test_util.h"
+#include "tests/reliability/reliability_util.h"
+#include "tests/server/server_test_util.h"
+
+namespace mspddp::reliability {
+namespace {
+
+using server::testing::CallOutcome;
+using server::testing::LoopbackChannel;
+using server::testing::StreamingCall;
+
+struct Cleanup {
+  std::function<void()> run;
+  ~Cleanup() { run(); }
+};
+
+// The server answers GetServerInfo (bounded: 1000 tries, 20 ms apart).
+bool WaitReachable(pb::TrajectoryPlanner::Stub* stub) {
+  for (int i = 0; i < 1000; ++i) {
+    if (FetchInfo(stub).has_value()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
+  const int port = testing_util::FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  const std::string log = testing_util::UniqueTempPath(".log");
+  // Three workers and one queue slot: two calls that need far longer than the grace, one that
+  // converges well within it (tens of ms here), and a fourth long one queued behind them.
+  const int pid = testing_util::SpawnBackground(
+      {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:" + std::to_string(port), "--workers=3",
+       "--max-queue=1", "--grace=2"},
+      log);
+  ASSERT_GT(pid, 0);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
+  ASSERT_TRUE(WaitReachable(stub.get())) << testing_util::ReadFile(log);
+
+  // Hundreds of iterations of 150 000 steps: about 10 s here, far past the grace.
+  const pb::PlanRequest long_solve = FarWaypointRequest(/*steps=*/50000);
+  pb::PlanRequest converging = server::testing::Scenario2Request();
+  converging.set_progress_every(1);
+  constexpr size_t kConverging = 2;  // calls[2]; the others outlast the grace
+  const std::vector<const pb::PlanRequest*> requests = {&long_solve, &long_solve, &converging,
+                                                        &long_solve};
+  std::vector<std::unique_ptr<StreamingCall>> calls;
+  std::vector<CallOutcome> outcomes(requests.size());
+  std::vector<std::atomic<bool>> done(requests.size());
+  std::vector<std::thread> readers;
+  // On an early return (a failed ASSERT) the server is killed, which ends the calls being read.
+  int live_pid = pid;
+  Cleanup cleanup{[&] {
+    if (live_pid > 0) testing_util::StopProcess(live_pid, SIGKILL, 60);
+    for (std::thread& t : readers) t.join();
+  }};
+  for (size_t i = 0; i < requests.size(); ++i) {
+    calls.push_back(
+        std::make_unique<StreamingCall>(stub.get(), *requests[i], std::chrono::seconds(300)));
+    if (i < 3) {
+      ASSERT_TRUE(calls[i]->WaitForProgress()) << "call " << i << " was not solved";
+    }
+    readers.emplace_back([&, i] {
+      outcomes[i] = calls[i]->Finish();
+      done[i].store(true);
+    });
+  }
+  // The last call is admitted: queued behind the three, or running once the converging one ended.
+  bool admitted = false;
+  for (int i = 0; i < 1000 && !admitted; ++i) {
+    const std::optional<pb::ServerInfo> info = FetchInfo(stub.get());
+    admitted = info && (info->queued_calls() == 1 ||
+                        (done[kConverging].load() && info->running_calls() == 3));
+    if (!admitted) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(admitted);
+
+  const int exit_code = testing_util::StopProcess(pid, SIGTERM, /*timeout_s=*/240);
+  live_pid = -1;  // reaped (or killed at the timeout)
+  for (std::thread& t : readers) t.join();
+  readers.clear();
+  EXPECT_EQ(exit_code, 0) << testing_util::ReadFile(log);
+
+  for (size_t i = 0; i < outcomes.size(); ++i) {
+    const CallOutcome& o = outcomes[i];
+    const bool long_call = i != kConverging;
+    if (long_call) {
+      // Needs far more than the grace: cancelled when it ends.
+      EXPECT_EQ(o.status.error_code(), grpc::StatusCode::CANCELLED)
+          << "call " << i << ": " << o.status.error_message();
+      EXPECT_EQ(o.result(), nullptr);
+    } else {
+      ASSERT_TRUE(o.status.ok()) << o.status.error_message() << "\n" << testing_util::ReadFile(log);
+      ASSERT_NE(o.result(), nullptr);
+      EXPECT_EQ(o.result()->status(), pb::PLAN_STATUS_CONVERGED);
+    }
+  }
+  EXPECT_NE(testing_util::ReadFile(log).find("shut down"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mspddp::reliability
