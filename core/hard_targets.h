@@ -37,17 +37,26 @@ absl::Status SolveWithHardTargets(Solver<Model>* solver, const Problem<Model>& p
     return absl::InvalidArgumentError("hard: need one flag per segment");
   }
   Problem<Model> working = problem;
+  int iterations = 0;
+  // Progress keeps counting up across the outer iterations.
+  SolveOptions inner = options;
+  if (options.on_iteration) {
+    inner.on_iteration = [&](const IterationInfo& info) {
+      IterationInfo shifted = info;
+      shifted.iteration += iterations;
+      options.on_iteration(shifted);
+    };
+  }
   std::vector<State> multipliers(segments, State::Zero());
   double penalty = al.initial_penalty;
   double previous_mismatch = std::numeric_limits<double>::infinity();
-  int iterations = 0;
   for (int outer = 0; outer < al.max_outer_iterations; ++outer) {
     for (int j = 0; j < segments; ++j) {
       if (!hard[j]) continue;
       working.segments[j].endpoint_weight.setConstant(penalty);
       working.segments[j].endpoint_multiplier = multipliers[j];
     }
-    if (absl::Status status = solver->Solve(working, options, result); !status.ok()) return status;
+    if (absl::Status status = solver->Solve(working, inner, result); !status.ok()) return status;
     iterations += result->iterations;
     double mismatch = 0.0;
     for (int j = 0; j < segments; ++j) {

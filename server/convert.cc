@@ -28,6 +28,8 @@ void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
   }
   if (options.has_waypoint_weight()) mission->waypoint_weight = options.waypoint_weight();
   if (options.has_control_weight()) mission->control_weight = options.control_weight();
+  mission->hard_waypoints = options.hard_waypoints();
+  if (options.continuous_path()) mission->shooting = ShootingMode::kContinuous;
 }
 
 }  // namespace

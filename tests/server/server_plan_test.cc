@@ -76,6 +76,46 @@ TEST_F(PlanTest, MsddpKeepsDurationsFixed) {
   EXPECT_NEAR(outcome.result()->cost(), core.cost, 1e-9 * std::abs(core.cost));
 }
 
+TEST_F(PlanTest, HardWaypointsAreReachedExactly) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_options()->set_hard_waypoints(true);
+  request.set_progress_every(1);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  const pb::PlanResult& result = *outcome.result();
+  EXPECT_EQ(result.status(), pb::PLAN_STATUS_CONVERGED) << result.message();
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_LT(std::abs(result.segments(j).end_defect().x_m()), 1e-6);
+    EXPECT_LT(std::abs(result.segments(j).end_defect().heading_rad()), 1e-6);
+  }
+  EXPECT_NEAR(result.cost(), 0.229340, 1e-5);  // REPRODUCTION.md's hard-waypoint optimum
+  EXPECT_NEAR(result.segments(0).duration_s(), 15.4991, 1e-3);
+  uint32_t last_iteration = 0;
+  for (const pb::PlanEvent& event : outcome.events) {
+    if (!event.has_progress()) continue;
+    EXPECT_GT(event.progress().iteration(), last_iteration);
+    last_iteration = event.progress().iteration();
+  }
+}
+
+TEST_F(PlanTest, ContinuousPathHasNoGapAtTheWaypoints) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_options()->set_continuous_path(true);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_CONVERGED);
+  // The pinned mode jumps by the waypoint defect at each waypoint; the continuous one does not.
+  const auto& trajectory = outcome.result()->trajectory();
+  ASSERT_GT(trajectory.size(), 181);
+  const double jump_m = std::hypot(trajectory[180].x_m() - trajectory[179].x_m(),
+                                   trajectory[180].y_m() - trajectory[179].y_m());
+  const double step_m = std::hypot(trajectory[179].x_m() - trajectory[178].x_m(),
+                                   trajectory[179].y_m() - trajectory[178].y_m());
+  EXPECT_NEAR(jump_m, step_m, 1e-6);
+}
+
 TEST_F(PlanTest, ProgressIterationsIncreaseAndResultIsLast) {
   pb::PlanRequest request = Scenario2Request();
   request.set_progress_every(1);
@@ -134,6 +174,7 @@ TEST_F(PlanTest, ServerInfoReportsVersionLimitsAndWorkers) {
   EXPECT_EQ(info.limits().max_waypoints(), 1000u);
   EXPECT_EQ(info.limits().max_steps_per_segment(), 100000u);
   EXPECT_EQ(info.limits().max_queue(), 64u);
+  EXPECT_EQ(info.limits().max_total_steps(), 2000000u);
   EXPECT_FALSE(info.instance_id().empty());
   ASSERT_EQ(info.algorithms_size(), 2);
   EXPECT_EQ(info.algorithms(0), pb::ALGORITHM_MSPDDP);
