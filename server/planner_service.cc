@@ -131,19 +131,13 @@ void PlanCall::Run(WorkerContext& worker) {
     FinishWith(StoppedStatus());
     return;
   }
-  absl::StatusOr<Problem<PlanarUav>> problem = BuildProblem(mission_);
-  if (!problem.ok()) {
-    FinishWith(
-        grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::string(problem.status().message())));
-    return;
-  }
   SolveOptions options = solve_options_;
   options.cancel = &cancel_;
   options.deadline = deadline_;
   options.on_iteration = [this](const IterationInfo& info) {
     if (info.iteration % progress_every_ == 0) PostProgress(info);
   };
-  const absl::Status solved = worker.solver.Solve(*problem, options, &worker.result);
+  const absl::Status solved = SolveMission(mission_, options, &worker.solver, &worker.result);
   if (!solved.ok()) {
     FinishWith(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::string(solved.message())));
     return;
@@ -301,6 +295,7 @@ grpc::ServerUnaryReactor* PlannerService::GetServerInfo(grpc::CallbackServerCont
   info->mutable_limits()->set_max_waypoints(options_.limits.max_waypoints);
   info->mutable_limits()->set_max_steps_per_segment(options_.limits.max_steps_per_segment);
   info->mutable_limits()->set_max_queue(pool_->max_queue());
+  info->mutable_limits()->set_max_total_steps(options_.limits.max_total_steps);
   info->set_workers(pool_->workers());
   info->set_instance_id(options_.instance_id);
   info->set_default_progress_every(options_.default_progress_every);

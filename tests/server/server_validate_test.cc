@@ -63,6 +63,12 @@ const BadCase kBadCases[] = {
     {"too_many_steps",
      [](pb::PlanRequest* r) { r->mutable_options()->set_steps_per_segment(100001); },
      "options.steps_per_segment"},
+    {"too_many_total_steps",
+     [](pb::PlanRequest* r) {
+       r->mutable_options()->set_steps_per_segment(100000);
+       for (int i = 0; i < 20; ++i) *r->add_waypoints() = r->waypoints(0);  // 23 segments
+     },
+     "options.steps_per_segment"},
     {"too_many_waypoints",
      [](pb::PlanRequest* r) {
        for (int i = 0; i < 1000; ++i) *r->add_waypoints() = r->waypoints(0);
