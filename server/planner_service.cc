@@ -14,6 +14,7 @@ namespace {
 
 namespace pb = ::mspddp::planner::v1;
 using Clock = std::chrono::steady_clock;
+constexpr auto kMinProgressInterval = std::chrono::milliseconds(1);  // see PostProgress
 
 double MsSince(Clock::time_point since) {
   return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
@@ -90,6 +91,7 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   const int waypoints_;
   const std::optional<Clock::time_point> deadline_;
   int progress_every_ = 1;
+  Clock::time_point last_progress_;  // of the last progress posted (the epoch: none yet)
   Mission mission_;
   SolveOptions solve_options_;
   const Clock::time_point accepted_ = Clock::now();
@@ -167,6 +169,11 @@ grpc::Status PlanCall::StoppedStatus() const {
 }
 
 void PlanCall::PostProgress(const IterationInfo& info) {
+  // Sampled in time as well: a write costs the solver thread tens of microseconds, as much as a
+  // few iterations of a small plan, and nobody watches progress faster than this.
+  const Clock::time_point now = Clock::now();
+  if (now - last_progress_ < kMinProgressInterval) return;
+  last_progress_ = now;
   pb::PlanEvent event;
   ToProgress(info, event.mutable_progress());
   std::unique_lock lock(mu_);
