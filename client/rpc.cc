@@ -43,10 +43,21 @@ std::vector<std::string> FieldViolations(const grpc::Status& status) {
 
 }  // namespace
 
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& target) {
+namespace {
+
+// Every call balanced over the target's addresses, and results of any size (a long trajectory
+// exceeds gRPC's default 4 MiB receive limit).
+grpc::ChannelArguments BaseChannelArgs() {
   grpc::ChannelArguments args;
   args.SetServiceConfigJSON(R"({"loadBalancingPolicy":"round_robin"})");
-  return grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args);
+  args.SetMaxReceiveMessageSize(-1);
+  return args;
+}
+
+}  // namespace
+
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& target) {
+  return grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), BaseChannelArgs());
 }
 
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const std::string& target,
@@ -54,8 +65,7 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const std::string& ta
   absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
       MakeChannelCredentials(tls);
   if (!credentials.ok()) return credentials.status();
-  grpc::ChannelArguments args;
-  args.SetServiceConfigJSON(R"({"loadBalancingPolicy":"round_robin"})");
+  grpc::ChannelArguments args = BaseChannelArgs();
   ApplyTlsChannelArgs(tls, &args);
   return grpc::CreateCustomChannel(target, *credentials, args);
 }

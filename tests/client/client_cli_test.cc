@@ -268,6 +268,18 @@ TEST_F(ClientCliTest, SolverOptionFlagsOverrideTheMission) {
   EXPECT_LE(result.trajectory_size(), 3 * 91 + 1);
 }
 
+// 3 x 40000 points of 5 doubles: a result well past gRPC's default 4 MiB receive limit.
+TEST_F(ClientCliTest, ResultLargerThanFourMebibytesIsReceived) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--steps-per-segment=40000", "--output", out, "--progress", "none"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
+  EXPECT_EQ(result.trajectory_size(), 3 * 40000 + 1);
+  EXPECT_GT(result.ByteSizeLong(), 4u << 20);
+}
+
 TEST_F(ClientCliTest, ShortDeadlineIsReported) {
   const ProcessResult r = Client({"plan", "--server", Target(), "--mission",
                                   Mission("scenario2_mspddp.json"), "--deadline", "0.001"});
