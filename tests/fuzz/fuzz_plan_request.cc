@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "core/solver.h"
+#include "google/protobuf/stubs/logging.h"
 #include "tests/fuzz/fuzz_common.h"
 
 namespace {
@@ -27,6 +28,13 @@ bool AllFinite(const pb::PlanResult& r) {
 }
 
 }  // namespace
+
+// Protobuf logs every string field with invalid UTF-8; at thousands of inputs a second that is
+// most of the run's time.
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   pb::PlanRequest request;
