@@ -132,7 +132,7 @@ void PlannerServer::Shutdown() {
         std::chrono::duration<double>(config_.grace_s));
     const auto deadline = std::chrono::system_clock::now() + grace;
     // At the deadline the service stops the calls still in flight, which end CANCELLED within an
-    // iteration. gRPC's own cancel, later, is the backstop (e.g. for a client that stopped
+    // iteration. gRPC's own cancel, 15 s later, is the backstop (e.g. for a client that stopped
     // reading); clients see that one as UNAVAILABLE.
     std::mutex mu;
     std::condition_variable drained_cv;
@@ -141,7 +141,7 @@ void PlannerServer::Shutdown() {
       std::unique_lock lock(mu);
       if (!drained_cv.wait_until(lock, deadline, [&] { return drained; })) service_->CancelAll();
     });
-    server_->Shutdown(deadline + std::chrono::seconds(5));
+    server_->Shutdown(deadline + std::chrono::seconds(15));
     {
       std::lock_guard lock(mu);
       drained = true;

@@ -16,13 +16,20 @@
 
 namespace mspddp::fuzz {
 
-// Small limits: the fuzzer explores shapes, not sizes.
-inline server::RequestLimits FuzzLimits() {
-  server::RequestLimits limits;
-  limits.max_waypoints = 6;
-  limits.max_steps_per_segment = 40;
-  limits.max_total_steps = 200;
-  return limits;
+// A validated request made small before it reaches the core: the fuzzer explores shapes, not
+// sizes (the limits themselves are validation's, checked with the server's defaults).
+inline planner::v1::PlanRequest Capped(const planner::v1::PlanRequest& request) {
+  planner::v1::PlanRequest capped = request;
+  constexpr int kMaxWaypoints = 6;
+  if (capped.waypoints_size() > kMaxWaypoints) {
+    capped.mutable_waypoints()->DeleteSubrange(kMaxWaypoints,
+                                               capped.waypoints_size() - kMaxWaypoints);
+  }
+  planner::v1::SolverOptions* options = capped.mutable_options();
+  if (!options->has_steps_per_segment() || options->steps_per_segment() > 20) {
+    options->set_steps_per_segment(20);
+  }
+  return capped;
 }
 
 inline void Require(bool condition, const char* what) {
@@ -31,9 +38,10 @@ inline void Require(bool condition, const char* what) {
   std::abort();
 }
 
-// Validation, and the INVALID_ARGUMENT status it turns into; true when the request passed.
+// Validation with the server's default limits, and the INVALID_ARGUMENT status it turns into;
+// true when the request passed.
 inline bool Validate(const planner::v1::PlanRequest& request) {
-  const google::rpc::BadRequest bad = server::ValidateRequest(request, FuzzLimits());
+  const google::rpc::BadRequest bad = server::ValidateRequest(request, server::RequestLimits());
   if (bad.field_violations_size() == 0) return true;
   const grpc::Status status = server::InvalidArgumentStatus(bad);
   Require(status.error_code() == grpc::StatusCode::INVALID_ARGUMENT, "validation status code");

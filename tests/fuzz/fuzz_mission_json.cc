@@ -51,7 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   mspddp::fuzz::Require(google::protobuf::util::MessageDifferencer::Equivalent(*request, again),
                         "written JSON reads back equal");
   if (!mspddp::fuzz::Validate(*request)) return 0;
-  const mspddp::Mission mission = mspddp::server::ToMission(*request);
+  const mspddp::Mission mission = mspddp::server::ToMission(mspddp::fuzz::Capped(*request));
   mspddp::fuzz::Require(mspddp::BuildProblem(mission).ok(), "a validated mission builds a problem");
   return 0;
 }

@@ -40,6 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   pb::PlanRequest request;
   if (!request.ParseFromArray(data, static_cast<int>(size))) return 0;
   if (!mspddp::fuzz::Validate(request)) return 0;
+  request = mspddp::fuzz::Capped(request);
   const mspddp::Mission mission = mspddp::server::ToMission(request);
   absl::StatusOr<mspddp::Problem<mspddp::PlanarUav>> problem = mspddp::BuildProblem(mission);
   mspddp::fuzz::Require(problem.ok(), "a validated request builds a problem");

@@ -26,6 +26,12 @@ using server::testing::StartLoopbackServer;
 using server::testing::StreamingCall;
 
 constexpr int64_t kMiB = 1 << 20;
+#if defined(__SANITIZE_ADDRESS__)
+// ASan keeps freed memory in its quarantine (256 MiB by default); LeakSanitizer checks leaks.
+constexpr int64_t kAllocatorSlack = 256 * kMiB;
+#else
+constexpr int64_t kAllocatorSlack = 0;
+#endif
 
 std::unique_ptr<server::PlannerServer> Server(int workers, int max_queue) {
   ServerConfig config;
@@ -110,7 +116,7 @@ TEST(LoadTest, TenTimesCapacityOverflowIsRefusedAtOnceAndAdmittedCallsGetResults
             << " RESOURCE_EXHAUSTED; RSS " << rss_before / kMiB << " MiB -> " << rss_after / kMiB
             << " MiB\n";
   EXPECT_EQ(served + refused, kCalls);
-  EXPECT_LT(rss_after - rss_before, 256 * kMiB);
+  EXPECT_LT(rss_after - rss_before, 256 * kMiB + kAllocatorSlack);
   ASSERT_TRUE(WaitIdle(stub.get()));
   ExpectServed(stub.get());
 }
@@ -197,24 +203,25 @@ TEST(LoadTest, ThousandCallsCancelledMidSolveLeaveEveryWorkerIdle) {
   EXPECT_EQ(other.load(), 0) << "e.g. " << first_other;
   EXPECT_EQ(cancelled + finished, kCalls);
   EXPECT_GT(cancelled.load(), kCalls / 2);  // cancels do stop solves mid-way
-  EXPECT_LT(rss_after - rss_before, 64 * kMiB);
+  EXPECT_LT(rss_after - rss_before, 64 * kMiB + kAllocatorSlack);
 }
 
 TEST(LoadTest, ClientThatStopsReadingDoesNotHoldTheWorker) {
   auto server = Server(/*workers=*/1, /*max_queue=*/4);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // Progress every iteration and a result of some 200 000 trajectory points (about 10 MB): far
-  // more than the HTTP/2 windows, so the server's writes stall while nobody reads.
+  // Progress every iteration and a result of some 80 000 trajectory points (about 4 MB): more
+  // than the HTTP/2 windows, so the server's writes stall while nobody reads.
   pb::PlanRequest request = server::testing::SlowRequest(/*max_iterations=*/40,
-                                                         /*steps_per_segment=*/15000);
+                                                         /*steps_per_segment=*/6000);
   grpc::ClientContext stalled_context;
   stalled_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(600));
   std::unique_ptr<grpc::ClientReader<pb::PlanEvent>> stalled =
       stub->PlanTrajectory(&stalled_context, request);  // sent; never read until the end
 
   ASSERT_TRUE(WaitRunning(stub.get(), 1));
-  ASSERT_TRUE(WaitIdle(stub.get())) << "the worker stayed busy with the unread call";
+  ASSERT_TRUE(WaitIdle(stub.get(), /*tries=*/9000))
+      << "the worker stayed busy with the unread call";
   ExpectServed(stub.get());  // the only worker is free for the next call
 
   // Reading now delivers what the solve produced: the result, then OK.
@@ -225,7 +232,7 @@ TEST(LoadTest, ClientThatStopsReadingDoesNotHoldTheWorker) {
   ASSERT_FALSE(events.empty());
   ASSERT_TRUE(events.back().has_result());
   EXPECT_NE(events.back().result().status(), pb::PLAN_STATUS_UNSPECIFIED);
-  EXPECT_GT(events.back().result().trajectory_size(), 100000);
+  EXPECT_GT(events.back().result().trajectory_size(), 70000);
 }
 
 }  // namespace

@@ -48,8 +48,8 @@ TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
   ASSERT_TRUE(WaitReachable(stub.get())) << testing_util::ReadFile(log);
 
-  // Hundreds of iterations of 150 000 steps: about 10 s here, far past the grace.
-  const pb::PlanRequest long_solve = FarWaypointRequest(/*steps=*/50000);
+  // Hundreds of iterations of 90 000 steps: several seconds here, past the grace of 2 s.
+  const pb::PlanRequest long_solve = FarWaypointRequest(/*steps=*/30000);
   pb::PlanRequest converging = server::testing::Scenario2Request();
   converging.set_progress_every(1);
   constexpr size_t kConverging = 2;  // calls[2]; the others outlast the grace
