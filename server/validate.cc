@@ -11,6 +11,9 @@ namespace {
 
 namespace pb = ::mspddp::planner::v1;
 
+constexpr double kMaxCoordinate_m = 1e8;
+constexpr double kMaxHeading_deg = 1e6;
+
 class Violations {
  public:
   explicit Violations(google::rpc::BadRequest* out) : out_(out) {}
@@ -25,6 +28,11 @@ class Violations {
     if (std::isfinite(value)) return true;
     Add(field, absl::StrCat("must be a finite number, got ", value));
     return false;
+  }
+  void Bounded(const std::string& field, double value, double max_abs) {
+    if (Finite(field, value) && std::abs(value) > max_abs) {
+      Add(field, absl::StrCat("must lie in [-", max_abs, ", ", max_abs, "], got ", value));
+    }
   }
   void Positive(const std::string& field, double value) {
     if (Finite(field, value) && value <= 0) Add(field, absl::StrCat("must be > 0, got ", value));
@@ -42,9 +50,11 @@ void CheckPose(const std::string& path, bool present, const pb::Pose2D& pose, Vi
     v->Add(path, "is required");
     return;
   }
-  v->Finite(path + ".x_m", pose.x_m());
-  v->Finite(path + ".y_m", pose.y_m());
-  v->Finite(path + ".heading_deg", pose.heading_deg());
+  // Finite is not enough: coordinates of 1e221 m overflow the solver (found by fuzz_plan_request).
+  // The bounds are far beyond any mission (1e8 m is 2.5 times round the Earth).
+  v->Bounded(path + ".x_m", pose.x_m(), kMaxCoordinate_m);
+  v->Bounded(path + ".y_m", pose.y_m(), kMaxCoordinate_m);
+  v->Bounded(path + ".heading_deg", pose.heading_deg(), kMaxHeading_deg);
 }
 
 void CheckWaypoints(const pb::PlanRequest& request, const RequestLimits& limits, Violations* v) {

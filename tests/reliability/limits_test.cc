@@ -106,6 +106,19 @@ TEST(LimitsTest, TotalStepsCountTheDefaultStepsAndEveryWaypoint) {
   EXPECT_EQ(too_many.field_violations(0).field(), "waypoints");
 }
 
+// Found by fuzz_plan_request (tests/fuzz/regressions): a finite but absurd coordinate (7e221 m)
+// gave a PlanResult with non-finite numbers; such poses are now refused, 1e6 m still served.
+TEST(LimitsTest, AbsurdCoordinatesAndHeadingsAreRefusedNamingTheField) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_waypoints(0)->mutable_pose()->set_y_m(7.2294757342930368e+221);
+  request.mutable_goal()->set_heading_deg(-1e7);
+  request.mutable_start()->set_x_m(1e6);  // large but plausible
+  const google::rpc::BadRequest bad = server::ValidateRequest(request, server::RequestLimits());
+  ASSERT_EQ(bad.field_violations_size(), 2);
+  EXPECT_EQ(bad.field_violations(0).field(), "waypoints[0].pose.y_m");
+  EXPECT_EQ(bad.field_violations(1).field(), "goal.heading_deg");
+}
+
 TEST(LimitsTest, BadLimitsInTheConfigAreRefused) {
   ServerConfig config;
   config.listen_address = "127.0.0.1:0";
