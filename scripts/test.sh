@@ -48,7 +48,9 @@ ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure -j2 --timeout 900
 stage_done asan
 
 # TSan: the service's tests only (threads live there), built alone to save time.
-export TSAN_OPTIONS="suppressions=$PWD/tests/reliability/tsan.supp:halt_on_error=1:second_deadlock_stack=1"
+# ignore_noninstrumented_modules: memcpy/free called from Debian's uninstrumented gRPC and abseil
+# are not checked (their other accesses are invisible to TSan anyway).
+export TSAN_OPTIONS="suppressions=$PWD/tests/reliability/tsan.supp:halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1"
 cmake -S . -B "$TSAN_BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMSPDDP_WERROR=ON \
   -DMSPDDP_SANITIZE=thread -DMSPDDP_BUILD_BENCH=OFF >/dev/null
 tsan_targets=(mspddp-server mspddp-client server_plan_test server_control_test

@@ -56,6 +56,7 @@ TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
   const std::vector<const pb::PlanRequest*> requests = {&long_solve, &long_solve, &converging,
                                                         &long_solve};
   std::vector<std::unique_ptr<StreamingCall>> calls;
+  calls.reserve(requests.size());  // reader threads index it while calls are added (TSan)
   std::vector<CallOutcome> outcomes(requests.size());
   std::vector<std::atomic<bool>> done(requests.size());
   std::vector<std::thread> readers;
