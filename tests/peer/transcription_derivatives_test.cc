@@ -203,7 +203,9 @@ TEST(PeerTranscription, EndDefectWrapsTheHeading) {
 TEST_P(PeerTranscriptionModes, IpoptDerivativeCheckerFindsNoErrors) {
   Problem<PlanarUav> problem = SmallProblem(GetParam());
   for (auto& segment : problem.segments) segment.endpoint_weight *= 1e-3;
-  const std::string journal = ::testing::TempDir() + "peer_derivative_check.txt";
+  // One file per parameter: ctest runs the two instances at once.
+  const std::string journal = ::testing::TempDir() + "peer_derivative_check_" +
+                              std::to_string(static_cast<int>(GetParam())) + ".txt";
   std::remove(journal.c_str());
   IpoptPeerOptions options;
   options.derivative_test = "second-order";
