@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "google/rpc/error_details.pb.h"
@@ -82,6 +83,10 @@ std::string DescribeRpcError(const grpc::Status& status) {
     case grpc::StatusCode::DEADLINE_EXCEEDED:
       return "deadline exceeded: " + status.error_message();
     case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      // gRPC also uses this code for a message over a size limit: say which it is.
+      if (absl::StrContains(status.error_message(), "larger than max")) {
+        return "message too large: " + status.error_message();
+      }
       return "server busy (queue full): " + status.error_message();
     default:
       return absl::StrCat("RPC failed (code ", static_cast<int>(status.error_code()),

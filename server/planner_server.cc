@@ -121,7 +121,10 @@ void PlannerServer::SetServing(bool serving) {
 }
 
 std::shared_ptr<grpc::Channel> PlannerServer::InProcessChannel() {
-  return server_->InProcessChannel(grpc::ChannelArguments());
+  // Results of any size, as over TCP: a long trajectory exceeds gRPC's default 4 MiB.
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(-1);
+  return server_->InProcessChannel(args);
 }
 
 void PlannerServer::Shutdown() {

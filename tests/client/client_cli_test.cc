@@ -280,6 +280,16 @@ TEST_F(ClientCliTest, ResultLargerThanFourMebibytesIsReceived) {
   EXPECT_GT(result.ByteSizeLong(), 4u << 20);
 }
 
+// The in-process channel of --embedded once kept gRPC's 4 MiB receive limit ("server busy").
+TEST_F(ClientCliTest, EmbeddedResultLargerThanFourMebibytesIsReceived) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"),
+              "--steps-per-segment=40000", "--output", out, "--progress", "none"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_GT(ParseJson<PlanResult>(ReadFile(out)).ByteSizeLong(), 4u << 20);
+}
+
 TEST_F(ClientCliTest, ShortDeadlineIsReported) {
   const ProcessResult r = Client({"plan", "--server", Target(), "--mission",
                                   Mission("scenario2_mspddp.json"), "--deadline", "0.001"});

@@ -26,8 +26,9 @@ using server::testing::StartLoopbackServer;
 using server::testing::StreamingCall;
 
 constexpr int64_t kMiB = 1 << 20;
-#if defined(__SANITIZE_ADDRESS__)
-// ASan keeps freed memory in its quarantine (256 MiB by default); LeakSanitizer checks leaks.
+#ifdef MSPDDP_SANITIZED
+// ASan keeps freed memory in its quarantine (scripts/test.sh sets 64 MiB), TSan its shadow memory;
+// LeakSanitizer checks leaks.
 constexpr int64_t kAllocatorSlack = 256 * kMiB;
 #else
 constexpr int64_t kAllocatorSlack = 0;

@@ -111,7 +111,7 @@ pb::PlanRequest FarWaypointRequest(uint32_t steps_per_segment, uint32_t max_iter
   far->set_x_m(1e6);
   far->set_y_m(1e6);
   far->set_heading_deg(45);
-  request.mutable_options()->set_steps_per_segment(steps_per_segment);
+  request.mutable_options()->set_steps_per_segment(server::testing::ScaledSteps(steps_per_segment));
   request.mutable_options()->set_max_iterations(max_iterations);
   request.set_progress_every(1);
   return request;

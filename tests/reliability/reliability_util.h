@@ -32,7 +32,8 @@ bool AllFinite(const google::protobuf::Message& message, std::string* bad_field)
 
 // Scenario 2 with its second waypoint 1.4e6 m away, out of reach (1 m/s, at most 38 s per
 // segment): the solve takes hundreds of iterations (measured: about 700-1100, the more steps the
-// fewer) and runs to max_iterations when that is lower. Long-running but bounded.
+// fewer) and runs to max_iterations when that is lower. Long-running but bounded. Steps are
+// server::testing::ScaledSteps(steps_per_segment).
 pb::PlanRequest FarWaypointRequest(uint32_t steps_per_segment, uint32_t max_iterations = 100000);
 
 // PEM files in a fresh directory: a CA, a server certificate for localhost and 127.0.0.1 (SAN)

@@ -1,5 +1,6 @@
 #include "tests/server/server_test_util.h"
 
+#include <algorithm>
 #include <thread>
 
 #include "grpcpp/create_channel.h"
@@ -39,6 +40,10 @@ pb::PlanRequest Scenario2Request() {
   return request;
 }
 
+uint32_t ScaledSteps(uint32_t steps_per_segment) {
+  return std::max<uint32_t>(1, steps_per_segment / kSanitizerSlowdown);
+}
+
 pb::PlanRequest SlowRequest(uint32_t max_iterations, uint32_t steps_per_segment,
                             int extra_waypoints) {
   pb::PlanRequest request = Scenario2Request();
@@ -49,7 +54,7 @@ pb::PlanRequest SlowRequest(uint32_t max_iterations, uint32_t steps_per_segment,
   }
   if (extra_waypoints > 0)
     SetPose(request.mutable_goal(), 28.0 + 10 * (extra_waypoints + 1), 40, 90);
-  request.mutable_options()->set_steps_per_segment(steps_per_segment);
+  request.mutable_options()->set_steps_per_segment(ScaledSteps(steps_per_segment));
   request.mutable_options()->set_max_iterations(max_iterations);
   request.set_progress_every(1);
   return request;
