@@ -17,6 +17,8 @@ namespace mspddp {
 //                                              DDP
 //   Difference(a, b)                          a - b on the state manifold (angles wrapped)
 //   SteadyTurnControl(from, to, duration_s, loops)  a constant control for the initial guess
+// and, optionally, faster forms of what the solver otherwise builds from these:
+//   LinearStep                                the linearised Euler step (core/model_hooks.h)
 struct PlanarUav {
   static constexpr int kStateDim = 3;
   static constexpr int kControlDim = 1;
@@ -40,6 +42,56 @@ struct PlanarUav {
     (*f_x)(1, 2) = xdot[0];
     *f_u << 0.0, 0.0, 1.0 / speed_m_s;
   }
+
+  // The linearised Euler step for the solver's backward pass, with DenseLinearStep's members
+  // (core/model_hooks.h). F_x has only (0, 2) = -V sin(psi) and (1, 2) = V cos(psi), F_u only
+  // (2, 0) = 1 / V: Phi = I + p e_psi^T with p = (F_x(0, 2), F_x(1, 2), 0) dt, beta = b e_psi.
+  class LinearStep {
+   public:
+    LinearStep(const PlanarUav& model, double dt_s)
+        : dt_s_(dt_s), fu_(1.0 / model.speed_m_s), b_(fu_ * dt_s) {}
+
+    void Linearize(const State& /*x*/, const Control& /*u*/, const State& xdot) {
+      fx0_ = -xdot[1];
+      fx1_ = xdot[0];
+      p0_ = fx0_ * dt_s_;
+      p1_ = fx1_ * dt_s_;
+    }
+
+    // Phi^T v: only the heading row changes.
+    template <class Derived>
+    Eigen::Matrix<double, 3, Derived::ColsAtCompileTime> PhiTransposeTimes(
+        const Eigen::MatrixBase<Derived>& v) const {
+      Eigen::Matrix<double, 3, Derived::ColsAtCompileTime> out = v;
+      out.row(2) += p0_ * v.row(0) + p1_ * v.row(1);
+      return out;
+    }
+    template <class Derived>
+    Eigen::Matrix<double, 1, Derived::ColsAtCompileTime> BetaTransposeTimes(
+        const Eigen::MatrixBase<Derived>& v) const {
+      return b_ * v.row(2);
+    }
+    State FxTransposeTimes(const State& v) const {
+      return State(0.0, 0.0, fx0_ * v[0] + fx1_ * v[1]);
+    }
+    Control FuTransposeTimes(const State& v) const { return Control(fu_ * v[2]); }
+    InputMatrix TimesBeta(const StateMatrix& s) const { return b_ * s.col(2); }
+    // Phi^T S Phi = S + w e_psi^T + e_psi w^T + (p^T w) e_psi e_psi^T with w = S p (S symmetric).
+    StateMatrix Congruence(const StateMatrix& s) const {
+      const State w = p0_ * s.col(0) + p1_ * s.col(1);
+      StateMatrix out = s;
+      out.col(2) += w;
+      out.row(2) += w.transpose();
+      out(2, 2) += p0_ * w[0] + p1_ * w[1];
+      return out;
+    }
+
+   private:
+    double dt_s_;
+    double fu_, b_;                 // F_u(2, 0) and beta's
+    double fx0_ = 0.0, fx1_ = 0.0;  // F_x(0, 2), F_x(1, 2)
+    double p0_ = 0.0, p1_ = 0.0;    // Phi's
+  };
 
   // Only d2F/dpsi2 = (-V cos, -V sin, 0) is non-zero.
   void AddHessianContraction(const State& /*x*/, const Control& /*u*/, const State& xdot,

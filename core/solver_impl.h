@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/box_qp.h"
+#include "core/model_hooks.h"
 #include "core/solver.h"
 
 namespace mspddp {
@@ -83,6 +84,8 @@ class SolverWorkspace {
   SolveStatus BlocksStatus(const Problem<Model>& problem, std::string* message) const;
   void BackwardSegment(const Problem<Model>& problem, bool second_order, int j, State* s,
                        StateMatrix* S, StateRow* M, double* g, double* G);
+  static void SymmetricDowndate(const StateMatrix& Qxx, const Gain& K, const Gain& CK,
+                                StateMatrix* S);
   bool SolveDuration(const Problem<Model>& problem, int j, const State& s, const StateMatrix& S,
                      const StateRow& M, double g, double G);
   void RolloutSegment(const Problem<Model>& problem, int j, double alpha,
@@ -266,6 +269,7 @@ template <class Model>
 void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool second_order,
                                              int j, State* s_io, StateMatrix* S_io, StateRow* M_io,
                                              double* g_io, double* G_io) {
+  using LinearStep = typename LinearStepOf<Model>::type;
   const Segment<Model>& segment = problem.segments[j];
   const double theta_s = current_.durations_s[j];
   const double inv_steps = 1.0 / segment.steps;
@@ -278,55 +282,51 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
   double g = *g_io, G = *G_io;
   const ControlMatrix luu = (R * dt_s).asDiagonal();
   BoxQp<kNu> qp;
+  LinearStep step(*model_, dt_s);
   for (int k = segment.steps - 1; k >= 0; --k) {
     const int ku = control_offset_[j] + k;
     const State& x = current_.xs[state_offset_[j] + k];
     const Control& u = current_.us[ku];
     const State& xdot = current_.xdots[ku];
-    StateMatrix f_x;
-    InputMatrix f_u;
-    model_->Jacobians(x, u, xdot, &f_x, &f_u);
-    const StateMatrix Phi = StateMatrix::Identity() + f_x * dt_s;
-    const InputMatrix beta = f_u * dt_s;
+    step.Linearize(x, u, xdot);
     const State gamma = xdot * inv_steps;  // f_theta: d x_{k+1} / d theta
 
+    // The expansion of the step's cost-to-go (eqs. 12-14); S is symmetric.
     const Control Ru = R.cwiseProduct(u);
-    State lx = State::Zero(), lxtheta = State::Zero();
-    StateMatrix lxx = StateMatrix::Zero();
     double ltheta = 0.5 * u.dot(Ru) * inv_steps;
+    const InputMatrix Sbeta = step.TimesBeta(S);
+    const State Sgamma = S * gamma;
+    const State SgammaM = Sgamma + M.transpose();
+    State Qx = step.PhiTransposeTimes(s);
+    const Control Qu = Ru * dt_s + step.BetaTransposeTimes(s);
+    StateMatrix Qxx = step.Congruence(S);
+    ControlMatrix Quu = luu + step.BetaTransposeTimes(Sbeta);
+    Gain Qux = step.PhiTransposeTimes(Sbeta).transpose();
+    State Qxtheta = step.PhiTransposeTimes(SgammaM);
+    Control Qutheta = Ru * inv_steps + step.BetaTransposeTimes(SgammaM);
+    const double Qthetatheta = G + gamma.dot(Sgamma) + 2.0 * M.dot(gamma);
     if (state_cost) {
       const State e = model_->Difference(x, segment.target);
       const State Qe = problem.state_weight.cwiseProduct(e);
-      lx = Qe * dt_s;
-      lxx = (problem.state_weight * dt_s).asDiagonal();
-      lxtheta = Qe * inv_steps;
+      Qx += Qe * dt_s;
+      Qxx.diagonal() += problem.state_weight * dt_s;
+      Qxtheta += Qe * inv_steps;
       ltheta += 0.5 * e.dot(Qe) * inv_steps;
     }
-
-    const StateMatrix SPhi = S * Phi;
-    const InputMatrix Sbeta = S * beta;
-    const State SgammaM = S * gamma + M.transpose();
-    const State Qx = lx + Phi.transpose() * s;
-    const Control Qu = Ru * dt_s + beta.transpose() * s;
     const double Qtheta = ltheta + gamma.dot(s) + g;
-    StateMatrix Qxx = lxx + Phi.transpose() * SPhi;
-    ControlMatrix Quu = luu + beta.transpose() * Sbeta;
-    Gain Qux = beta.transpose() * SPhi;
-    State Qxtheta = lxtheta + Phi.transpose() * SgammaM;
-    Control Qutheta = Ru * inv_steps + beta.transpose() * SgammaM;
-    const double Qthetatheta = G + gamma.dot(S * gamma) + 2.0 * M.dot(gamma);
     if (second_order) {
-      // lambda^T d2f with f = x + F theta / N: the Hessians of F times dt, and d2f/dx dtheta = F_x
-      // / N.
-      StateMatrix h_xx = StateMatrix::Zero();
-      InputMatrix h_xu = InputMatrix::Zero();
-      ControlMatrix h_uu = ControlMatrix::Zero();
-      model_->AddHessianContraction(x, u, xdot, s, &h_xx, &h_xu, &h_uu);
-      Qxx += h_xx * dt_s;
-      Qux += h_xu.transpose() * dt_s;
-      Quu += h_uu * dt_s;
-      Qxtheta += f_x.transpose() * s * inv_steps;
-      Qutheta += f_u.transpose() * s * inv_steps;
+      // lambda^T d2f with f = x + F theta / N: the Hessians of F times dt (the contraction is
+      // linear in lambda, so dt goes in there), and d2f/dx dtheta = F_x / N. The sums start at
+      // -0.0, which adds nothing, so that the entries the model leaves alone compile away.
+      StateMatrix h_xx = StateMatrix::Constant(-0.0);
+      InputMatrix h_xu = InputMatrix::Constant(-0.0);
+      ControlMatrix h_uu = ControlMatrix::Constant(-0.0);
+      model_->AddHessianContraction(x, u, xdot, s * dt_s, &h_xx, &h_xu, &h_uu);
+      Qxx += h_xx;
+      Qux += h_xu.transpose();
+      Quu += h_uu;
+      Qxtheta += step.FxTransposeTimes(s) * inv_steps;
+      Qutheta += step.FuTransposeTimes(s) * inv_steps;
     }
 
     const ControlMatrix Quu_reg = Quu + regularization_ * ControlMatrix::Identity();
@@ -340,25 +340,46 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
     k_[ku] = kff;
     K_[ku] = K;
     K_theta_[ku] = Ktheta;
+    const Control Quu_kff = Quu * kff;
     expected_linear_ += kff.dot(Qu);
-    expected_quadratic_ += 0.5 * kff.dot(Quu * kff);
+    expected_quadratic_ += 0.5 * kff.dot(Quu_kff);
 
-    // Value update, exact for a clamped (non-stationary) feedforward.
-    const Gain QuuK = Quu * K;
-    const Control QuuKtheta = Quu * Ktheta;
-    s = Qx + K.transpose() * (Quu * kff + Qu) + Qux.transpose() * kff;
-    S = Qxx + K.transpose() * QuuK + K.transpose() * Qux + Qux.transpose() * K;
-    S = 0.5 * (S + S.transpose()).eval();
+    // Value update, exact for a clamped (non-stationary) feedforward:
+    //   s = Qx + K^T (Quu kff + Qu) + Qux^T kff,  g likewise,
+    //   S = Qxx + K^T Quu K + K^T Qux + Qux^T K = Qxx - K^T C K,  M and G likewise,
+    // with C = Quu + 2 rho I, since K = -H_F^-1 Qux and Ktheta = -H_F^-1 Qutheta on the QP's
+    // free set F (H = Quu + rho I) and K, Ktheta vanish on the clamped controls.
+    const Control kff_step = Quu_kff + Qu;
+    const ControlMatrix C = Quu + 2.0 * regularization_ * ControlMatrix::Identity();
+    const Gain CK = C * K;
+    const Control CKtheta = C * Ktheta;
+    s = Qx + K.transpose() * kff_step + Qux.transpose() * kff;
+    SymmetricDowndate(Qxx, K, CK, &S);
     S.diagonal().array() += regularization_;  // eq. 17
-    M = (Qxtheta + K.transpose() * (QuuKtheta + Qutheta) + Qux.transpose() * Ktheta).transpose();
-    g = Qtheta + Ktheta.dot(Quu * kff + Qu) + Qutheta.dot(kff);
-    G = Qthetatheta + Ktheta.dot(QuuKtheta) + 2.0 * Ktheta.dot(Qutheta);
+    M = (Qxtheta - CK.transpose() * Ktheta).transpose();
+    g = Qtheta + Ktheta.dot(kff_step) + Qutheta.dot(kff);
+    G = Qthetatheta - Ktheta.dot(CKtheta);
   }
   *s_io = s;
   *S_io = S;
   *M_io = M;
   *g_io = g;
   *G_io = G;
+}
+
+// S = Qxx - K^T CK from the upper triangles, so that S stays exactly symmetric (LinearStep's
+// products assume it is).
+template <class Model>
+void SolverWorkspace<Model>::SymmetricDowndate(const StateMatrix& Qxx, const Gain& K,
+                                               const Gain& CK, StateMatrix* S) {
+  for (int c = 0; c < kNx; ++c) {
+    for (int r = 0; r <= c; ++r) {
+      double value = Qxx(r, c);
+      for (int a = 0; a < kNu; ++a) value -= K(a, r) * CK(a, c);
+      (*S)(r, c) = value;
+      (*S)(c, r) = value;
+    }
+  }
 }
 
 // At the segment's node: the duration step (clamped to its bounds), and the value function in the

@@ -1,0 +1,73 @@
+#pragma once
+
+// What the solver needs of a model beyond its basic functions (see core/planar_uav.h), with
+// defaults built from those; a model may provide faster versions of its own. The solver stays
+// generic: it reaches a model only through these.
+
+#include <Eigen/Core>
+
+namespace mspddp {
+
+// The linearised forward-Euler step x_{k+1} = x_k + F(x_k, u_k) dt of a model:
+// Phi = I + F_x dt and beta = F_u dt, and the products of them the backward pass needs. This
+// dense version works for any model; a model whose Jacobians are sparse provides its own
+// `Model::LinearStep` with the same constructor and members (see PlanarUav::LinearStep), which
+// the solver then uses instead (LinearStepOf below). One is made per segment (dt is fixed there)
+// and linearised at every step.
+template <class Model>
+class DenseLinearStep {
+ public:
+  static constexpr int kNx = Model::kStateDim;
+  static constexpr int kNu = Model::kControlDim;
+  using State = typename Model::State;
+  using Control = typename Model::Control;
+  using StateMatrix = typename Model::StateMatrix;
+  using InputMatrix = typename Model::InputMatrix;
+
+  DenseLinearStep(const Model& model, double dt_s) : model_(model), dt_s_(dt_s) {}
+
+  // At (x, u), with xdot = F(x, u) already computed.
+  void Linearize(const State& x, const Control& u, const State& xdot) {
+    model_.Jacobians(x, u, xdot, &f_x_, &f_u_);
+    phi_ = StateMatrix::Identity() + f_x_ * dt_s_;
+    beta_ = f_u_ * dt_s_;
+  }
+
+  // Phi^T v, for a vector or a matrix v with kNx rows.
+  template <class Derived>
+  Eigen::Matrix<double, kNx, Derived::ColsAtCompileTime> PhiTransposeTimes(
+      const Eigen::MatrixBase<Derived>& v) const {
+    return phi_.transpose() * v;
+  }
+  // beta^T v.
+  template <class Derived>
+  Eigen::Matrix<double, kNu, Derived::ColsAtCompileTime> BetaTransposeTimes(
+      const Eigen::MatrixBase<Derived>& v) const {
+    return beta_.transpose() * v;
+  }
+  State FxTransposeTimes(const State& v) const { return f_x_.transpose() * v; }
+  Control FuTransposeTimes(const State& v) const { return f_u_.transpose() * v; }
+  // S beta.
+  InputMatrix TimesBeta(const StateMatrix& s) const { return s * beta_; }
+  // Phi^T S Phi for a symmetric S.
+  StateMatrix Congruence(const StateMatrix& s) const { return phi_.transpose() * (s * phi_); }
+
+ private:
+  const Model& model_;
+  double dt_s_;
+  StateMatrix f_x_, phi_;
+  InputMatrix f_u_, beta_;
+};
+
+// Model::LinearStep where the model has one, DenseLinearStep<Model> otherwise.
+template <class Model>
+struct LinearStepOf {
+  using type = DenseLinearStep<Model>;
+};
+template <class Model>
+requires requires { typename Model::LinearStep; }
+struct LinearStepOf<Model> {
+  using type = typename Model::LinearStep;
+};
+
+}  // namespace mspddp

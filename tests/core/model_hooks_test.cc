@@ -1,0 +1,147 @@
+// The planar UAV's fast hooks (core/model_hooks.h) against the generic defaults they replace: the
+// sparse linearised step against the dense one, and a whole solve through the hooks against one
+// through the defaults.
+#include <gtest/gtest.h>
+
+#include <type_traits>
+
+#include "core/mission.h"
+#include "core/solver_impl.h"
+
+namespace mspddp {
+namespace {
+
+using State = PlanarUav::State;
+using Control = PlanarUav::Control;
+using StateMatrix = PlanarUav::StateMatrix;
+
+// The planar UAV with only the basic model functions: the solver falls back to the defaults.
+struct PlainPlanarUav {
+  static constexpr int kStateDim = PlanarUav::kStateDim;
+  static constexpr int kControlDim = PlanarUav::kControlDim;
+  using State = PlanarUav::State;
+  using Control = PlanarUav::Control;
+  using StateMatrix = PlanarUav::StateMatrix;
+  using InputMatrix = PlanarUav::InputMatrix;
+  using ControlMatrix = PlanarUav::ControlMatrix;
+  PlanarUav uav;
+
+  State Derivative(const State& x, const Control& u) const { return uav.Derivative(x, u); }
+  void Jacobians(const State& x, const Control& u, const State& xdot, StateMatrix* f_x,
+                 InputMatrix* f_u) const {
+    uav.Jacobians(x, u, xdot, f_x, f_u);
+  }
+  void AddHessianContraction(const State& x, const Control& u, const State& xdot,
+                             const State& lambda, StateMatrix* h_xx, InputMatrix* h_xu,
+                             ControlMatrix* h_uu) const {
+    uav.AddHessianContraction(x, u, xdot, lambda, h_xx, h_xu, h_uu);
+  }
+  Control SteadyTurnControl(const State& from, const State& to, double duration_s,
+                            int loops) const {
+    return uav.SteadyTurnControl(from, to, duration_s, loops);
+  }
+  State Difference(const State& a, const State& b) const { return uav.Difference(a, b); }
+};
+
+static_assert(std::is_same_v<LinearStepOf<PlanarUav>::type, PlanarUav::LinearStep>);
+static_assert(std::is_same_v<LinearStepOf<PlainPlanarUav>::type, DenseLinearStep<PlainPlanarUav>>);
+
+double MaxDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).lpNorm<Eigen::Infinity>();
+}
+
+class LinearStepTest : public ::testing::TestWithParam<std::tuple<double, double, double>> {};
+
+TEST_P(LinearStepTest, SparseProductsMatchTheDenseOnes) {
+  const auto [speed_m_s, heading_rad, accel] = GetParam();
+  PlanarUav model;
+  model.speed_m_s = speed_m_s;
+  const State x(3.0, -2.0, heading_rad);
+  const Control u(accel);
+  const State xdot = model.Derivative(x, u);
+  const double dt_s = 0.37;
+  PlanarUav::LinearStep sparse(model, dt_s);
+  DenseLinearStep<PlanarUav> dense(model, dt_s);
+  sparse.Linearize(x, u, xdot);
+  dense.Linearize(x, u, xdot);
+
+  const StateMatrix a = (StateMatrix() << 2.0, -0.3, 0.7, 0.1, 1.5, -0.4, 0.9, 0.2, 3.1).finished();
+  const StateMatrix s = a + a.transpose();  // symmetric, as the value function's
+  const State v(0.4, -1.7, 2.3);
+  const PlanarUav::InputMatrix column(-0.6, 0.8, 1.9);
+  EXPECT_LT(MaxDifference(sparse.PhiTransposeTimes(v), dense.PhiTransposeTimes(v)), 1e-14);
+  EXPECT_LT(MaxDifference(sparse.PhiTransposeTimes(column), dense.PhiTransposeTimes(column)),
+            1e-14);
+  EXPECT_LT(MaxDifference(sparse.BetaTransposeTimes(v), dense.BetaTransposeTimes(v)), 1e-14);
+  EXPECT_LT(MaxDifference(sparse.FxTransposeTimes(v), dense.FxTransposeTimes(v)), 1e-14);
+  EXPECT_LT(MaxDifference(sparse.FuTransposeTimes(v), dense.FuTransposeTimes(v)), 1e-14);
+  EXPECT_LT(MaxDifference(sparse.TimesBeta(s), dense.TimesBeta(s)), 1e-14);
+  const StateMatrix congruence = sparse.Congruence(s);
+  EXPECT_LT(MaxDifference(congruence, dense.Congruence(s)), 1e-13);
+  EXPECT_EQ(congruence, congruence.transpose()) << "must stay exactly symmetric";
+}
+
+INSTANTIATE_TEST_SUITE_P(States, LinearStepTest,
+                         ::testing::Values(std::make_tuple(1.0, 0.0, 0.0),
+                                           std::make_tuple(1.0, 1.1, 0.3),
+                                           std::make_tuple(2.5, -2.7, -0.5),
+                                           std::make_tuple(0.4, 3.1, 0.2)));
+
+Problem<PlainPlanarUav> WithoutHooks(const Problem<PlanarUav>& problem) {
+  Problem<PlainPlanarUav> plain;
+  plain.model.uav = problem.model;
+  plain.start = problem.start;
+  for (const Segment<PlanarUav>& segment : problem.segments) {
+    Segment<PlainPlanarUav> copy;
+    copy.steps = segment.steps;
+    copy.target = segment.target;
+    copy.endpoint_weight = segment.endpoint_weight;
+    copy.endpoint_multiplier = segment.endpoint_multiplier;
+    copy.initial_duration_s = segment.initial_duration_s;
+    copy.min_duration_s = segment.min_duration_s;
+    copy.max_duration_s = segment.max_duration_s;
+    copy.duration_free = segment.duration_free;
+    plain.segments.push_back(copy);
+  }
+  plain.control_weight = problem.control_weight;
+  plain.state_weight = problem.state_weight;
+  plain.control_min = problem.control_min;
+  plain.control_max = problem.control_max;
+  plain.shooting = problem.shooting;
+  plain.initial_guess = problem.initial_guess;
+  plain.initial_controls = problem.initial_controls;
+  return plain;
+}
+
+class HooksSolveTest : public ::testing::TestWithParam<ShootingMode> {};
+
+TEST_P(HooksSolveTest, Scenario2SolvesAlikeWithAndWithoutTheHooks) {
+  for (bool free_durations : {true, false}) {
+    Mission mission = PaperScenario2(free_durations);
+    mission.shooting = GetParam();
+    const Problem<PlanarUav> problem = BuildProblem(mission).value();
+    const Result<PlanarUav> fast = Solver<PlanarUav>().Solve(problem, SolveOptions()).value();
+    const Result<PlainPlanarUav> plain =
+        Solver<PlainPlanarUav>().Solve(WithoutHooks(problem), SolveOptions()).value();
+    ASSERT_EQ(fast.status, SolveStatus::kConverged) << fast.message;
+    ASSERT_EQ(plain.status, SolveStatus::kConverged) << plain.message;
+    EXPECT_EQ(fast.iterations, plain.iterations);
+    EXPECT_NEAR(fast.cost, plain.cost, 1e-12 * plain.cost);
+    for (size_t j = 0; j < plain.segments.size(); ++j) {
+      EXPECT_NEAR(fast.segments[j].duration_s, plain.segments[j].duration_s, 1e-9)
+          << "segment " << j;
+      EXPECT_LT(MaxDifference(fast.segments[j].end_defect, plain.segments[j].end_defect), 1e-7)
+          << "segment " << j;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, HooksSolveTest,
+                         ::testing::Values(ShootingMode::kPinnedAtWaypoints,
+                                           ShootingMode::kContinuous),
+                         [](const auto& info) {
+                           return info.param == ShootingMode::kContinuous ? "Continuous" : "Pinned";
+                         });
+
+}  // namespace
+}  // namespace mspddp
