@@ -59,6 +59,31 @@ class DenseLinearStep {
   InputMatrix f_u_, beta_;
 };
 
+// A forward-Euler rollout x_{k+1} = x_k + F(x_k, u_k) dt from a start state. A model whose
+// derivative can be updated more cheaply along a trajectory than evaluated afresh (e.g. the
+// trigonometry of a heading that changes by small steps) provides its own `Model::Rollout` with
+// the same constructor and members.
+template <class Model>
+class EulerRollout {
+ public:
+  using State = typename Model::State;
+  using Control = typename Model::Control;
+
+  EulerRollout(const Model& model, const State& start) : model_(model), x_(start) {}
+
+  const State& state() const { return x_; }
+  // Returns F(x, u) at the current state x and moves on to x + F(x, u) dt.
+  State Step(const Control& u, double dt_s) {
+    const State xdot = model_.Derivative(x_, u);
+    x_ += xdot * dt_s;
+    return xdot;
+  }
+
+ private:
+  const Model& model_;
+  State x_;
+};
+
 // Model::LinearStep where the model has one, DenseLinearStep<Model> otherwise.
 template <class Model>
 struct LinearStepOf {
@@ -68,6 +93,17 @@ template <class Model>
 requires requires { typename Model::LinearStep; }
 struct LinearStepOf<Model> {
   using type = typename Model::LinearStep;
+};
+
+// Model::Rollout where the model has one, EulerRollout<Model> otherwise.
+template <class Model>
+struct RolloutOf {
+  using type = EulerRollout<Model>;
+};
+template <class Model>
+requires requires { typename Model::Rollout; }
+struct RolloutOf<Model> {
+  using type = typename Model::Rollout;
 };
 
 }  // namespace mspddp

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "core/angles.h"
 
@@ -19,6 +20,7 @@ namespace mspddp {
 //   SteadyTurnControl(from, to, duration_s, loops)  a constant control for the initial guess
 // and, optionally, faster forms of what the solver otherwise builds from these:
 //   LinearStep                                the linearised Euler step (core/model_hooks.h)
+//   Rollout                                   a forward-Euler rollout (core/model_hooks.h)
 struct PlanarUav {
   static constexpr int kStateDim = 3;
   static constexpr int kControlDim = 1;
@@ -91,6 +93,58 @@ struct PlanarUav {
     double fu_, b_;                 // F_u(2, 0) and beta's
     double fx0_ = 0.0, fx1_ = 0.0;  // F_x(0, 2), F_x(1, 2)
     double p0_ = 0.0, p1_ = 0.0;    // Phi's
+  };
+
+  // The forward-Euler rollout for the solver, with EulerRollout's members (core/model_hooks.h).
+  // Its cos and sin of the heading follow the heading by rotations through its step d (a few
+  // polynomial terms while |d| <= kMaxRotation_rad) instead of a sincos per step; a fresh sincos
+  // every kResyncSteps steps keeps the rounding from adding up (then within ~1e-15).
+  class Rollout {
+   public:
+    Rollout(const PlanarUav& model, const State& start)
+        : speed_m_s_(model.speed_m_s), inv_speed_(1.0 / model.speed_m_s), x_(start) {
+      Resync();
+    }
+
+    const State& state() const { return x_; }
+    State Step(const Control& u, double dt_s) {
+      const State xdot(speed_m_s_ * cos_, speed_m_s_ * sin_, u[0] * inv_speed_);
+      const double heading_rad = x_[2];
+      x_ += xdot * dt_s;
+      const double d = x_[2] - heading_rad;
+      if (++since_resync_ < kResyncSteps && std::abs(d) <= kMaxRotation_rad) {
+        Rotate(d);
+      } else {
+        Resync();
+      }
+      return xdot;
+    }
+
+   private:
+    static constexpr int kResyncSteps = 16;
+    static constexpr double kMaxRotation_rad = 0.1;
+
+    void Resync() {
+      cos_ = std::cos(x_[2]);
+      sin_ = std::sin(x_[2]);
+      since_resync_ = 0;
+    }
+    // Taylor series to d^9 and d^10: the remainders are below 3e-19 for |d| <= 0.1.
+    void Rotate(double d) {
+      const double d2 = d * d;
+      const double sin_d =
+          d + d * d2 * (-1.0 / 6 + d2 * (1.0 / 120 + d2 * (-1.0 / 5040 + d2 * (1.0 / 362880))));
+      const double cos_d_minus_1 =
+          d2 * (-0.5 + d2 * (1.0 / 24 + d2 * (-1.0 / 720 + d2 * (1.0 / 40320 - d2 / 3628800))));
+      const double c = cos_, s = sin_;
+      cos_ = c + (c * cos_d_minus_1 - s * sin_d);
+      sin_ = s + (s * cos_d_minus_1 + c * sin_d);
+    }
+
+    double speed_m_s_, inv_speed_;
+    State x_;
+    double cos_ = 1.0, sin_ = 0.0;
+    int since_resync_ = 0;
   };
 
   // Only d2F/dpsi2 = (-V cos, -V sin, 0) is non-zero.

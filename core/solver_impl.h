@@ -164,7 +164,7 @@ void SolverWorkspace<Model>::InitialIterate(const Problem<Model>& problem,
     it->durations_s[j] = segment.initial_duration_s;
     const double dt_s = segment.initial_duration_s / segment.steps;
     const State segment_start = j == 0 ? problem.start : problem.segments[j - 1].target;
-    State x = segment_start;
+    typename RolloutOf<Model>::type rollout(*model_, segment_start);
     for (int k = 0; k < segment.steps; ++k) {
       const int ku = control_offset_[j] + k;
       Control u = problem.initial_controls.empty() ? Control::Zero() : problem.initial_controls[ku];
@@ -173,12 +173,11 @@ void SolverWorkspace<Model>::InitialIterate(const Problem<Model>& problem,
                                       loops_[j]);
       }
       u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);
-      it->xs[state_offset_[j] + k] = x;
+      it->xs[state_offset_[j] + k] = rollout.state();
       it->us[ku] = u;
-      it->xdots[ku] = model_->Derivative(x, u);
-      x += it->xdots[ku] * dt_s;
+      it->xdots[ku] = rollout.Step(u, dt_s);
     }
-    it->xs[state_offset_[j] + segment.steps] = x;
+    it->xs[state_offset_[j] + segment.steps] = rollout.state();
   }
   Evaluate(problem, it);
 }
@@ -437,17 +436,18 @@ void SolverWorkspace<Model>::RolloutSegment(const Problem<Model>& problem, int j
   const double dtheta_s = theta_s - current_.durations_s[j];
   const double dt_s = theta_s / segment.steps;
   out->durations_s[j] = theta_s;
+  typename RolloutOf<Model>::type rollout(*model_, x);
   for (int k = 0; k < segment.steps; ++k) {
     const int ku = control_offset_[j] + k;
-    const State dx = x - current_.xs[sx + k];
+    const State& x_k = rollout.state();
+    const State dx = x_k - current_.xs[sx + k];
     Control u = current_.us[ku] + alpha * k_[ku] + K_[ku] * dx + K_theta_[ku] * dtheta_s;
     u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);
-    out->xs[sx + k] = x;
+    out->xs[sx + k] = x_k;
     out->us[ku] = u;
-    out->xdots[ku] = model_->Derivative(x, u);
-    x += out->xdots[ku] * dt_s;
+    out->xdots[ku] = rollout.Step(u, dt_s);
   }
-  out->xs[sx + segment.steps] = x;
+  out->xs[sx + segment.steps] = rollout.state();
   EvaluateSegment(problem, j, out);
 }
 

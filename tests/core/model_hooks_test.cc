@@ -1,6 +1,6 @@
 // The planar UAV's fast hooks (core/model_hooks.h) against the generic defaults they replace: the
-// sparse linearised step against the dense one, and a whole solve through the hooks against one
-// through the defaults.
+// sparse linearised step against the dense one, the rotating-heading rollout against plain Euler,
+// and a whole solve through the hooks against one through the defaults.
 #include <gtest/gtest.h>
 
 #include <type_traits>
@@ -44,7 +44,9 @@ struct PlainPlanarUav {
 };
 
 static_assert(std::is_same_v<LinearStepOf<PlanarUav>::type, PlanarUav::LinearStep>);
+static_assert(std::is_same_v<RolloutOf<PlanarUav>::type, PlanarUav::Rollout>);
 static_assert(std::is_same_v<LinearStepOf<PlainPlanarUav>::type, DenseLinearStep<PlainPlanarUav>>);
+static_assert(std::is_same_v<RolloutOf<PlainPlanarUav>::type, EulerRollout<PlainPlanarUav>>);
 
 double MaxDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).lpNorm<Eigen::Infinity>();
@@ -86,6 +88,36 @@ INSTANTIATE_TEST_SUITE_P(States, LinearStepTest,
                                            std::make_tuple(1.0, 1.1, 0.3),
                                            std::make_tuple(2.5, -2.7, -0.5),
                                            std::make_tuple(0.4, 3.1, 0.2)));
+
+// Both rollouts over `steps` steps of a control that sweeps back and forth; the largest
+// difference in any state or derivative.
+double RolloutDifference(double speed_m_s, double dt_s, double max_accel, int steps) {
+  PlanarUav model;
+  model.speed_m_s = speed_m_s;
+  const State start(1.0, -2.0, 0.3);
+  PlanarUav::Rollout fast(model, start);
+  EulerRollout<PlanarUav> plain(model, start);
+  double difference = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const Control u(max_accel * std::sin(0.013 * k));
+    const State xdot_fast = fast.Step(u, dt_s);
+    const State xdot_plain = plain.Step(u, dt_s);
+    difference = std::max({difference, MaxDifference(xdot_fast, xdot_plain),
+                           MaxDifference(fast.state(), plain.state())});
+  }
+  return difference;
+}
+
+TEST(RolloutTest, RotatedHeadingFollowsPlainEulerOverLongRollouts) {
+  // Small heading steps (the rotation path): scenario 2's step at N = 180 and at N = 18 000.
+  EXPECT_LT(RolloutDifference(1.0, 0.09, 0.52, 20000), 1e-11);
+  EXPECT_LT(RolloutDifference(1.0, 0.0009, 0.52, 20000), 1e-11);
+  EXPECT_LT(RolloutDifference(2.5, 0.09, 3.0, 2000), 1e-11);
+}
+
+TEST(RolloutTest, LargeHeadingStepsFallBackToSincos) {
+  EXPECT_LT(RolloutDifference(1.0, 0.5, 3.0, 500), 1e-11);  // heading steps up to 1.5 rad
+}
 
 Problem<PlainPlanarUav> WithoutHooks(const Problem<PlanarUav>& problem) {
   Problem<PlainPlanarUav> plain;
