@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# Runs every test: installs what is missing (apt), builds, runs ctest. Idempotent; quick when
-# nothing changed. Usage: scripts/test.sh [ctest args...] (the ctest args apply to the normal run).
-# MSPDDP_SANITIZERS=1 adds the same tests under ASan+UBSan, the server and reliability tests under
-# TSan, and a short fuzz run of each libFuzzer target. These stages are not yet green (the TSan
-# stage reports races inside Debian's uninstrumented gRPC/Abseil; one server test times out under
-# ASan) and together take longer than CI allows, so CI runs the normal stage only.
-# Env: BUILD_DIR, ASAN_BUILD_DIR, TSAN_BUILD_DIR, FUZZ_BUILD_DIR; MSPDDP_FUZZ_SECONDS (per
-# target, default 20).
+# Runs every test: installs what is missing (apt), builds, runs ctest, in four stages:
+#   normal  GCC Release build (warnings are errors), every test and the benchmarks' build
+#   asan    clang ASan+UBSan build of every test (leaks are errors)
+#   tsan    clang TSan build of the service's tests (server, client, deploy, reliability)
+#   fuzz    a short run of each libFuzzer target (scripts/fuzz.sh), regressions replayed first
+# Idempotent; quick when nothing changed. Usage: scripts/test.sh [ctest args...] (the ctest args
+# apply to every stage, e.g. -R server). Env: MSPDDP_STAGES (default "normal asan tsan fuzz"),
+# BUILD_DIR, ASAN_BUILD_DIR, TSAN_BUILD_DIR, FUZZ_BUILD_DIR, MSPDDP_FUZZ_SECONDS (per target,
+# default 20).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
@@ -32,35 +33,64 @@ stage_done() {
   stage_cpu=$cpu
 }
 
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMSPDDP_WERROR=ON >/dev/null
-cmake --build "$BUILD_DIR" -j"$JOBS"
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 --timeout 300 "$@"
-stage_done normal
-[ "${MSPDDP_SANITIZERS:-0}" = 1 ] || exit 0
+STAGES=" ${MSPDDP_STAGES:-normal asan tsan fuzz} "
+want() { [[ "$STAGES" == *" $1 "* ]]; }
 
-# ASan+UBSan: every test (no benchmarks, hence no Ipopt peer tests). Leaks are errors; the
-# suppressions name third-party frames only.
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
-export LSAN_OPTIONS=suppressions=$PWD/tests/reliability/lsan.supp:print_suppressions=0
-export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-cmake -S . -B "$ASAN_BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMSPDDP_WERROR=ON \
-  -DMSPDDP_SANITIZE=address -DMSPDDP_BUILD_BENCH=OFF >/dev/null
-cmake --build "$ASAN_BUILD_DIR" -j"$JOBS"
-ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure -j2 --timeout 900
-stage_done asan
+if want normal; then
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMSPDDP_WERROR=ON >/dev/null
+  cmake --build "$BUILD_DIR" -j"$JOBS"
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 --timeout 300 "$@"
+  stage_done normal
+fi
 
-# TSan: the service's tests only (threads live there), built alone to save time.
-# ignore_noninstrumented_modules: memcpy/free called from Debian's uninstrumented gRPC and abseil
-# are not checked (their other accesses are invisible to TSan anyway).
-export TSAN_OPTIONS="suppressions=$PWD/tests/reliability/tsan.supp:halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1"
-cmake -S . -B "$TSAN_BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMSPDDP_WERROR=ON \
-  -DMSPDDP_SANITIZE=thread -DMSPDDP_BUILD_BENCH=OFF >/dev/null
-tsan_targets=(mspddp-server mspddp-client server_plan_test server_control_test
-  server_validate_test)
-for t in tests/reliability/*_test.cc; do tsan_targets+=("reliability_$(basename "$t" .cc)"); done
-cmake --build "$TSAN_BUILD_DIR" -j"$JOBS" --target "${tsan_targets[@]}"
-ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure -j2 --timeout 900 -R '^(server|reliability)\.'
-stage_done tsan
+# Sanitized builds: RelWithDebInfo, clang-14. Tests divide the steps of their deliberately slow
+# solves by kSanitizerSlowdown (tests/server/server_test_util.h), so they last as long as in the
+# normal build.
+sanitized_build() {  # dir, sanitizer, targets...
+  local dir=$1 sanitizer=$2
+  shift 2
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+    -DMSPDDP_WERROR=ON -DMSPDDP_SANITIZE="$sanitizer" -DMSPDDP_BUILD_BENCH=OFF >/dev/null
+  if (($#)); then
+    cmake --build "$dir" -j"$JOBS" --target "$@"
+  else
+    cmake --build "$dir" -j"$JOBS"
+  fi
+}
 
-BUILD_DIR=$FUZZ_BUILD_DIR JOBS=$JOBS ./scripts/fuzz.sh "${MSPDDP_FUZZ_SECONDS:-20}"
-stage_done fuzz
+if want asan; then
+  # Every test (no benchmarks, hence no Ipopt peer tests). The suppressions name third-party
+  # frames only. A 64 MiB quarantine (256 by default) keeps the RSS checks of the load tests
+  # meaningful while still catching use after free.
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:quarantine_size_mb=64
+  export LSAN_OPTIONS=suppressions=$PWD/tests/reliability/lsan.supp:print_suppressions=0
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  sanitized_build "$ASAN_BUILD_DIR" address
+  ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure -j2 --timeout 600 "$@"
+  stage_done asan
+fi
+
+if want tsan; then
+  # The service's tests only (threads live there; the core is single-threaded), built alone.
+  # ignore_noninstrumented_modules: memcpy/free called inside Debian's uninstrumented gRPC and
+  # Abseil are not checked (their other accesses are invisible to TSan anyway); tsan.supp lists
+  # the rest, third-party frames only.
+  export TSAN_OPTIONS="suppressions=$PWD/tests/reliability/tsan.supp:halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1"
+  tsan_targets=(mspddp-server mspddp-client)
+  for area in server client deploy reliability; do
+    for t in tests/"$area"/*_test.cc; do
+      t=$(basename "$t" .cc)
+      [[ "$t" == "${area}_"* ]] || t="${area}_$t"  # the targets are named <area>_<file>
+      tsan_targets+=("$t")
+    done
+  done
+  sanitized_build "$TSAN_BUILD_DIR" thread "${tsan_targets[@]}"
+  ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure -j2 --timeout 600 \
+    -R '^(server|client|deploy|reliability)' -E '^deploy_check_manifests$' "$@"
+  stage_done tsan
+fi
+
+if want fuzz; then
+  BUILD_DIR=$FUZZ_BUILD_DIR JOBS=$JOBS ./scripts/fuzz.sh "${MSPDDP_FUZZ_SECONDS:-20}"
+  stage_done fuzz
+fi

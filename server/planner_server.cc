@@ -76,6 +76,7 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   options.limits.max_steps_per_segment = config.max_steps;
   options.limits.max_total_steps = config.max_total_steps;
   options.default_progress_every = config.default_progress_every;
+  options.max_request_bytes = config.max_request_bytes;
   options.version = MSPDDP_VERSION;
   options.instance_id = self->instance_id_;
   self->service_ = std::make_unique<PlannerService>(options, self->pool_.get());

@@ -9,8 +9,39 @@
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
+// gRPC runs OnDone only after Finish, but it orders the two inside Debian's libgrpc, which is not
+// built with ThreadSanitizer: TSan cannot see that order and would report OnDone's delete as racing
+// with the thread that finished. These annotations state it (no-ops in other builds).
+#if defined(__SANITIZE_THREAD__)
+#define MSPDDP_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define MSPDDP_TSAN 1
+#endif
+#endif
+#ifdef MSPDDP_TSAN
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+#endif
+
 namespace mspddp::server {
 namespace {
+
+void HappensBefore(void* tag) {
+#ifdef MSPDDP_TSAN
+  __tsan_release(tag);
+#else
+  (void)tag;
+#endif
+}
+
+void HappensAfter(void* tag) {
+#ifdef MSPDDP_TSAN
+  __tsan_acquire(tag);
+#else
+  (void)tag;
+#endif
+}
 
 namespace pb = ::mspddp::planner::v1;
 using Clock = std::chrono::steady_clock;
@@ -69,6 +100,7 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   void OnWriteDone(bool ok) override;
   void OnCancel() override { cancel_.store(true); }
   void OnDone() override {
+    HappensAfter(this);  // the Finish in DoFinish
     service_->Unregister(&cancel_);
     delete this;
   }
@@ -260,7 +292,8 @@ void PlanCall::DoFinish(const grpc::Status& status) {
       "solve_ms={:.1f}{}{}",
       request_id_, peer_, waypoints_, CodeName(status.error_code()), iterations_, queue_ms_,
       solve_ms_, status.ok() ? "" : " message=", status.error_message());
-  Finish(status);  // `this` may be deleted from here on
+  HappensBefore(this);  // OnDone
+  Finish(status);        // `this` may be deleted from here on
 }
 
 }  // namespace
@@ -303,6 +336,7 @@ grpc::ServerUnaryReactor* PlannerService::GetServerInfo(grpc::CallbackServerCont
   info->mutable_limits()->set_max_steps_per_segment(options_.limits.max_steps_per_segment);
   info->mutable_limits()->set_max_queue(pool_->max_queue());
   info->mutable_limits()->set_max_total_steps(options_.limits.max_total_steps);
+  info->mutable_limits()->set_max_request_bytes(options_.max_request_bytes);
   info->set_workers(pool_->workers());
   info->set_instance_id(options_.instance_id);
   info->set_default_progress_every(options_.default_progress_every);

@@ -18,6 +18,7 @@ namespace mspddp::server {
 struct ServiceOptions {
   RequestLimits limits;
   int default_progress_every = 1;
+  int max_request_bytes = 0;  // reported in GetServerInfo; gRPC enforces it
   std::string version;
   std::string instance_id;
 };

@@ -47,6 +47,10 @@ TEST(LimitsTest, RequestLargerThanMaxRequestBytesIsRefusedUnread) {
   auto server = Server(/*max_request_bytes=*/4096, /*max_total_steps=*/2000000);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  grpc::ClientContext info_context;
+  pb::ServerInfo info;  // clients can size their requests by it
+  ASSERT_TRUE(stub->GetServerInfo(&info_context, pb::GetServerInfoRequest(), &info).ok());
+  EXPECT_EQ(info.limits().max_request_bytes(), 4096u);
   pb::PlanRequest big = Scenario2Request();
   big.set_request_id(std::string(8000, 'x'));  // over the size limit, whatever else is wrong
   ASSERT_GT(big.ByteSizeLong(), 4096u);

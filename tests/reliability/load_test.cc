@@ -211,8 +211,9 @@ TEST(LoadTest, ClientThatStopsReadingDoesNotHoldTheWorker) {
   auto server = Server(/*workers=*/1, /*max_queue=*/4);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // Progress every iteration and a result of some 80 000 trajectory points (about 4 MB): more
-  // than the HTTP/2 windows, so the server's writes stall while nobody reads.
+  // Progress every iteration and a result of some 80 000 trajectory points (about 4 MB; a tenth
+  // under sanitizers): more than the HTTP/2 windows, so the server's writes stall while nobody
+  // reads.
   pb::PlanRequest request = server::testing::SlowRequest(/*max_iterations=*/40,
                                                          /*steps_per_segment=*/6000);
   grpc::ClientContext stalled_context;
@@ -233,7 +234,9 @@ TEST(LoadTest, ClientThatStopsReadingDoesNotHoldTheWorker) {
   ASSERT_FALSE(events.empty());
   ASSERT_TRUE(events.back().has_result());
   EXPECT_NE(events.back().result().status(), pb::PLAN_STATUS_UNSPECIFIED);
-  EXPECT_GT(events.back().result().trajectory_size(), 70000);
+  const int segments = request.waypoints_size() + 1;
+  EXPECT_EQ(events.back().result().trajectory_size(),
+            segments * static_cast<int>(request.options().steps_per_segment()) + 1);
 }
 
 }  // namespace

@@ -175,6 +175,7 @@ TEST_F(PlanTest, ServerInfoReportsVersionLimitsAndWorkers) {
   EXPECT_EQ(info.limits().max_steps_per_segment(), 100000u);
   EXPECT_EQ(info.limits().max_queue(), 64u);
   EXPECT_EQ(info.limits().max_total_steps(), 2000000u);
+  EXPECT_EQ(info.limits().max_request_bytes(), 1u << 20);
   EXPECT_FALSE(info.instance_id().empty());
   ASSERT_EQ(info.algorithms_size(), 2);
   EXPECT_EQ(info.algorithms(0), pb::ALGORITHM_MSPDDP);
