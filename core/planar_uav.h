@@ -102,22 +102,28 @@ struct PlanarUav {
   class Rollout {
    public:
     Rollout(const PlanarUav& model, const State& start)
-        : speed_m_s_(model.speed_m_s), inv_speed_(1.0 / model.speed_m_s), x_(start) {
+        : speed_m_s_(model.speed_m_s),
+          inv_speed_(1.0 / model.speed_m_s),
+          x_m_(start[0]),
+          y_m_(start[1]),
+          heading_rad_(start[2]) {
       Resync();
     }
 
-    const State& state() const { return x_; }
+    State state() const { return State(x_m_, y_m_, heading_rad_); }
     State Step(const Control& u, double dt_s) {
-      const State xdot(speed_m_s_ * cos_, speed_m_s_ * sin_, u[0] * inv_speed_);
-      const double heading_rad = x_[2];
-      x_ += xdot * dt_s;
-      const double d = x_[2] - heading_rad;
+      const double vx = speed_m_s_ * cos_, vy = speed_m_s_ * sin_;
+      const double heading_rate = u[0] * inv_speed_;
+      const double d = heading_rate * dt_s;
+      x_m_ += vx * dt_s;
+      y_m_ += vy * dt_s;
+      heading_rad_ += d;
       if (++since_resync_ < kResyncSteps && std::abs(d) <= kMaxRotation_rad) {
         Rotate(d);
       } else {
         Resync();
       }
-      return xdot;
+      return State(vx, vy, heading_rate);
     }
 
    private:
@@ -125,24 +131,26 @@ struct PlanarUav {
     static constexpr double kMaxRotation_rad = 0.1;
 
     void Resync() {
-      cos_ = std::cos(x_[2]);
-      sin_ = std::sin(x_[2]);
+      cos_ = std::cos(heading_rad_);
+      sin_ = std::sin(heading_rad_);
       since_resync_ = 0;
     }
-    // Taylor series to d^9 and d^10: the remainders are below 3e-19 for |d| <= 0.1.
+    // Taylor series to d^9 and d^10, evaluated in pairs (Estrin) for a short dependency chain:
+    // the remainders are below 3e-19 for |d| <= 0.1.
     void Rotate(double d) {
-      const double d2 = d * d;
+      const double d2 = d * d, d3 = d2 * d, d4 = d2 * d2;
       const double sin_d =
-          d + d * d2 * (-1.0 / 6 + d2 * (1.0 / 120 + d2 * (-1.0 / 5040 + d2 * (1.0 / 362880))));
+          d + d3 * ((-1.0 / 6 + d2 * (1.0 / 120)) + d4 * (-1.0 / 5040 + d2 * (1.0 / 362880)));
       const double cos_d_minus_1 =
-          d2 * (-0.5 + d2 * (1.0 / 24 + d2 * (-1.0 / 720 + d2 * (1.0 / 40320 - d2 / 3628800))));
+          d2 * ((-0.5 + d2 * (1.0 / 24)) +
+                d4 * ((-1.0 / 720 + d2 * (1.0 / 40320)) + d4 * (-1.0 / 3628800)));
       const double c = cos_, s = sin_;
       cos_ = c + (c * cos_d_minus_1 - s * sin_d);
       sin_ = s + (s * cos_d_minus_1 + c * sin_d);
     }
 
     double speed_m_s_, inv_speed_;
-    State x_;
+    double x_m_, y_m_, heading_rad_;
     double cos_ = 1.0, sin_ = 0.0;
     int since_resync_ = 0;
   };

@@ -439,7 +439,7 @@ void SolverWorkspace<Model>::RolloutSegment(const Problem<Model>& problem, int j
   typename RolloutOf<Model>::type rollout(*model_, x);
   for (int k = 0; k < segment.steps; ++k) {
     const int ku = control_offset_[j] + k;
-    const State& x_k = rollout.state();
+    const State x_k = rollout.state();
     const State dx = x_k - current_.xs[sx + k];
     Control u = current_.us[ku] + alpha * k_[ku] + K_[ku] * dx + K_theta_[ku] * dtheta_s;
     u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);

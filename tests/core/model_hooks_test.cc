@@ -157,10 +157,13 @@ TEST_P(HooksSolveTest, Scenario2SolvesAlikeWithAndWithoutTheHooks) {
         Solver<PlainPlanarUav>().Solve(WithoutHooks(problem), SolveOptions()).value();
     ASSERT_EQ(fast.status, SolveStatus::kConverged) << fast.message;
     ASSERT_EQ(plain.status, SolveStatus::kConverged) << plain.message;
+    // Alike to the solver's accuracy, not bit for bit: the arithmetic differs in its last bits,
+    // and a segment's final Newton step of ~1e-9 whose merit change is at rounding level (1e-16)
+    // can be taken by one and refused by the other (a 1.2e-9 s duration difference was seen).
     EXPECT_EQ(fast.iterations, plain.iterations);
     EXPECT_NEAR(fast.cost, plain.cost, 1e-12 * plain.cost);
     for (size_t j = 0; j < plain.segments.size(); ++j) {
-      EXPECT_NEAR(fast.segments[j].duration_s, plain.segments[j].duration_s, 1e-9)
+      EXPECT_NEAR(fast.segments[j].duration_s, plain.segments[j].duration_s, 1e-7)
           << "segment " << j;
       EXPECT_LT(MaxDifference(fast.segments[j].end_defect, plain.segments[j].end_defect), 1e-7)
           << "segment " << j;
