@@ -282,11 +282,20 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
   const ControlMatrix luu = (R * dt_s).asDiagonal();
   BoxQp<kNu> qp;
   LinearStep step(*model_, dt_s);
+  // Locals rather than members and vectors inside the loop: the stores to the gains could alias
+  // them, which would make the compiler reload them at every step.
+  const double rho = regularization_;
+  double expected_linear = expected_linear_, expected_quadratic = expected_quadratic_;
+  const State* __restrict xs = current_.xs.data() + state_offset_[j];
+  const Control* __restrict us = current_.us.data() + control_offset_[j];
+  const State* __restrict xdots = current_.xdots.data() + control_offset_[j];
+  Control* __restrict ks = k_.data() + control_offset_[j];
+  Gain* __restrict Ks = K_.data() + control_offset_[j];
+  Control* __restrict K_thetas = K_theta_.data() + control_offset_[j];
   for (int k = segment.steps - 1; k >= 0; --k) {
-    const int ku = control_offset_[j] + k;
-    const State& x = current_.xs[state_offset_[j] + k];
-    const Control& u = current_.us[ku];
-    const State& xdot = current_.xdots[ku];
+    const State& x = xs[k];
+    const Control& u = us[k];
+    const State& xdot = xdots[k];
     step.Linearize(x, u, xdot);
     const State gamma = xdot * inv_steps;  // f_theta: d x_{k+1} / d theta
 
@@ -328,7 +337,7 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
       Qutheta += step.FuTransposeTimes(s) * inv_steps;
     }
 
-    const ControlMatrix Quu_reg = Quu + regularization_ * ControlMatrix::Identity();
+    const ControlMatrix Quu_reg = Quu + rho * ControlMatrix::Identity();
     if (!qp.Solve(Quu_reg, Qu, problem.control_min - u, problem.control_max - u)) {
       *g_io = std::numeric_limits<double>::quiet_NaN();  // signals the failed factorisation
       return;
@@ -336,12 +345,12 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
     const Control& kff = qp.x;
     const Gain K = -qp.free_inverse * Qux;
     const Control Ktheta = -qp.free_inverse * Qutheta;
-    k_[ku] = kff;
-    K_[ku] = K;
-    K_theta_[ku] = Ktheta;
+    ks[k] = kff;
+    Ks[k] = K;
+    K_thetas[k] = Ktheta;
     const Control Quu_kff = Quu * kff;
-    expected_linear_ += kff.dot(Qu);
-    expected_quadratic_ += 0.5 * kff.dot(Quu_kff);
+    expected_linear += kff.dot(Qu);
+    expected_quadratic += 0.5 * kff.dot(Quu_kff);
 
     // Value update, exact for a clamped (non-stationary) feedforward:
     //   s = Qx + K^T (Quu kff + Qu) + Qux^T kff,  g likewise,
@@ -349,16 +358,18 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
     // with C = Quu + 2 rho I, since K = -H_F^-1 Qux and Ktheta = -H_F^-1 Qutheta on the QP's
     // free set F (H = Quu + rho I) and K, Ktheta vanish on the clamped controls.
     const Control kff_step = Quu_kff + Qu;
-    const ControlMatrix C = Quu + 2.0 * regularization_ * ControlMatrix::Identity();
+    const ControlMatrix C = Quu + 2.0 * rho * ControlMatrix::Identity();
     const Gain CK = C * K;
     const Control CKtheta = C * Ktheta;
     s = Qx + K.transpose() * kff_step + Qux.transpose() * kff;
     SymmetricDowndate(Qxx, K, CK, &S);
-    S.diagonal().array() += regularization_;  // eq. 17
+    S.diagonal().array() += rho;  // eq. 17
     M = (Qxtheta - CK.transpose() * Ktheta).transpose();
     g = Qtheta + Ktheta.dot(kff_step) + Qutheta.dot(kff);
     G = Qthetatheta - Ktheta.dot(CKtheta);
   }
+  expected_linear_ = expected_linear;
+  expected_quadratic_ = expected_quadratic;
   *s_io = s;
   *S_io = S;
   *M_io = M;
@@ -424,10 +435,11 @@ void SolverWorkspace<Model>::RolloutSegment(const Problem<Model>& problem, int j
   const Segment<Model>& segment = problem.segments[j];
   const int sx = state_offset_[j];
   State x = current_.xs[sx];
+  State dx_node = State::Zero();  // the shooting state's step: none where the start is fixed
   if (problem.shooting == ShootingMode::kContinuous && j > 0) {
     x = out->xs[sx - 1] - (1.0 - alpha) * current_.gaps[j];
+    dx_node = model_->Difference(x, current_.xs[sx]);
   }
-  const State dx_node = model_->Difference(x, current_.xs[sx]);
   double theta_s = current_.durations_s[j];
   if (segment.duration_free) {
     theta_s = std::clamp(theta_s + alpha * node_k_theta_[j] + node_K_theta_[j].dot(dx_node),
@@ -437,17 +449,27 @@ void SolverWorkspace<Model>::RolloutSegment(const Problem<Model>& problem, int j
   const double dt_s = theta_s / segment.steps;
   out->durations_s[j] = theta_s;
   typename RolloutOf<Model>::type rollout(*model_, x);
+  // Locals for the vectors' data, which the stores could otherwise alias (see BackwardSegment).
+  const int su = control_offset_[j];
+  const State* __restrict xs = current_.xs.data() + sx;
+  const Control* __restrict us = current_.us.data() + su;
+  const Control* __restrict ks = k_.data() + su;
+  const Gain* __restrict Ks = K_.data() + su;
+  const Control* __restrict K_thetas = K_theta_.data() + su;
+  State* __restrict xs_out = out->xs.data() + sx;
+  Control* __restrict us_out = out->us.data() + su;
+  State* __restrict xdots_out = out->xdots.data() + su;
+  const Control u_min = problem.control_min, u_max = problem.control_max;
   for (int k = 0; k < segment.steps; ++k) {
-    const int ku = control_offset_[j] + k;
     const State x_k = rollout.state();
-    const State dx = x_k - current_.xs[sx + k];
-    Control u = current_.us[ku] + alpha * k_[ku] + K_[ku] * dx + K_theta_[ku] * dtheta_s;
-    u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);
-    out->xs[sx + k] = x_k;
-    out->us[ku] = u;
-    out->xdots[ku] = rollout.Step(u, dt_s);
+    const State dx = x_k - xs[k];
+    Control u = us[k] + alpha * ks[k] + Ks[k] * dx + K_thetas[k] * dtheta_s;
+    u = u.cwiseMax(u_min).cwiseMin(u_max);
+    xs_out[k] = x_k;
+    us_out[k] = u;
+    xdots_out[k] = rollout.Step(u, dt_s);
   }
-  out->xs[sx + segment.steps] = rollout.state();
+  xs_out[segment.steps] = rollout.state();
   EvaluateSegment(problem, j, out);
 }
 
