@@ -24,11 +24,11 @@ endif()
 if(MSPDDP_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  add_compile_definitions(MSPDDP_SANITIZED=1)  # tests size their slow solves by it
+  add_compile_definitions(MSPDDP_SANITIZED=10)  # ~ the solver's slowdown; tests size slow solves by it
 elseif(MSPDDP_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
-  add_compile_definitions(MSPDDP_SANITIZED=1)
+  add_compile_definitions(MSPDDP_SANITIZED=1)  # the solver's own code runs nearly as fast
 elseif(NOT MSPDDP_SANITIZE STREQUAL "")
   message(FATAL_ERROR "MSPDDP_SANITIZE must be empty, address or thread")
 endif()

@@ -60,6 +60,12 @@ target_include_directories(mspddp_proto SYSTEM PUBLIC ${MSPDDP_PROTO_OUT})
 target_link_libraries(mspddp_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 # Generated code is not ours to fix; keep -Werror for our code only.
 target_compile_options(mspddp_proto PRIVATE -Wno-unused-parameter -Wno-pedantic)
+if(MSPDDP_SANITIZE STREQUAL "thread")
+  # Like libprotobuf itself: (de)serialising buffers that gRPC core hands between threads unseen
+  # by TSan looks like a race on every byte, and checking each against the suppressions made a
+  # 5 MB result take minutes.
+  target_compile_options(mspddp_proto PRIVATE -fno-sanitize=thread)
+endif()
 
 # The sources of the contract, for clients in other languages (e.g. the Python ground station).
 set(MSPDDP_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "planner.proto import root")

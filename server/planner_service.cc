@@ -9,9 +9,10 @@
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
-// gRPC runs OnDone only after Finish, but it orders the two inside Debian's libgrpc, which is not
-// built with ThreadSanitizer: TSan cannot see that order and would report OnDone's delete as racing
-// with the thread that finished. These annotations state it (no-ops in other builds).
+// gRPC runs a reactor's reactions (OnCancel, OnWriteDone, OnDone) only after its constructor, and
+// OnDone only after Finish, but it orders them inside Debian's libgrpc, which is not built with
+// ThreadSanitizer: TSan cannot see those orders and would report e.g. OnDone's delete as racing
+// with the thread that finished. These annotations state them (no-ops in other builds).
 #if defined(__SANITIZE_THREAD__)
 #define MSPDDP_TSAN 1
 #elif defined(__has_feature)
@@ -94,12 +95,17 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
     progress_every_ = every > 0 ? static_cast<int>(std::min<uint32_t>(every, 1u << 30))
                                 : std::max(1, service->options().default_progress_every);
     service_->Register(&cancel_);
+    HappensBefore(&constructed_);  // every reaction
     Start(request);
   }
 
   void OnWriteDone(bool ok) override;
-  void OnCancel() override { cancel_.store(true); }
+  void OnCancel() override {
+    HappensAfter(&constructed_);
+    cancel_.store(true);
+  }
   void OnDone() override {
+    HappensAfter(&constructed_);
     HappensAfter(this);  // the Finish in DoFinish
     service_->Unregister(&cancel_);
     delete this;
@@ -128,6 +134,7 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   SolveOptions solve_options_;
   const Clock::time_point accepted_ = Clock::now();
   std::atomic<bool> cancel_{false};
+  char constructed_ = 0;  // the address the constructor's happens-before annotation names
   // Filled by the worker before its final post, read when finishing (ordered by mu_).
   int iterations_ = 0;
   double queue_ms_ = 0, solve_ms_ = 0;
@@ -255,6 +262,7 @@ void PlanCall::StartWriteOf(std::unique_lock<std::mutex>& lock, pb::PlanEvent ev
 }
 
 void PlanCall::OnWriteDone(bool ok) {
+  HappensAfter(&constructed_);
   std::unique_lock lock(mu_);
   write_in_flight_ = false;
   std::optional<grpc::Status> finish;
@@ -293,13 +301,17 @@ void PlanCall::DoFinish(const grpc::Status& status) {
       request_id_, peer_, waypoints_, CodeName(status.error_code()), iterations_, queue_ms_,
       solve_ms_, status.ok() ? "" : " message=", status.error_message());
   HappensBefore(this);  // OnDone
-  Finish(status);        // `this` may be deleted from here on
+  Finish(status);       // `this` may be deleted from here on
 }
 
 }  // namespace
 
 PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool)
     : options_(std::move(options)), pool_(pool) {}
+
+// Destroyed only after the gRPC server has shut down, so every call's OnDone (Unregister) is
+// over; taking the lock orders the last Unregister before the set's destruction for TSan too.
+PlannerService::~PlannerService() { std::lock_guard lock(calls_mu_); }
 
 std::string PlannerService::NextRequestId() {
   return absl::StrCat(options_.instance_id, "-", next_call_.fetch_add(1));

@@ -26,6 +26,7 @@ struct ServiceOptions {
 class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::CallbackService {
  public:
   PlannerService(ServiceOptions options, WorkerPool* pool);
+  ~PlannerService();
 
   grpc::ServerWriteReactor<::mspddp::planner::v1::PlanEvent>* PlanTrajectory(
       grpc::CallbackServerContext* context,

@@ -271,10 +271,11 @@ TEST_F(ClientCliTest, SolverOptionFlagsOverrideTheMission) {
 // 3 x 40000 points of 5 doubles: a result well past gRPC's default 4 MiB receive limit.
 TEST_F(ClientCliTest, ResultLargerThanFourMebibytesIsReceived) {
   const std::string out = UniqueTempPath(".json");
-  const ProcessResult r =
-      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
-              "--steps-per-segment=40000", "--output", out, "--progress", "none"});
-  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const ProcessResult r = Client({"plan", "--server", Target(), "--mission",
+                                  Mission("scenario2_mspddp.json"), "--steps-per-segment=40000",
+                                  "--max-iterations=2", "--output", out, "--progress", "none"});
+  // Two iterations keep it quick (under sanitizers too): not converged (exit 1), still written.
+  ASSERT_EQ(r.exit_code, 1) << Describe(r);
   const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
   EXPECT_EQ(result.trajectory_size(), 3 * 40000 + 1);
   EXPECT_GT(result.ByteSizeLong(), 4u << 20);
@@ -283,10 +284,10 @@ TEST_F(ClientCliTest, ResultLargerThanFourMebibytesIsReceived) {
 // The in-process channel of --embedded once kept gRPC's 4 MiB receive limit ("server busy").
 TEST_F(ClientCliTest, EmbeddedResultLargerThanFourMebibytesIsReceived) {
   const std::string out = UniqueTempPath(".json");
-  const ProcessResult r =
-      Client({"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"),
-              "--steps-per-segment=40000", "--output", out, "--progress", "none"});
-  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const ProcessResult r = Client({"plan", "--embedded", "--mission",
+                                  Mission("scenario2_mspddp.json"), "--steps-per-segment=40000",
+                                  "--max-iterations=2", "--output", out, "--progress", "none"});
+  ASSERT_EQ(r.exit_code, 1) << Describe(r);
   EXPECT_GT(ParseJson<PlanResult>(ReadFile(out)).ByteSizeLong(), 4u << 20);
 }
 

@@ -26,11 +26,12 @@ std::shared_ptr<grpc::Channel> LoopbackChannel(int port);
 // The paper's scenario 2 (REPRODUCTION.md), written the way a client would.
 pb::PlanRequest Scenario2Request();
 
-// Sanitizers slow the solver 10-20x. Tests that size a solve to keep a worker busy divide its steps
-// by this, so that a sanitized solve lasts about as long as a plain one while each iteration (hence
-// the reaction to a cancel or a deadline) stays short.
+// ASan slows the solver 10-20x (TSan much less: MSPDDP_SANITIZED is set to the factor by the
+// top CMakeLists.txt). Tests that size a solve to keep a worker busy divide its steps by this, so
+// that a sanitized solve lasts about as long as a plain one while each iteration (hence the
+// reaction to a cancel or a deadline) stays short.
 #ifdef MSPDDP_SANITIZED
-inline constexpr uint32_t kSanitizerSlowdown = 10;
+inline constexpr uint32_t kSanitizerSlowdown = MSPDDP_SANITIZED;
 #else
 inline constexpr uint32_t kSanitizerSlowdown = 1;
 #endif
