@@ -5,9 +5,11 @@
 // it for PlanarUav); everyone else includes core/solver.h.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -71,13 +73,21 @@ class SolverWorkspace {
     double duration_regularization = 0.0;
     BlockStatus status = BlockStatus::kActive;
     const char* note = nullptr;  // why it failed
+    // This iteration's: the backward pass's predicted merit change for step size alpha,
+    // alpha * expected_linear + alpha^2 * expected_quadratic, and the line search's state.
+    double expected_linear = 0.0;
+    double expected_quadratic = 0.0;
+    double alpha = 1.0;
+    bool in_pass = false;  // active when the iteration began
+    bool stepped = false;
   };
 
   void InitBlocks(const Problem<Model>& problem, const SolveOptions& options);
-  bool StepBlock(const Problem<Model>& problem, const SolveOptions& options, Block* block,
-                 double* alpha);
+  bool BeginStep(const Problem<Model>& problem, const SolveOptions& options, Block* block);
+  void LineSearch(const Problem<Model>& problem, const SolveOptions& options);
   bool BackwardBlock(const Problem<Model>& problem, const Block& block, bool second_order);
-  bool TryStep(const Problem<Model>& problem, const Block& block, double alpha, bool allow_equal);
+  void RolloutBlocks(const Problem<Model>& problem, Block* const* blocks, int count);
+  bool AcceptStep(const Problem<Model>& problem, const Block& block, bool allow_equal);
   double BlockMerit(const Block& block, const Iterate<Model>& it) const;
   double BlockStepNorm(const Problem<Model>& problem, const Block& block) const;
   bool RaiseRegularization(const SolveOptions& options, Block* block) const;
@@ -88,8 +98,11 @@ class SolverWorkspace {
                                 StateMatrix* S);
   bool SolveDuration(const Problem<Model>& problem, int j, const State& s, const StateMatrix& S,
                      const StateRow& M, double g, double G);
-  void RolloutSegment(const Problem<Model>& problem, int j, double alpha,
-                      Iterate<Model>* out) const;
+  class Lane;
+  Lane MakeLane(const Problem<Model>& problem, int j, double alpha, Iterate<Model>* out) const;
+  template <size_t... I>
+  void RolloutLanes(const Problem<Model>& problem, const int* segments, const double* alphas,
+                    std::index_sequence<I...>);
   void CopySegment(const Problem<Model>& problem, int j, const Iterate<Model>& from,
                    Iterate<Model>* to) const;
   void EvaluateSegment(const Problem<Model>& problem, int j, Iterate<Model>* it) const;
@@ -115,6 +128,7 @@ class SolverWorkspace {
   double merit_weight_ = 0.0;
   double sufficient_decrease_ = 0.0;
   std::vector<Block> blocks_;
+  std::vector<Block*> searching_;         // the blocks in this iteration's line search
   double regularization_ = 0.0;           // rho_mu of the block in the backward pass
   double duration_regularization_ = 0.0;  // rho_nu of the block in the backward pass
   // The backward pass's predicted merit change for step size alpha:
@@ -425,13 +439,65 @@ bool SolverWorkspace<Model>::SolveDuration(const Problem<Model>& problem, int j,
   return true;
 }
 
-// The nonlinear rollout of segment j for a step of size alpha: the duration first (at its node),
-// then the controls with their feedback on the state and duration steps. In the continuous mode
-// the segment starts a fraction (1 - alpha) of its gap away from the previous segment's new end,
-// so alpha = 1 closes every gap.
+// The nonlinear rollout of one segment for a step of size alpha, one step at a time, so that the
+// independent rollouts of several segments can be interleaved (RolloutLanes): each is a chain of
+// dependent operations, so that one alone leaves most of the core idle.
 template <class Model>
-void SolverWorkspace<Model>::RolloutSegment(const Problem<Model>& problem, int j, double alpha,
-                                            Iterate<Model>* out) const {
+class SolverWorkspace<Model>::Lane {
+ public:
+  Lane(const SolverWorkspace& workspace, const Problem<Model>& problem, int j, double alpha,
+       const State& start, double dtheta_s, double dt_s, Iterate<Model>* out)
+      : rollout_(*workspace.model_, start),
+        steps_(problem.segments[j].steps),
+        alpha_(alpha),
+        dtheta_s_(dtheta_s),
+        dt_s_(dt_s),
+        u_min_(problem.control_min),
+        u_max_(problem.control_max),
+        xs_(workspace.current_.xs.data() + workspace.state_offset_[j]),
+        us_(workspace.current_.us.data() + workspace.control_offset_[j]),
+        ks_(workspace.k_.data() + workspace.control_offset_[j]),
+        Ks_(workspace.K_.data() + workspace.control_offset_[j]),
+        K_thetas_(workspace.K_theta_.data() + workspace.control_offset_[j]),
+        xs_out_(out->xs.data() + workspace.state_offset_[j]),
+        us_out_(out->us.data() + workspace.control_offset_[j]),
+        xdots_out_(out->xdots.data() + workspace.control_offset_[j]) {}
+
+  int steps() const { return steps_; }
+  void Step(int k) {
+    const State x_k = rollout_.state();
+    const State dx = x_k - xs_[k];
+    Control u = us_[k] + alpha_ * ks_[k] + Ks_[k] * dx + K_thetas_[k] * dtheta_s_;
+    u = u.cwiseMax(u_min_).cwiseMin(u_max_);
+    xs_out_[k] = x_k;
+    us_out_[k] = u;
+    xdots_out_[k] = rollout_.Step(u, dt_s_);
+  }
+  void Finish() { xs_out_[steps_] = rollout_.state(); }
+
+ private:
+  typename RolloutOf<Model>::type rollout_;
+  int steps_;
+  double alpha_, dtheta_s_, dt_s_;
+  Control u_min_, u_max_;
+  // Locals for the vectors' data, which the stores could otherwise alias (see BackwardSegment).
+  const State* __restrict xs_;
+  const Control* __restrict us_;
+  const Control* __restrict ks_;
+  const Gain* __restrict Ks_;
+  const Control* __restrict K_thetas_;
+  State* __restrict xs_out_;
+  Control* __restrict us_out_;
+  State* __restrict xdots_out_;
+};
+
+// Segment j's rollout for step size alpha into `out`: the duration first (at its node), then the
+// controls with their feedback on the state and duration steps. In the continuous mode the
+// segment starts a fraction (1 - alpha) of its gap away from the previous segment's new end, so
+// alpha = 1 closes every gap (that end must be rolled out already).
+template <class Model>
+typename SolverWorkspace<Model>::Lane SolverWorkspace<Model>::MakeLane(
+    const Problem<Model>& problem, int j, double alpha, Iterate<Model>* out) const {
   const Segment<Model>& segment = problem.segments[j];
   const int sx = state_offset_[j];
   State x = current_.xs[sx];
@@ -445,32 +511,52 @@ void SolverWorkspace<Model>::RolloutSegment(const Problem<Model>& problem, int j
     theta_s = std::clamp(theta_s + alpha * node_k_theta_[j] + node_K_theta_[j].dot(dx_node),
                          segment.min_duration_s, segment.max_duration_s);
   }
-  const double dtheta_s = theta_s - current_.durations_s[j];
-  const double dt_s = theta_s / segment.steps;
   out->durations_s[j] = theta_s;
-  typename RolloutOf<Model>::type rollout(*model_, x);
-  // Locals for the vectors' data, which the stores could otherwise alias (see BackwardSegment).
-  const int su = control_offset_[j];
-  const State* __restrict xs = current_.xs.data() + sx;
-  const Control* __restrict us = current_.us.data() + su;
-  const Control* __restrict ks = k_.data() + su;
-  const Gain* __restrict Ks = K_.data() + su;
-  const Control* __restrict K_thetas = K_theta_.data() + su;
-  State* __restrict xs_out = out->xs.data() + sx;
-  Control* __restrict us_out = out->us.data() + su;
-  State* __restrict xdots_out = out->xdots.data() + su;
-  const Control u_min = problem.control_min, u_max = problem.control_max;
-  for (int k = 0; k < segment.steps; ++k) {
-    const State x_k = rollout.state();
-    const State dx = x_k - xs[k];
-    Control u = us[k] + alpha * ks[k] + Ks[k] * dx + K_thetas[k] * dtheta_s;
-    u = u.cwiseMax(u_min).cwiseMin(u_max);
-    xs_out[k] = x_k;
-    us_out[k] = u;
-    xdots_out[k] = rollout.Step(u, dt_s);
+  return Lane(*this, problem, j, alpha, x, theta_s - current_.durations_s[j],
+              theta_s / segment.steps, out);
+}
+
+// The rollouts of segments[I] with step sizes alphas[I] into trial_, interleaved step by step.
+template <class Model>
+template <size_t... I>
+void SolverWorkspace<Model>::RolloutLanes(const Problem<Model>& problem, const int* segments,
+                                          const double* alphas, std::index_sequence<I...>) {
+  Lane lanes[] = {MakeLane(problem, segments[I], alphas[I], &trial_)...};
+  const int steps = std::max({lanes[I].steps()...});
+  for (int k = 0; k < steps; ++k) {
+    ((k < lanes[I].steps() ? lanes[I].Step(k) : void()), ...);
   }
-  xs_out[segment.steps] = rollout.state();
-  EvaluateSegment(problem, j, out);
+  (lanes[I].Finish(), ...);
+  (EvaluateSegment(problem, segments[I], &trial_), ...);
+}
+
+// Rolls the blocks out, each with its own step size, into trial_. Independent segments (of
+// different blocks) are interleaved in pairs (three lanes measured slower: their state no longer
+// fits the registers); a block's own segments follow each other.
+template <class Model>
+void SolverWorkspace<Model>::RolloutBlocks(const Problem<Model>& problem, Block* const* blocks,
+                                           int count) {
+  std::array<int, 2> segments;
+  std::array<double, 2> alphas;
+  int lanes = 0;
+  const auto flush = [&] {
+    if (lanes == 2) {
+      RolloutLanes(problem, segments.data(), alphas.data(), std::make_index_sequence<2>());
+    } else if (lanes == 1) {
+      RolloutLanes(problem, segments.data(), alphas.data(), std::make_index_sequence<1>());
+    }
+    lanes = 0;
+  };
+  for (int b = 0; b < count; ++b) {
+    const Block& block = *blocks[b];
+    for (int j = block.first; j < block.end; ++j) {
+      segments[lanes] = j;
+      alphas[lanes] = block.alpha;
+      // A block's next segment starts from this one's end: it must not share the pair.
+      if (++lanes == 2 || j + 1 < block.end) flush();
+    }
+  }
+  flush();
 }
 
 // Copies segment j of `from` into `to` (the segment keeps its current iterate).
@@ -499,20 +585,20 @@ double SolverWorkspace<Model>::BlockMerit(const Block& block, const Iterate<Mode
   return merit;
 }
 
-// Rolls the block out with step size alpha into trial_; keeps it (copies it into current_) when
-// the block's merit decreases (eq. 19) by at least options.sufficient_decrease of the predicted
-// decrease, or does not rise if `allow_equal`.
+// Keeps a block's rollout in trial_ (copies it into current_) when the block's merit decreases
+// (eq. 19) by at least options.sufficient_decrease of the predicted decrease, or does not rise if
+// `allow_equal`.
 template <class Model>
-bool SolverWorkspace<Model>::TryStep(const Problem<Model>& problem, const Block& block,
-                                     double alpha, bool allow_equal) {
-  for (int j = block.first; j < block.end; ++j) RolloutSegment(problem, j, alpha, &trial_);
+bool SolverWorkspace<Model>::AcceptStep(const Problem<Model>& problem, const Block& block,
+                                        bool allow_equal) {
+  const double alpha = block.alpha;
   const double merit = BlockMerit(block, trial_), before = BlockMerit(block, current_);
   if (!std::isfinite(merit) || merit > before || (merit == before && !allow_equal)) return false;
   // Closing a fraction alpha of the gaps lowers the l1 term by alpha * mu * |gaps|.
   double gaps = 0.0;
   for (int j = block.first + 1; j < block.end; ++j) gaps += current_.gaps[j].template lpNorm<1>();
-  const double expected =
-      alpha * (expected_linear_ - merit_weight_ * gaps) + alpha * alpha * expected_quadratic_;
+  const double expected = alpha * (block.expected_linear - merit_weight_ * gaps) +
+                          alpha * alpha * block.expected_quadratic;
   if (!allow_equal && expected < 0.0 && merit - before > sufficient_decrease_ * expected) {
     return false;
   }
@@ -562,11 +648,11 @@ bool SolverWorkspace<Model>::RaiseRegularization(const SolveOptions& options, Bl
   return false;
 }
 
-// One MSPDDP iteration on a block: backward pass (Gauss-Newton where full DDP is indefinite), the
-// stopping test, then the line search (eqs. 18-19). True when the block took a step.
+// The first part of one MSPDDP iteration on a block: backward pass (Gauss-Newton where full DDP
+// is indefinite) and the stopping test. True when the block goes on to its line search.
 template <class Model>
-bool SolverWorkspace<Model>::StepBlock(const Problem<Model>& problem, const SolveOptions& options,
-                                       Block* block, double* alpha) {
+bool SolverWorkspace<Model>::BeginStep(const Problem<Model>& problem, const SolveOptions& options,
+                                       Block* block) {
   const bool second_order = options.second_order;
   bool backward_ok = BackwardBlock(problem, *block, second_order);
   if (!backward_ok && second_order && options.gauss_newton_fallback) {
@@ -581,35 +667,60 @@ bool SolverWorkspace<Model>::StepBlock(const Problem<Model>& problem, const Solv
     block->note = "regularisation limit reached: the Hessian is not positive definite";
     return false;
   }
+  block->expected_linear = expected_linear_;
+  block->expected_quadratic = expected_quadratic_;
   RaiseMeritWeight(problem);
+  block->alpha = 1.0;
   if (BlockStepNorm(problem, *block) < options.tolerance) {
     // Within the tolerance of a minimiser: one last full (Newton) step, not counted as an
     // iteration, makes the answer accurate well past the tolerance where it lowers the merit.
-    TryStep(problem, *block, 1.0, /*allow_equal=*/true);
+    Block* self = block;
+    RolloutBlocks(problem, &self, 1);
+    AcceptStep(problem, *block, /*allow_equal=*/true);
     block->status = BlockStatus::kConverged;
     return false;
   }
-  *alpha = 1.0;
-  for (int trial = 0; trial < options.max_line_search_trials; ++trial) {
-    if (TryStep(problem, *block, *alpha, /*allow_equal=*/false)) {
-      if (*alpha >= options.regularization_decrease_min_step) {
+  return true;
+}
+
+// The line search (eqs. 18-19) of the blocks in searching_, all at once: every trial rolls out
+// the blocks still searching together (independent blocks interleave), each with its own step
+// size. A block that takes a step is marked `stepped`.
+template <class Model>
+void SolverWorkspace<Model>::LineSearch(const Problem<Model>& problem,
+                                        const SolveOptions& options) {
+  int count = static_cast<int>(searching_.size());
+  for (int trial = 0; trial < options.max_line_search_trials && count > 0; ++trial) {
+    RolloutBlocks(problem, searching_.data(), count);
+    int still = 0;
+    for (int b = 0; b < count; ++b) {
+      Block* block = searching_[b];
+      if (!AcceptStep(problem, *block, /*allow_equal=*/false)) {
+        block->alpha *= options.line_search_factor;
+        searching_[still++] = block;
+        continue;
+      }
+      block->stepped = true;
+      if (block->alpha >= options.regularization_decrease_min_step) {
         block->regularization = std::max(block->regularization / options.regularization_factor,
                                          options.min_regularization);
         block->duration_regularization =
             std::max(block->duration_regularization / options.regularization_factor,
                      options.min_regularization);
       }
-      return true;
     }
-    *alpha *= options.line_search_factor;
+    count = still;
   }
-  if (std::abs(expected_linear_ + expected_quadratic_) <
-      1e-13 * (1.0 + std::abs(BlockMerit(*block, current_)))) {
-    block->status = BlockStatus::kConverged;  // no decrease left to find at this precision
-  } else if (!RaiseRegularization(options, block)) {
-    block->note = "line search found no decrease of the merit function";
+  for (int b = 0; b < count; ++b) {
+    Block* block = searching_[b];
+    if (std::abs(block->expected_linear + block->expected_quadratic) <
+        1e-13 * (1.0 + std::abs(BlockMerit(*block, current_)))) {
+      block->status = BlockStatus::kConverged;  // no decrease left to find at this precision
+    } else if (!RaiseRegularization(options, block)) {
+      block->note = "line search found no decrease of the merit function";
+    }
   }
-  return false;
+  searching_.clear();
 }
 
 // The independent subproblems: each segment alone in the pinned mode (its start is fixed), all of
@@ -620,6 +731,7 @@ void SolverWorkspace<Model>::InitBlocks(const Problem<Model>& problem,
   const int segments = static_cast<int>(problem.segments.size());
   const bool continuous = problem.shooting == ShootingMode::kContinuous;
   blocks_.resize(continuous ? 1 : segments);
+  searching_.reserve(blocks_.size());
   for (size_t b = 0; b < blocks_.size(); ++b) {
     Block& block = blocks_[b];
     block.first = continuous ? 0 : static_cast<int>(b);
@@ -710,11 +822,16 @@ void SolverWorkspace<Model>::SolveOnce(const Problem<Model>& problem, const Solv
     bool stepped = false, active = false;
     double smallest_step = 1.0, largest_regularization = 0.0;
     for (Block& block : blocks_) {
-      if (block.status != BlockStatus::kActive) continue;
-      double alpha = 0.0;
-      if (StepBlock(problem, options, &block, &alpha)) {
+      block.stepped = false;
+      block.in_pass = block.status == BlockStatus::kActive;
+      if (block.in_pass && BeginStep(problem, options, &block)) searching_.push_back(&block);
+    }
+    LineSearch(problem, options);
+    for (const Block& block : blocks_) {
+      if (!block.in_pass) continue;
+      if (block.stepped) {
         stepped = true;
-        smallest_step = std::min(smallest_step, alpha);
+        smallest_step = std::min(smallest_step, block.alpha);
       }
       active = active || block.status == BlockStatus::kActive;
       largest_regularization = std::max(largest_regularization, block.regularization);
