@@ -11,6 +11,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/synchronization/mutex.h"
 #include "server/planner_server.h"
 #include "spdlog/spdlog.h"
 
@@ -60,6 +61,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> storage;
   std::vector<char*> args = NormalizeFlagNames(argc, argv, &storage);
   absl::ParseCommandLine(static_cast<int>(args.size()), args.data());
+  // Debian's Abseil checks every absl::Mutex lock (gRPC's, thousands per second under load) for
+  // lock-order cycles, a debugging aid seen at ~1.5 % of the server's CPU; our own locks are
+  // std::mutex.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
 
   // Block the signals before any thread exists so that only sigwait below receives them.
   sigset_t signals;
