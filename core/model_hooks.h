@@ -47,10 +47,16 @@ class DenseLinearStep {
   }
   State FxTransposeTimes(const State& v) const { return f_x_.transpose() * v; }
   Control FuTransposeTimes(const State& v) const { return f_u_.transpose() * v; }
-  // S beta.
-  InputMatrix TimesBeta(const StateMatrix& s) const { return s * beta_; }
+  // S beta, for a kNx x kNx S (a StateMatrix or a block of a padded one).
+  template <class Derived>
+  InputMatrix TimesBeta(const Eigen::MatrixBase<Derived>& s) const {
+    return s * beta_;
+  }
   // Phi^T S Phi for a symmetric S.
-  StateMatrix Congruence(const StateMatrix& s) const { return phi_.transpose() * (s * phi_); }
+  template <class Derived>
+  StateMatrix Congruence(const Eigen::MatrixBase<Derived>& s) const {
+    return phi_.transpose() * (s * phi_);
+  }
 
  private:
   const Model& model_;

@@ -77,9 +77,13 @@ struct PlanarUav {
       return State(0.0, 0.0, fx0_ * v[0] + fx1_ * v[1]);
     }
     Control FuTransposeTimes(const State& v) const { return Control(fu_ * v[2]); }
-    InputMatrix TimesBeta(const StateMatrix& s) const { return b_ * s.col(2); }
+    template <class Derived>
+    InputMatrix TimesBeta(const Eigen::MatrixBase<Derived>& s) const {
+      return b_ * s.col(2);
+    }
     // Phi^T S Phi = S + w e_psi^T + e_psi w^T + (p^T w) e_psi e_psi^T with w = S p (S symmetric).
-    StateMatrix Congruence(const StateMatrix& s) const {
+    template <class Derived>
+    StateMatrix Congruence(const Eigen::MatrixBase<Derived>& s) const {
       const State w = p0_ * s.col(0) + p1_ * s.col(1);
       StateMatrix out = s;
       out.col(2) += w;

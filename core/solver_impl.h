@@ -94,8 +94,9 @@ class SolverWorkspace {
   SolveStatus BlocksStatus(const Problem<Model>& problem, std::string* message) const;
   void BackwardSegment(const Problem<Model>& problem, bool second_order, int j, State* s,
                        StateMatrix* S, StateRow* M, double* g, double* G);
+  template <class Derived>
   static void SymmetricDowndate(const StateMatrix& Qxx, const Gain& K, const Gain& CK,
-                                StateMatrix* S);
+                                Eigen::MatrixBase<Derived>* S);
   bool SolveDuration(const Problem<Model>& problem, int j, const State& s, const StateMatrix& S,
                      const StateRow& M, double g, double G);
   class Lane;
@@ -290,7 +291,12 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
   const bool state_cost = (problem.state_weight.array() != 0.0).any();
   const Control R = problem.control_weight;
   State s = *s_io;
-  StateMatrix S = *S_io;
+  // S lives in a matrix padded to an even column length, so that its columns' pairs of entries
+  // are read as they were written: a 3x3 matrix's column 1 straddles 16-byte pairs, and its
+  // reloads failed store-to-load forwarding (perf: 9 % of the solve on one load).
+  Eigen::Matrix<double, kNx + kNx % 2, kNx> S_padded;
+  auto S = S_padded.template topRows<kNx>();
+  S = *S_io;
   StateRow M = *M_io;
   double g = *g_io, G = *G_io;
   const ControlMatrix luu = (R * dt_s).asDiagonal();
@@ -394,8 +400,9 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
 // S = Qxx - K^T CK from the upper triangles, so that S stays exactly symmetric (LinearStep's
 // products assume it is).
 template <class Model>
+template <class Derived>
 void SolverWorkspace<Model>::SymmetricDowndate(const StateMatrix& Qxx, const Gain& K,
-                                               const Gain& CK, StateMatrix* S) {
+                                               const Gain& CK, Eigen::MatrixBase<Derived>* S) {
   for (int c = 0; c < kNx; ++c) {
     for (int r = 0; r <= c; ++r) {
       double value = Qxx(r, c);
