@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "absl/strings/str_cat.h"
@@ -15,25 +16,33 @@ PlanarUav::State ToState(const Pose2D& pose) {
   return PlanarUav::State(pose.x_m, pose.y_m, WrapAngle(DegToRad(pose.heading_deg)));
 }
 
+absl::Status CheckBounded(double value, double max_abs, const std::string& field) {
+  if (std::isfinite(value) && std::abs(value) <= max_abs) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat(field, ": must be finite and within +-", max_abs, ", got ", value));
+}
+
 absl::Status CheckPose(const Pose2D& pose, const std::string& field) {
-  if (!std::isfinite(pose.x_m)) return absl::InvalidArgumentError(field + ".x_m: not finite");
-  if (!std::isfinite(pose.y_m)) return absl::InvalidArgumentError(field + ".y_m: not finite");
-  if (!std::isfinite(pose.heading_deg)) {
-    return absl::InvalidArgumentError(field + ".heading_deg: not finite");
+  for (auto status : {CheckBounded(pose.x_m, kMaxCoordinate_m, field + ".x_m"),
+                      CheckBounded(pose.y_m, kMaxCoordinate_m, field + ".y_m"),
+                      CheckBounded(pose.heading_deg, kMaxHeading_deg, field + ".heading_deg")}) {
+    if (!status.ok()) return status;
   }
   return absl::OkStatus();
 }
 
-absl::Status CheckPositive(double value, const char* field) {
-  if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
+absl::Status CheckPositive(double value, const char* field,
+                           double max = std::numeric_limits<double>::max()) {
+  if (std::isfinite(value) && value > 0.0 && value <= max) return absl::OkStatus();
   return absl::InvalidArgumentError(
-      absl::StrCat(field, ": must be finite and positive, got ", value));
+      absl::StrCat(field, ": must be finite, positive and at most ", max, ", got ", value));
 }
 
 absl::Status CheckMission(const Mission& m) {
   for (auto status : {CheckPose(m.start, "start"), CheckPose(m.goal, "goal"),
-                      CheckPositive(m.speed_m_s, "speed_m_s"),
-                      CheckPositive(m.max_lateral_accel_deg_s2, "max_lateral_accel_deg_s2"),
+                      CheckPositive(m.speed_m_s, "speed_m_s", kMaxSpeed_m_s),
+                      CheckPositive(m.max_lateral_accel_deg_s2, "max_lateral_accel_deg_s2",
+                                    kMaxLateralAccel_deg_s2),
                       CheckPositive(m.min_segment_duration_s, "min_segment_duration_s"),
                       CheckPositive(m.max_segment_duration_s, "max_segment_duration_s"),
                       CheckPositive(m.initial_segment_duration_s, "initial_segment_duration_s"),

@@ -15,6 +15,14 @@ struct Pose2D {
   double heading_deg = 0.0;
 };
 
+// Magnitudes beyond any mission, refused by BuildProblem (and by the service's validation, which
+// names the field): finite is not enough, since e.g. a speed of 1e284 m/s or coordinates of
+// 1e221 m overflow the cost to infinity (both found by fuzzing).
+inline constexpr double kMaxCoordinate_m = 1e8;  // 2.5 times round the Earth
+inline constexpr double kMaxHeading_deg = 1e6;
+inline constexpr double kMaxSpeed_m_s = 1e4;
+inline constexpr double kMaxLateralAccel_deg_s2 = 1e6;
+
 // A waypoint mission in the user's terms; defaults are the paper's Tables 1-3. BuildProblem turns
 // it into the solver's Problem (one segment per waypoint plus one to the goal).
 struct Mission {

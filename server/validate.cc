@@ -4,15 +4,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/mission.h"
 #include "google/rpc/status.pb.h"
 
 namespace mspddp::server {
 namespace {
 
 namespace pb = ::mspddp::planner::v1;
-
-constexpr double kMaxCoordinate_m = 1e8;
-constexpr double kMaxHeading_deg = 1e6;
 
 class Violations {
  public:
@@ -37,6 +35,12 @@ class Violations {
   void Positive(const std::string& field, double value) {
     if (Finite(field, value) && value <= 0) Add(field, absl::StrCat("must be > 0, got ", value));
   }
+  void Positive(const std::string& field, double value, double max) {
+    if (!Finite(field, value)) return;
+    if (value <= 0 || value > max) {
+      Add(field, absl::StrCat("must lie in (0, ", max, "], got ", value));
+    }
+  }
   void NonNegative(const std::string& field, double value) {
     if (Finite(field, value) && value < 0) Add(field, absl::StrCat("must be >= 0, got ", value));
   }
@@ -50,8 +54,7 @@ void CheckPose(const std::string& path, bool present, const pb::Pose2D& pose, Vi
     v->Add(path, "is required");
     return;
   }
-  // Finite is not enough: coordinates of 1e221 m overflow the solver (found by fuzz_plan_request).
-  // The bounds are far beyond any mission (1e8 m is 2.5 times round the Earth).
+  // Finite is not enough: see kMaxCoordinate_m (core/mission.h).
   v->Bounded(path + ".x_m", pose.x_m(), kMaxCoordinate_m);
   v->Bounded(path + ".y_m", pose.y_m(), kMaxCoordinate_m);
   v->Bounded(path + ".heading_deg", pose.heading_deg(), kMaxHeading_deg);
@@ -73,8 +76,9 @@ void CheckWaypoints(const pb::PlanRequest& request, const RequestLimits& limits,
 // A present Vehicle is taken literally (proto3 cannot tell 0 from unset); omit it for the paper's.
 void CheckVehicle(const pb::PlanRequest& request, Violations* v) {
   if (!request.has_vehicle()) return;
-  v->Positive("vehicle.speed_m_s", request.vehicle().speed_m_s());
-  v->Positive("vehicle.max_lateral_accel_deg_s2", request.vehicle().max_lateral_accel_deg_s2());
+  v->Positive("vehicle.speed_m_s", request.vehicle().speed_m_s(), kMaxSpeed_m_s);
+  v->Positive("vehicle.max_lateral_accel_deg_s2", request.vehicle().max_lateral_accel_deg_s2(),
+              kMaxLateralAccel_deg_s2);
 }
 
 void CheckDurations(const pb::SolverOptions& o, Violations* v) {

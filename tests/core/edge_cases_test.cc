@@ -167,5 +167,29 @@ TEST(EdgeGeometryTest, AnUnreachableWaypointIsMissedByRoughlyTheShortfall) {
   EXPECT_NEAR(result.segments[0].end_defect[0], -62.0, 0.5);
 }
 
+// Finite but absurd magnitudes overflow the cost to infinity: BuildProblem refuses them by name
+// (fuzz_plan_request found a speed of 1.3e284 m/s and a waypoint 7.2e221 m away).
+TEST(EdgeCaseTest, AbsurdMagnitudesAreRefusedByName) {
+  Mission mission = PaperScenario2(true);
+  mission.speed_m_s = 1.3e284;
+  EXPECT_NE(BuildProblem(mission).status().message().find("speed_m_s"), absl::string_view::npos);
+  mission = PaperScenario2(true);
+  mission.max_lateral_accel_deg_s2 = 1e300;
+  EXPECT_NE(BuildProblem(mission).status().message().find("max_lateral_accel_deg_s2"),
+            absl::string_view::npos);
+  mission = PaperScenario2(true);
+  mission.waypoints[0].y_m = 7.2e221;
+  EXPECT_NE(BuildProblem(mission).status().message().find("waypoints[0].y_m"),
+            absl::string_view::npos);
+  mission = PaperScenario2(true);
+  mission.goal.heading_deg = 1e7;
+  EXPECT_NE(BuildProblem(mission).status().message().find("goal.heading_deg"),
+            absl::string_view::npos);
+  mission = PaperScenario2(true);  // the largest accepted values still build
+  mission.speed_m_s = kMaxSpeed_m_s;
+  mission.goal.x_m = kMaxCoordinate_m;
+  EXPECT_TRUE(BuildProblem(mission).ok());
+}
+
 }  // namespace
 }  // namespace mspddp

@@ -50,6 +50,19 @@ const BadCase kBadCases[] = {
     {"zero_speed",
      [](pb::PlanRequest* r) { r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30); },
      "vehicle.speed_m_s"},
+    // Found by fuzz_plan_request: 1.3e284 m/s is finite but overflows the cost.
+    {"absurd_speed",
+     [](pb::PlanRequest* r) {
+       r->mutable_vehicle()->set_speed_m_s(1.3e284);
+       r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30);
+     },
+     "vehicle.speed_m_s"},
+    {"absurd_lateral_accel",
+     [](pb::PlanRequest* r) {
+       r->mutable_vehicle()->set_speed_m_s(1);
+       r->mutable_vehicle()->set_max_lateral_accel_deg_s2(1e300);
+     },
+     "vehicle.max_lateral_accel_deg_s2"},
     {"zero_lateral_accel", [](pb::PlanRequest* r) { r->mutable_vehicle()->set_speed_m_s(1); },
      "vehicle.max_lateral_accel_deg_s2"},
     {"nan_speed",
