@@ -39,14 +39,16 @@ absl::Status CheckPositive(double value, const char* field,
 }
 
 absl::Status CheckMission(const Mission& m) {
-  for (auto status : {CheckPose(m.start, "start"), CheckPose(m.goal, "goal"),
-                      CheckPositive(m.speed_m_s, "speed_m_s", kMaxSpeed_m_s),
-                      CheckPositive(m.max_lateral_accel_deg_s2, "max_lateral_accel_deg_s2",
-                                    kMaxLateralAccel_deg_s2),
-                      CheckPositive(m.min_segment_duration_s, "min_segment_duration_s"),
-                      CheckPositive(m.max_segment_duration_s, "max_segment_duration_s"),
-                      CheckPositive(m.initial_segment_duration_s, "initial_segment_duration_s"),
-                      CheckPositive(m.control_weight, "control_weight")}) {
+  for (auto status :
+       {CheckPose(m.start, "start"), CheckPose(m.goal, "goal"),
+        CheckPositive(m.speed_m_s, "speed_m_s", kMaxSpeed_m_s),
+        CheckPositive(m.max_lateral_accel_deg_s2, "max_lateral_accel_deg_s2",
+                      kMaxLateralAccel_deg_s2),
+        CheckPositive(m.min_segment_duration_s, "min_segment_duration_s", kMaxSegmentDuration_s),
+        CheckPositive(m.max_segment_duration_s, "max_segment_duration_s", kMaxSegmentDuration_s),
+        CheckPositive(m.initial_segment_duration_s, "initial_segment_duration_s",
+                      kMaxSegmentDuration_s),
+        CheckPositive(m.control_weight, "control_weight", kMaxWeight)}) {
     if (!status.ok()) return status;
   }
   for (size_t i = 0; i < m.waypoints.size(); ++i) {
@@ -55,8 +57,10 @@ absl::Status CheckMission(const Mission& m) {
     }
   }
   if (m.steps_per_segment < 1) return absl::InvalidArgumentError("steps_per_segment: must be >= 1");
-  if (!(std::isfinite(m.waypoint_weight) && m.waypoint_weight >= 0.0)) {
-    return absl::InvalidArgumentError("waypoint_weight: must be finite and >= 0");
+  if (!(std::isfinite(m.waypoint_weight) && m.waypoint_weight >= 0.0 &&
+        m.waypoint_weight <= kMaxWeight)) {
+    return absl::InvalidArgumentError(absl::StrCat("waypoint_weight: must lie in [0, ", kMaxWeight,
+                                                   "], got ", m.waypoint_weight));
   }
   if (m.min_segment_duration_s > m.max_segment_duration_s) {
     return absl::InvalidArgumentError("min_segment_duration_s: exceeds max_segment_duration_s");

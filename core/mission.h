@@ -22,6 +22,8 @@ inline constexpr double kMaxCoordinate_m = 1e8;  // 2.5 times round the Earth
 inline constexpr double kMaxHeading_deg = 1e6;
 inline constexpr double kMaxSpeed_m_s = 1e4;
 inline constexpr double kMaxLateralAccel_deg_s2 = 1e6;
+inline constexpr double kMaxSegmentDuration_s = 1e6;  // 11.6 days
+inline constexpr double kMaxWeight = 1e12;            // waypoint and control weights
 
 // A waypoint mission in the user's terms; defaults are the paper's Tables 1-3. BuildProblem turns
 // it into the solver's Problem (one segment per waypoint plus one to the goal).

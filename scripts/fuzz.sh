@@ -3,7 +3,9 @@
 # seeded from examples/missions. Replays tests/fuzz/regressions/<target>/* first: a fixed crash
 # stays fixed. Exits non-zero when a target finds a crash (reproducer under
 # $BUILD_DIR/fuzz/artifacts/<target>/).
-# Usage: scripts/fuzz.sh [SECONDS] [target...]   env: BUILD_DIR (default build-fuzz), JOBS (2)
+# Usage: scripts/fuzz.sh [SECONDS] [target...]   env: BUILD_DIR (default build-fuzz), JOBS (2),
+#   FUZZ_CONFIGURE=0: use BUILD_DIR as already configured (e.g. scripts/test.sh's clang ASan build,
+#   which links the targets with edge coverage only) instead of the full fuzzing build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-30}
@@ -13,9 +15,11 @@ TARGETS=("$@")
 BUILD_DIR=${BUILD_DIR:-build-fuzz}
 JOBS=${JOBS:-2}
 
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER=clang++-14 -DMSPDDP_FUZZ=ON -DMSPDDP_BUILD_TESTS=OFF \
-  -DMSPDDP_BUILD_BENCH=OFF -DMSPDDP_WERROR=ON >/dev/null
+if [ "${FUZZ_CONFIGURE:-1}" != 0 ]; then
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_COMPILER=clang++-14 -DMSPDDP_FUZZ=ON -DMSPDDP_BUILD_TESTS=OFF \
+    -DMSPDDP_BUILD_BENCH=OFF -DMSPDDP_WERROR=ON >/dev/null
+fi
 cmake --build "$BUILD_DIR" -j"$JOBS" --target "${TARGETS[@]}" fuzz_make_seeds
 
 work="$BUILD_DIR/fuzz"

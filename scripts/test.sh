@@ -3,18 +3,17 @@
 #   normal  GCC Release build (warnings are errors), every test and the benchmarks' build
 #   asan    clang ASan+UBSan build of every test (leaks are errors)
 #   tsan    clang TSan build of the service's tests (server, client, deploy, reliability)
-#   fuzz    a short run of each libFuzzer target (scripts/fuzz.sh), regressions replayed first
+#   fuzz    a short run of each libFuzzer target (scripts/fuzz.sh, in the ASan build), regressions
+#           replayed first
 # Idempotent; quick when nothing changed. Usage: scripts/test.sh [ctest args...] (the ctest args
 # apply to every stage, e.g. -R server). Env: MSPDDP_STAGES (default "normal asan tsan fuzz"),
-# BUILD_DIR, ASAN_BUILD_DIR, TSAN_BUILD_DIR, FUZZ_BUILD_DIR, MSPDDP_FUZZ_SECONDS (per target,
-# default 20).
+# BUILD_DIR, ASAN_BUILD_DIR, TSAN_BUILD_DIR, MSPDDP_FUZZ_SECONDS (per target, default 20).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 BUILD_DIR=${BUILD_DIR:-build}
 ASAN_BUILD_DIR=${ASAN_BUILD_DIR:-build-asan}
 TSAN_BUILD_DIR=${TSAN_BUILD_DIR:-build-tsan}
-FUZZ_BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
 JOBS=$(nproc)
 started=$(date +%s)
 stage_started=$started
@@ -91,6 +90,9 @@ if want tsan; then
 fi
 
 if want fuzz; then
-  BUILD_DIR=$FUZZ_BUILD_DIR JOBS=$JOBS ./scripts/fuzz.sh "${MSPDDP_FUZZ_SECONDS:-20}"
+  # In the ASan build (it links the fuzz targets with edge coverage): no third build. For long
+  # runs with full coverage instrumentation, scripts/fuzz.sh SECONDS (its own build).
+  sanitized_build "$ASAN_BUILD_DIR" address fuzz_plan_request fuzz_mission_json fuzz_make_seeds
+  BUILD_DIR=$ASAN_BUILD_DIR FUZZ_CONFIGURE=0 JOBS=$JOBS ./scripts/fuzz.sh "${MSPDDP_FUZZ_SECONDS:-20}"
   stage_done fuzz
 fi

@@ -99,6 +99,11 @@ void CheckDurations(const pb::SolverOptions& o, Violations* v) {
     ok &= v->Finite("options.initial_segment_duration_s", initial_s);
   }
   if (!ok) return;
+  if (max_s > kMaxSegmentDuration_s) {
+    v->Add("options.max_segment_duration_s",
+           absl::StrCat("must be <= ", kMaxSegmentDuration_s, " s, got ", max_s));
+    return;
+  }
   if (min_s > max_s) {
     v->Add("options.min_segment_duration_s",
            absl::StrCat("min_segment_duration_s ", min_s, " s exceeds max_segment_duration_s ",
@@ -139,8 +144,15 @@ void CheckOptions(const pb::PlanRequest& request, const RequestLimits& limits, V
     v->Add("options.max_iterations", "must be <= 100000");
   }
   if (o.has_tolerance()) v->Positive("options.tolerance", o.tolerance());
-  if (o.has_waypoint_weight()) v->NonNegative("options.waypoint_weight", o.waypoint_weight());
-  if (o.has_control_weight()) v->Positive("options.control_weight", o.control_weight());
+  if (o.has_waypoint_weight()) {
+    v->NonNegative("options.waypoint_weight", o.waypoint_weight());
+    if (o.waypoint_weight() > kMaxWeight) {
+      v->Add("options.waypoint_weight", absl::StrCat("must be <= ", kMaxWeight));
+    }
+  }
+  if (o.has_control_weight()) {
+    v->Positive("options.control_weight", o.control_weight(), kMaxWeight);
+  }
   CheckDurations(o, v);
 }
 

@@ -109,10 +109,10 @@ INSTANTIATE_TEST_SUITE_P(
                                  m.control_weight = 1e-9;
                                  return m;
                                }},
-                      EdgeCase{"speed_1e6",
+                      EdgeCase{"speed_at_its_limit",  // 1e4 m/s (kMaxSpeed_m_s)
                                [] {
                                  Mission m = PaperScenario2(true);
-                                 m.speed_m_s = 1e6;
+                                 m.speed_m_s = kMaxSpeed_m_s;
                                  return m;
                                }},
                       EdgeCase{"one_step_segments",
@@ -184,6 +184,14 @@ TEST(EdgeCaseTest, AbsurdMagnitudesAreRefusedByName) {
   mission = PaperScenario2(true);
   mission.goal.heading_deg = 1e7;
   EXPECT_NE(BuildProblem(mission).status().message().find("goal.heading_deg"),
+            absl::string_view::npos);
+  mission = PaperScenario2(true);
+  mission.waypoint_weight = 1e300;
+  EXPECT_NE(BuildProblem(mission).status().message().find("waypoint_weight"),
+            absl::string_view::npos);
+  mission = PaperScenario2(true);
+  mission.max_segment_duration_s = 1e300;
+  EXPECT_NE(BuildProblem(mission).status().message().find("max_segment_duration_s"),
             absl::string_view::npos);
   mission = PaperScenario2(true);  // the largest accepted values still build
   mission.speed_m_s = kMaxSpeed_m_s;

@@ -1,5 +1,6 @@
-# libFuzzer targets (issue 6), built only with -DMSPDDP_FUZZ=ON and clang (see scripts/fuzz.sh):
-# the whole build then carries -fsanitize=fuzzer-no-link,address,undefined; these link the fuzzer.
+# libFuzzer targets (issue 6), built with clang either with -DMSPDDP_FUZZ=ON (the whole build then
+# carries -fsanitize=fuzzer-no-link,address,undefined: scripts/fuzz.sh's long runs) or in an ASan
+# build (edge coverage only: scripts/test.sh's short fuzz stage); these link the fuzzer.
 foreach(target fuzz_plan_request fuzz_mission_json)
   add_executable(${target} ${target}.cc)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
