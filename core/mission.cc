@@ -31,24 +31,27 @@ absl::Status CheckPose(const Pose2D& pose, const std::string& field) {
   return absl::OkStatus();
 }
 
+// value > 0, and min <= value <= max.
 absl::Status CheckPositive(double value, const char* field,
-                           double max = std::numeric_limits<double>::max()) {
-  if (std::isfinite(value) && value > 0.0 && value <= max) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat(field, ": must be finite, positive and at most ", max, ", got ", value));
+                           double max = std::numeric_limits<double>::max(), double min = 0.0) {
+  if (std::isfinite(value) && value > 0.0 && value >= min && value <= max) {
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(absl::StrCat(field, ": must be finite, positive and within [",
+                                                 min, ", ", max, "], got ", value));
 }
 
 absl::Status CheckMission(const Mission& m) {
   for (auto status :
        {CheckPose(m.start, "start"), CheckPose(m.goal, "goal"),
-        CheckPositive(m.speed_m_s, "speed_m_s", kMaxSpeed_m_s),
+        CheckPositive(m.speed_m_s, "speed_m_s", kMaxSpeed_m_s, kMinSpeed_m_s),
         CheckPositive(m.max_lateral_accel_deg_s2, "max_lateral_accel_deg_s2",
                       kMaxLateralAccel_deg_s2),
         CheckPositive(m.min_segment_duration_s, "min_segment_duration_s", kMaxSegmentDuration_s),
         CheckPositive(m.max_segment_duration_s, "max_segment_duration_s", kMaxSegmentDuration_s),
         CheckPositive(m.initial_segment_duration_s, "initial_segment_duration_s",
                       kMaxSegmentDuration_s),
-        CheckPositive(m.control_weight, "control_weight", kMaxWeight)}) {
+        CheckPositive(m.control_weight, "control_weight", kMaxWeight, kMinControlWeight)}) {
     if (!status.ok()) return status;
   }
   for (size_t i = 0; i < m.waypoints.size(); ++i) {

@@ -20,10 +20,12 @@ struct Pose2D {
 // 1e221 m overflow the cost to infinity (both found by fuzzing).
 inline constexpr double kMaxCoordinate_m = 1e8;  // 2.5 times round the Earth
 inline constexpr double kMaxHeading_deg = 1e6;
+inline constexpr double kMinSpeed_m_s = 1e-3;  // a turn rate is a_y / V: slower ones overflow
 inline constexpr double kMaxSpeed_m_s = 1e4;
 inline constexpr double kMaxLateralAccel_deg_s2 = 1e6;
 inline constexpr double kMaxSegmentDuration_s = 1e6;  // 11.6 days
 inline constexpr double kMaxWeight = 1e12;            // waypoint and control weights
+inline constexpr double kMinControlWeight = 1e-12;
 
 // A waypoint mission in the user's terms; defaults are the paper's Tables 1-3. BuildProblem turns
 // it into the solver's Problem (one segment per waypoint plus one to the goal).

@@ -35,10 +35,11 @@ class Violations {
   void Positive(const std::string& field, double value) {
     if (Finite(field, value) && value <= 0) Add(field, absl::StrCat("must be > 0, got ", value));
   }
-  void Positive(const std::string& field, double value, double max) {
+  void Positive(const std::string& field, double value, double max, double min = 0.0) {
     if (!Finite(field, value)) return;
-    if (value <= 0 || value > max) {
-      Add(field, absl::StrCat("must lie in (0, ", max, "], got ", value));
+    if (value <= 0 || value < min || value > max) {
+      Add(field,
+          absl::StrCat("must lie in ", min > 0 ? "[" : "(", min, ", ", max, "], got ", value));
     }
   }
   void NonNegative(const std::string& field, double value) {
@@ -76,7 +77,7 @@ void CheckWaypoints(const pb::PlanRequest& request, const RequestLimits& limits,
 // A present Vehicle is taken literally (proto3 cannot tell 0 from unset); omit it for the paper's.
 void CheckVehicle(const pb::PlanRequest& request, Violations* v) {
   if (!request.has_vehicle()) return;
-  v->Positive("vehicle.speed_m_s", request.vehicle().speed_m_s(), kMaxSpeed_m_s);
+  v->Positive("vehicle.speed_m_s", request.vehicle().speed_m_s(), kMaxSpeed_m_s, kMinSpeed_m_s);
   v->Positive("vehicle.max_lateral_accel_deg_s2", request.vehicle().max_lateral_accel_deg_s2(),
               kMaxLateralAccel_deg_s2);
 }
@@ -151,7 +152,7 @@ void CheckOptions(const pb::PlanRequest& request, const RequestLimits& limits, V
     }
   }
   if (o.has_control_weight()) {
-    v->Positive("options.control_weight", o.control_weight(), kMaxWeight);
+    v->Positive("options.control_weight", o.control_weight(), kMaxWeight, kMinControlWeight);
   }
   CheckDurations(o, v);
 }

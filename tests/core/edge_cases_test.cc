@@ -186,6 +186,9 @@ TEST(EdgeCaseTest, AbsurdMagnitudesAreRefusedByName) {
   EXPECT_NE(BuildProblem(mission).status().message().find("goal.heading_deg"),
             absl::string_view::npos);
   mission = PaperScenario2(true);
+  mission.speed_m_s = 1.27e-312;
+  EXPECT_NE(BuildProblem(mission).status().message().find("speed_m_s"), absl::string_view::npos);
+  mission = PaperScenario2(true);
   mission.waypoint_weight = 1e300;
   EXPECT_NE(BuildProblem(mission).status().message().find("waypoint_weight"),
             absl::string_view::npos);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "client/output.h"
+#include "google/protobuf/util/field_comparator.h"
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "tests/fuzz/fuzz_common.h"
@@ -48,8 +49,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   pb::PlanRequest again;
   const bool reparsed = google::protobuf::util::JsonStringToMessage(json, &again).ok();
   mspddp::fuzz::Require(reparsed, "written JSON parses");
-  mspddp::fuzz::Require(google::protobuf::util::MessageDifferencer::Equivalent(*request, again),
-                        "written JSON reads back equal");
+  // NaN reads back as NaN, which never equals itself (found by this target: "NaN" in a field).
+  google::protobuf::util::DefaultFieldComparator nan_equal;
+  nan_equal.set_treat_nan_as_equal(true);
+  google::protobuf::util::MessageDifferencer differencer;
+  differencer.set_message_field_comparison(google::protobuf::util::MessageDifferencer::EQUIVALENT);
+  differencer.set_field_comparator(&nan_equal);
+  mspddp::fuzz::Require(differencer.Compare(*request, again), "written JSON reads back equal");
   if (!mspddp::fuzz::Validate(*request)) return 0;
   const mspddp::Mission mission = mspddp::server::ToMission(mspddp::fuzz::Capped(*request));
   mspddp::fuzz::Require(mspddp::BuildProblem(mission).ok(), "a validated mission builds a problem");

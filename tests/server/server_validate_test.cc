@@ -57,6 +57,15 @@ const BadCase kBadCases[] = {
        r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30);
      },
      "vehicle.speed_m_s"},
+    {"denormal_speed",  // also found by fuzzing: the turn rate a_y / V overflows
+     [](pb::PlanRequest* r) {
+       r->mutable_vehicle()->set_speed_m_s(1.27e-312);
+       r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30);
+     },
+     "vehicle.speed_m_s"},
+    {"tiny_control_weight",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_control_weight(1e-300); },
+     "options.control_weight"},
     {"absurd_lateral_accel",
      [](pb::PlanRequest* r) {
        r->mutable_vehicle()->set_speed_m_s(1);
