@@ -1,6 +1,7 @@
 #include "server/validate.h"
 
 #include <cmath>
+#include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -11,6 +12,16 @@ namespace mspddp::server {
 namespace {
 
 namespace pb = ::mspddp::planner::v1;
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// "must be > 0" for an open lower bound at 0, "must lie in [min, max]" and the like otherwise.
+std::string RangeText(bool open_at_zero, double min, double max, double value) {
+  const char* low = open_at_zero && min == 0 ? "(" : "[";
+  if (max == kInfinity)
+    return absl::StrCat("must be ", *low == '(' ? "> " : ">= ", min, ", got ", value);
+  return absl::StrCat("must lie in ", low, min, ", ", max, "], got ", value);
+}
 
 class Violations {
  public:
@@ -32,18 +43,15 @@ class Violations {
       Add(field, absl::StrCat("must lie in [-", max_abs, ", ", max_abs, "], got ", value));
     }
   }
-  void Positive(const std::string& field, double value) {
-    if (Finite(field, value) && value <= 0) Add(field, absl::StrCat("must be > 0, got ", value));
-  }
-  void Positive(const std::string& field, double value, double max, double min = 0.0) {
+  // Positive, and within [min, max] when min > 0 (the bounds of core/mission.h).
+  void Positive(const std::string& field, double value, double max = kInfinity, double min = 0) {
     if (!Finite(field, value)) return;
-    if (value <= 0 || value < min || value > max) {
-      Add(field,
-          absl::StrCat("must lie in ", min > 0 ? "[" : "(", min, ", ", max, "], got ", value));
-    }
+    if (value <= 0 || value < min || value > max) Add(field, RangeText(true, min, max, value));
   }
-  void NonNegative(const std::string& field, double value) {
-    if (Finite(field, value) && value < 0) Add(field, absl::StrCat("must be >= 0, got ", value));
+  void NonNegative(const std::string& field, double value, double max = kInfinity) {
+    if (Finite(field, value) && (value < 0 || value > max)) {
+      Add(field, RangeText(false, 0, max, value));
+    }
   }
 
  private:
@@ -146,10 +154,7 @@ void CheckOptions(const pb::PlanRequest& request, const RequestLimits& limits, V
   }
   if (o.has_tolerance()) v->Positive("options.tolerance", o.tolerance());
   if (o.has_waypoint_weight()) {
-    v->NonNegative("options.waypoint_weight", o.waypoint_weight());
-    if (o.waypoint_weight() > kMaxWeight) {
-      v->Add("options.waypoint_weight", absl::StrCat("must be <= ", kMaxWeight));
-    }
+    v->NonNegative("options.waypoint_weight", o.waypoint_weight(), kMaxWeight);
   }
   if (o.has_control_weight()) {
     v->Positive("options.control_weight", o.control_weight(), kMaxWeight, kMinControlWeight);
