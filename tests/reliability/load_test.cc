@@ -63,10 +63,10 @@ TEST(LoadTest, TenTimesCapacityOverflowIsRefusedAtOnceAndAdmittedCallsGetResults
   auto server = Server(kWorkers, kQueue);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // 300 iterations of 12 000 steps (0.4 s here, tens of seconds under ASan): no admitted call
-  // ends while the overflow is sent, which takes milliseconds.
-  const pb::PlanRequest admitted_request = FarWaypointRequest(/*steps=*/4000, /*max_iter=*/300);
-  WarmUp(stub.get(), kWorkers, FarWaypointRequest(4000, 2));
+  // 300 iterations of 30 000 steps (0.4 s here): no admitted call ends while the overflow is
+  // sent, which takes milliseconds.
+  const pb::PlanRequest admitted_request = FarWaypointRequest(/*steps=*/10000, /*max_iter=*/300);
+  WarmUp(stub.get(), kWorkers, FarWaypointRequest(10000, 2));
   const int64_t rss_before = ResidentBytes();
 
   std::atomic<int> admitted_done{0};

@@ -42,14 +42,15 @@ TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
   // converges well within it (tens of ms here), and a fourth long one queued behind them.
   const int pid = testing_util::SpawnBackground(
       {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:" + std::to_string(port), "--workers=3",
-       "--max-queue=1", "--grace=2"},
+       "--max-queue=1", "--grace=1"},
       log);
   ASSERT_GT(pid, 0);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
   ASSERT_TRUE(WaitReachable(stub.get())) << testing_util::ReadFile(log);
 
-  // Hundreds of iterations of 90 000 steps: several seconds here, past the grace of 2 s.
-  const pb::PlanRequest long_solve = FarWaypointRequest(/*steps=*/30000);
+  // Some 300 iterations of 270 000 steps: 3.5 s here (1.3 s at 90 000 steps, too near the grace
+  // once the solver got faster), past the grace of 1 s.
+  const pb::PlanRequest long_solve = FarWaypointRequest(/*steps=*/90000);
   pb::PlanRequest converging = server::testing::Scenario2Request();
   converging.set_progress_every(1);
   constexpr size_t kConverging = 2;  // calls[2]; the others outlast the grace

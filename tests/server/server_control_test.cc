@@ -165,8 +165,9 @@ TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
   auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // About 0.1 s per iteration: still solving when Shutdown starts after the first one.
-  const pb::PlanRequest request = SlowRequest(4, 50000, 5);
+  // 20 of the 48 iterations it needs, about 20 ms each: still solving when Shutdown starts after
+  // the first one.
+  const pb::PlanRequest request = SlowRequest(20, 50000, 5);
   StreamingCall a(stub.get(), request);
   StreamingCall b(stub.get(), request);
   ASSERT_TRUE(a.WaitForProgress());
@@ -203,7 +204,7 @@ TEST(ControlTest, AgedConnectionLetsItsCallFinishAndClientsReconnect) {
   auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  const CallOutcome slow = Plan(stub.get(), SlowRequest(4, 50000, 5));
+  const CallOutcome slow = Plan(stub.get(), SlowRequest(20, 50000, 5));  // about 0.4 s
   ASSERT_TRUE(slow.status.ok()) << slow.status.error_message();
   ASSERT_NE(slow.result(), nullptr);
   EXPECT_EQ(slow.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);
