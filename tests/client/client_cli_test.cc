@@ -292,8 +292,11 @@ TEST_F(ClientCliTest, EmbeddedResultLargerThanFourMebibytesIsReceived) {
 }
 
 TEST_F(ClientCliTest, ShortDeadlineIsReported) {
-  const ProcessResult r = Client({"plan", "--server", Target(), "--mission",
-                                  Mission("scenario2_mspddp.json"), "--deadline", "0.001"});
+  // 300 000 steps take far longer than 50 ms (scenario 2 itself now solves in 0.4 ms, too close
+  // to any deadline short enough to test).
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--steps-per-segment=100000", "--deadline", "0.05"});
   EXPECT_EQ(r.exit_code, 5) << Describe(r);
   EXPECT_NE(r.err.find("deadline exceeded"), std::string::npos) << r.err;
 }
