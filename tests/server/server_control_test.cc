@@ -172,16 +172,22 @@ TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
   StreamingCall b(stub.get(), request);
   ASSERT_TRUE(a.WaitForProgress());
   ASSERT_TRUE(b.WaitForProgress());
-  // Shutdown waits for both calls, so read them meanwhile (their results are large).
+  // Shutdown waits for both calls, so read them meanwhile, each on its own thread: their results
+  // are large (18 MB), and once the last call is done gRPC closes the connections, which loses
+  // what a client has not read by then (a client reading one stream after the other lost the
+  // second result: see docs/security.md).
   std::thread shutdown([&] { server->Shutdown(); });
-  for (StreamingCall* call : {&a, &b}) {
-    const CallOutcome outcome = call->Finish();
+  CallOutcome outcomes[2];
+  std::thread read_b([&] { outcomes[1] = b.Finish(); });
+  outcomes[0] = a.Finish();
+  read_b.join();
+  shutdown.join();
+  for (const CallOutcome& outcome : outcomes) {
     ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
     ASSERT_NE(outcome.result(), nullptr);
     EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);
     EXPECT_GT(outcome.result()->iterations(), 0u);
   }
-  shutdown.join();
 }
 
 TEST(ControlTest, ShutdownCancelsCallsStillRunningAfterTheGrace) {
