@@ -44,3 +44,9 @@ if(TARGET mspddp_proto)
 else()
   message(STATUS "gRPC service not built (MSPDDP_BUILD_SERVICE=OFF): bench_load is not built")
 endif()
+
+# bench_convert: the service's per-call message work (build, serialise, parse) besides the solve.
+if(benchmark_FOUND AND TARGET mspddp_service)
+  add_executable(bench_convert bench_convert.cc)
+  target_link_libraries(bench_convert PRIVATE mspddp_service benchmark::benchmark)
+endif()

@@ -47,6 +47,8 @@ ABSL_FLAG(double, call_deadline_s, 10, "deadline of each call");
 ABSL_FLAG(int, channels, 1, "TCP connections; calls are spread over them round robin");
 ABSL_FLAG(std::string, json, "", "also write the results as JSON to this file ('-' = stdout)");
 ABSL_FLAG(std::string, label, "", "free text copied into the JSON output");
+ABSL_FLAG(bool, omit_trajectory, false,
+          "sets PlanRequest.omit_trajectory: results without trajectory points");
 
 namespace {
 
@@ -133,6 +135,7 @@ absl::StatusOr<pb::PlanRequest> ReadMission(const std::string& path, int progres
   if (progress_every == 0) request.set_progress_every(UINT32_MAX);
   if (progress_every == -1) request.set_progress_every(0);
   if (progress_every > 0) request.set_progress_every(static_cast<uint32_t>(progress_every));
+  if (absl::GetFlag(FLAGS_omit_trajectory)) request.set_omit_trajectory(true);
   return request;
 }
 

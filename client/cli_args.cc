@@ -105,6 +105,7 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "compare-paper") return boolean(&out->compare_paper);
   if (name == "mission" || name == "server" || name == "output" || name == "csv" || name == "svg" ||
       name == "deadline" || name == "algorithm" || name == "progress" || name == "progress-every" ||
+      name == "trajectory-stride" ||
       name == "request-id" || name == "service" || TlsField(name, &out->tls) != nullptr ||
       OverridableField(name) != nullptr) {
     v = value();
@@ -142,6 +143,11 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
     absl::StatusOr<uint32_t> every = ParseUint32(flag, *v);
     if (!every.ok()) return every.status();
     out->progress_every = *every;
+  }
+  if (name == "trajectory-stride") {
+    absl::StatusOr<uint32_t> stride = ParseUint32(flag, *v);
+    if (!stride.ok()) return stride.status();
+    out->trajectory_stride = *stride;
   }
   if (const pb::FieldDescriptor* field = OverridableField(name)) {
     out->option_overrides.emplace_back(field->name(), *v);
@@ -198,6 +204,7 @@ absl::Status ApplyOverrides(const CliArgs& args, PlanRequest* request) {
                                                       : planner::v1::ALGORITHM_MSPDDP);
   }
   if (args.progress_every.has_value()) request->set_progress_every(*args.progress_every);
+  if (args.trajectory_stride.has_value()) request->set_trajectory_stride(*args.trajectory_stride);
   if (args.request_id.has_value()) request->set_request_id(*args.request_id);
   const pb::Reflection* reflection = options->GetReflection();
   for (const auto& [field_name, text] : args.option_overrides) {
@@ -240,6 +247,7 @@ std::string UsageText() {
       "  --deadline SECONDS    RPC deadline\n"
       "  --progress MODE       auto (line on a terminal, JSON lines otherwise), line, json, none\n"
       "  --compare-paper       print the result next to the paper's scenario 2 (Table 4)\n"
+      "  --trajectory-stride N every N-th trajectory point of each segment, and the last\n"
       "  --algorithm mspddp|msddp   --progress-every N   --request-id ID\n"
       "  solver options:       ",
       absl::StrJoin(OverrideFlagNames(), " "),

@@ -30,6 +30,7 @@ struct CliArgs {
   ProgressMode progress = ProgressMode::kAuto;
   absl::optional<std::string> algorithm;  // mspddp | msddp
   absl::optional<uint32_t> progress_every;
+  absl::optional<uint32_t> trajectory_stride;  // PlanRequest.trajectory_stride
   absl::optional<std::string> request_id;
   std::string health_service;
   ClientTls tls;  // --tls-ca, --tls-cert, --tls-key, --tls-server-name

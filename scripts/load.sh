@@ -7,7 +7,8 @@
 # Usage: scripts/load.sh [build_dir] [calls_per_run] [repeats]
 #   env: MISSION (default examples/missions/scenario2_mspddp.json), CONCURRENCY ("1 2 4 8"),
 #        PROGRESS_C (concurrency of the progress comparison, default 4), DURATION_S (20),
-#        WARMUP (200), OUT (results file, default <build_dir>/load/results.jsonl)
+#        WARMUP (200), OUT (results file, default <build_dir>/load/results.jsonl),
+#        OMIT_TRAJECTORY (1: results without trajectory points, PlanRequest.omit_trajectory)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-${root}/build}"
@@ -18,6 +19,7 @@ concurrency="${CONCURRENCY:-1 2 4 8}"
 progress_c="${PROGRESS_C:-4}"
 duration_s="${DURATION_S:-20}"
 warmup="${WARMUP:-200}"
+omit="$([[ "${OMIT_TRAJECTORY:-0}" == 1 ]] && echo true || echo false)"
 work="${build}/load"
 out="${OUT:-${work}/results.jsonl}"
 
@@ -65,7 +67,8 @@ run() {
   before="$(cpu_ticks "${server_pid}")"
   "${build}/bin/bench_load" --target "127.0.0.1:${port}" --mission "${mission}" \
     --concurrency "${c}" --calls "${calls}" --duration_s "${duration_s}" --warmup "${warmup}" \
-    --progress_every "${progress}" --json="${json}" >>"${work}/bench_load.log" || status=$?
+    --progress_every "${progress}" --omit_trajectory="${omit}" --json="${json}" \
+    >>"${work}/bench_load.log" || status=$?
   after="$(cpu_ticks "${server_pid}")"
   [[ -s "${json}" ]] || { echo "load.sh: bench_load failed (exit ${status})" >&2; exit 1; }
   printf '{"workers": %d, "rep": %d, "server_cpu_s": %s, "warmup": %d, "run": %s}\n' \

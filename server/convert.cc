@@ -1,5 +1,7 @@
 #include "server/convert.h"
 
+#include <algorithm>
+
 #include "core/angles.h"
 
 namespace mspddp::server {
@@ -78,7 +80,15 @@ pb::PlanStatus ToPlanStatus(SolveStatus status) {
   return pb::PLAN_STATUS_UNSPECIFIED;
 }
 
-void ToPlanResult(const Result<PlanarUav>& result, pb::PlanResult* out) {
+TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request) {
+  TrajectoryOutput output;
+  output.stride = static_cast<int>(std::clamp<uint32_t>(request.trajectory_stride(), 1u, 1u << 30));
+  output.omit = request.omit_trajectory();
+  return output;
+}
+
+void ToPlanResult(const Result<PlanarUav>& result, const TrajectoryOutput& output,
+                  pb::PlanResult* out) {
   out->set_status(ToPlanStatus(result.status));
   out->set_iterations(static_cast<uint32_t>(result.iterations));
   out->set_cost(result.cost);
@@ -93,9 +103,18 @@ void ToPlanResult(const Result<PlanarUav>& result, pb::PlanResult* out) {
     s->mutable_end_defect()->set_y_m(segment.end_defect[1]);
     s->mutable_end_defect()->set_heading_rad(segment.end_defect[2]);
   }
+  if (output.omit) return;
   const size_t points = std::min(result.times_s.size(), result.states.size());
-  out->mutable_trajectory()->Reserve(static_cast<int>(points));
-  for (size_t i = 0; i < points; ++i) {
+  const size_t kept =
+      output.stride == 1 ? points : points / output.stride + result.segments.size() + 1;
+  out->mutable_trajectory()->Reserve(static_cast<int>(kept));
+  int step_in_segment = 0;  // of point i, counted from its segment's first point
+  for (size_t i = 0; i < points; ++i, ++step_in_segment) {
+    if (i > 0 && i < result.segment_of_point.size() &&
+        result.segment_of_point[i] != result.segment_of_point[i - 1]) {
+      step_in_segment = 0;
+    }
+    if (step_in_segment % output.stride != 0 && i + 1 < points) continue;
     pb::TrajectoryPoint* p = out->add_trajectory();
     p->set_t_s(result.times_s[i]);
     p->set_x_m(result.states[i][0]);

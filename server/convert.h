@@ -23,7 +23,15 @@ void ToProgress(const IterationInfo& info, pb::Progress* progress);
 
 pb::PlanStatus ToPlanStatus(SolveStatus status);
 
+// Which of the result's trajectory points go out (PlanRequest.trajectory_stride, omit_trajectory).
+struct TrajectoryOutput {
+  int stride = 1;  // every stride-th point of each segment, and the final point
+  bool omit = false;
+};
+TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request);
+
 // Headings go out in degrees in TrajectoryPoint and in radians in Defect, as the proto says.
-void ToPlanResult(const Result<PlanarUav>& result, pb::PlanResult* out);
+void ToPlanResult(const Result<PlanarUav>& result, const TrajectoryOutput& output,
+                  pb::PlanResult* out);
 
 }  // namespace mspddp::server

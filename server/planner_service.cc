@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/mission.h"
+#include "google/protobuf/arena.h"
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
@@ -115,11 +116,13 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   void Start(const pb::PlanRequest& request);
   void Run(WorkerContext& worker);
   void PostProgress(const IterationInfo& info);
-  void PostResult(pb::PlanEvent event);
+  void PostResult();
   void FinishWith(grpc::Status status);
-  // Unlocks `lock` and starts the write; the caller must not touch `this` afterwards, since the
-  // call may finish (and be deleted) on another thread as soon as the lock is released.
-  void StartWriteOf(std::unique_lock<std::mutex>& lock, pb::PlanEvent event, bool is_result);
+  // Unlocks `lock` and starts the write of `event` (progress_in_flight_ or *result_event_); the
+  // caller must not touch `this` afterwards, since the call may finish (and be deleted) on another
+  // thread as soon as the lock is released.
+  void StartWriteOf(std::unique_lock<std::mutex>& lock, const pb::PlanEvent* event, bool is_result);
+  void StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event);
   void DoFinish(const grpc::Status& status);
   grpc::Status StoppedStatus() const;
 
@@ -129,6 +132,7 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   const int waypoints_;
   const std::optional<Clock::time_point> deadline_;
   int progress_every_ = 1;
+  TrajectoryOutput trajectory_output_;
   Clock::time_point last_progress_;  // of the last progress posted (the epoch: none yet)
   Mission mission_;
   SolveOptions solve_options_;
@@ -139,14 +143,20 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   int iterations_ = 0;
   double queue_ms_ = 0, solve_ms_ = 0;
 
+  // The result lives on the call's arena: a trajectory's thousands of point messages are then
+  // one allocation, freed at once with the call (bench_convert: 16 us to build on the heap, 5 us
+  // here, for scenario 2).
+  google::protobuf::Arena arena_;
+  pb::PlanEvent* result_event_ = nullptr;  // the worker's, until its PostResult
+
   std::mutex mu_;
-  pb::PlanEvent in_flight_;  // gRPC reads it until OnWriteDone
+  pb::PlanEvent progress_in_flight_;  // gRPC reads it until OnWriteDone
   bool write_in_flight_ = false;
   bool result_in_flight_ = false;
+  bool result_pending_ = false;  // *result_event_ waits for the write in flight
   bool write_failed_ = false;
   bool finish_called_ = false;
   std::optional<pb::PlanEvent> pending_progress_;
-  std::optional<pb::PlanEvent> pending_result_;
   std::optional<grpc::Status> pending_finish_;
 };
 
@@ -158,6 +168,7 @@ void PlanCall::Start(const pb::PlanRequest& request) {
   }
   mission_ = ToMission(request);
   solve_options_ = ToSolveOptions(request.options());
+  trajectory_output_ = ToTrajectoryOutput(request);
   if (!service_->pool()->TrySubmit([this](WorkerContext& worker) { Run(worker); })) {
     FinishWith(grpc::Status(
         grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -189,12 +200,12 @@ void PlanCall::Run(WorkerContext& worker) {
     FinishWith(StoppedStatus());
     return;
   }
-  pb::PlanEvent event;
-  pb::PlanResult* result = event.mutable_result();
-  ToPlanResult(worker.result, result);
+  result_event_ = google::protobuf::Arena::CreateMessage<pb::PlanEvent>(&arena_);
+  pb::PlanResult* result = result_event_->mutable_result();
+  ToPlanResult(worker.result, trajectory_output_, result);
   result->set_queue_time_ms(queue_ms_);
   result->set_request_id(request_id_);
-  PostResult(std::move(event));
+  PostResult();
 }
 
 grpc::Status PlanCall::StoppedStatus() const {
@@ -221,10 +232,10 @@ void PlanCall::PostProgress(const IterationInfo& info) {
     pending_progress_ = std::move(event);  // coalesce: the newest replaces an unsent one
     return;
   }
-  StartWriteOf(lock, std::move(event), false);
+  StartProgressWrite(lock, std::move(event));
 }
 
-void PlanCall::PostResult(pb::PlanEvent event) {
+void PlanCall::PostResult() {
   std::unique_lock lock(mu_);
   if (finish_called_) return;
   if (write_failed_) {
@@ -234,10 +245,10 @@ void PlanCall::PostResult(pb::PlanEvent event) {
     return;
   }
   if (write_in_flight_) {
-    pending_result_ = std::move(event);
+    result_pending_ = true;
     return;
   }
-  StartWriteOf(lock, std::move(event), true);
+  StartWriteOf(lock, result_event_, true);
 }
 
 void PlanCall::FinishWith(grpc::Status status) {
@@ -252,13 +263,17 @@ void PlanCall::FinishWith(grpc::Status status) {
   DoFinish(status);
 }
 
-void PlanCall::StartWriteOf(std::unique_lock<std::mutex>& lock, pb::PlanEvent event,
+void PlanCall::StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event) {
+  progress_in_flight_ = std::move(event);
+  StartWriteOf(lock, &progress_in_flight_, false);
+}
+
+void PlanCall::StartWriteOf(std::unique_lock<std::mutex>& lock, const pb::PlanEvent* event,
                             bool is_result) {
-  in_flight_ = std::move(event);
   write_in_flight_ = true;
   result_in_flight_ = is_result;
-  lock.unlock();  // StartWrite may call back inline; in_flight_ stays untouched until OnWriteDone
-  StartWrite(&in_flight_);
+  lock.unlock();  // StartWrite may call back inline; *event stays untouched until OnWriteDone
+  StartWrite(event);
 }
 
 void PlanCall::OnWriteDone(bool ok) {
@@ -269,7 +284,7 @@ void PlanCall::OnWriteDone(bool ok) {
   if (!ok) {
     write_failed_ = true;
     cancel_.store(true);  // nobody is listening: stop the solve
-    if (result_in_flight_ || pending_result_ || pending_finish_) {
+    if (result_in_flight_ || result_pending_ || pending_finish_) {
       finish = pending_finish_.value_or(
           grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading"));
     }
@@ -278,12 +293,11 @@ void PlanCall::OnWriteDone(bool ok) {
   } else if (pending_progress_) {
     pb::PlanEvent next = std::move(*pending_progress_);
     pending_progress_.reset();
-    StartWriteOf(lock, std::move(next), false);
+    StartProgressWrite(lock, std::move(next));
     return;
-  } else if (pending_result_) {
-    pb::PlanEvent next = std::move(*pending_result_);
-    pending_result_.reset();
-    StartWriteOf(lock, std::move(next), true);
+  } else if (result_pending_) {
+    result_pending_ = false;
+    StartWriteOf(lock, result_event_, true);
     return;
   } else if (pending_finish_) {
     finish = std::move(pending_finish_);

@@ -268,6 +268,16 @@ TEST_F(ClientCliTest, SolverOptionFlagsOverrideTheMission) {
   EXPECT_LE(result.trajectory_size(), 3 * 91 + 1);
 }
 
+TEST_F(ClientCliTest, TrajectoryStrideThinsTheCsv) {
+  const std::string csv = UniqueTempPath(".csv");
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--trajectory-stride", "30", "--csv", csv, "--progress", "none"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  // 3 segments of 180 steps: points 0, 30, ..., 150 of each (6) and the final point.
+  EXPECT_EQ(Lines(ReadFile(csv)).size(), 1u + 3 * 6 + 1);
+}
+
 // 3 x 40000 points of 5 doubles: a result well past gRPC's default 4 MiB receive limit.
 TEST_F(ClientCliTest, ResultLargerThanFourMebibytesIsReceived) {
   const std::string out = UniqueTempPath(".json");
@@ -334,6 +344,9 @@ TEST_F(ClientCliTest, BadCommandLinesAreUsageErrorsNamingTheFlag) {
        "--tolerance"},
       {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--deadline", "0"},
        "--deadline"},
+      {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--trajectory-stride",
+        "-1"},
+       "--trajectory-stride"},
       {{"plan", "--embedded"}, "--mission"},
       {{"fly"}, "unknown command"},
       {{}, "missing command"},

@@ -62,6 +62,42 @@ TEST_F(PlanTest, Scenario2ViaRpcEqualsCoreSolve) {
   EXPECT_NEAR(last.t_s(), core.times_s.back(), 1e-9);
 }
 
+// trajectory_stride 10 on 180-step segments: each segment's points 0, 10, ..., 170 (its first is
+// its start pose or waypoint) and the final point; the full trajectory's points, unchanged.
+TEST_F(PlanTest, TrajectoryStrideKeepsEveryNthPointOfEachSegment) {
+  const Result<PlanarUav> core = DirectSolve(true);
+  pb::PlanRequest request = Scenario2Request();
+  request.set_trajectory_stride(10);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  const pb::PlanResult* result = outcome.result();
+  ASSERT_NE(result, nullptr);
+  ASSERT_EQ(result->trajectory_size(), 3 * 18 + 1);
+  for (int i = 0; i < result->trajectory_size(); ++i) {
+    const int point = i + 1 < result->trajectory_size() ? 10 * i : 540;
+    EXPECT_NEAR(result->trajectory(i).t_s(), core.times_s[point], 1e-9) << i;
+    EXPECT_NEAR(result->trajectory(i).y_m(), core.states[point][1], 1e-9) << i;
+  }
+  // Segment 1 starts at waypoint 1 (8, 12, 60 deg): its first point is sent.
+  EXPECT_NEAR(result->trajectory(18).x_m(), 8.0, 1e-9);
+  EXPECT_NEAR(result->trajectory(18).heading_deg(), 60.0, 1e-9);
+  EXPECT_EQ(result->segments_size(), 3);
+}
+
+TEST_F(PlanTest, OmitTrajectorySendsSegmentsAndCostOnly) {
+  const Result<PlanarUav> core = DirectSolve(true);
+  pb::PlanRequest request = Scenario2Request();
+  request.set_omit_trajectory(true);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  const pb::PlanResult* result = outcome.result();
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ(result->trajectory_size(), 0);
+  ASSERT_EQ(result->segments_size(), 3);
+  EXPECT_NEAR(result->segments(2).duration_s(), core.segments[2].duration_s, 1e-9);
+  EXPECT_NEAR(result->cost(), core.cost, 1e-9 * std::abs(core.cost));
+}
+
 TEST_F(PlanTest, MsddpKeepsDurationsFixed) {
   const Result<PlanarUav> core = DirectSolve(false);
   pb::PlanRequest request = Scenario2Request();

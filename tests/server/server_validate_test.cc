@@ -262,6 +262,35 @@ TEST(ConvertTest, SetOptionsAreApplied) {
   EXPECT_EQ(s.tolerance, 1e-4);
 }
 
+// Two segments of 3 and 2 steps: points 0 1 2 | 3 4 | 5 (the final point).
+TEST(ConvertTest, TrajectoryStrideCountsFromEachSegmentsFirstPoint) {
+  Result<PlanarUav> result;
+  result.segments.resize(2);
+  result.segment_of_point = {0, 0, 0, 1, 1, 1};
+  for (int i = 0; i < 6; ++i) {
+    result.times_s.push_back(i);
+    result.states.push_back(PlanarUav::State(i, 0, 0));
+    result.controls.push_back(PlanarUav::Control(0));
+  }
+  const auto times = [&](const TrajectoryOutput& output) {
+    pb::PlanResult out;
+    ToPlanResult(result, output, &out);
+    std::vector<double> t;
+    for (const auto& point : out.trajectory()) t.push_back(point.t_s());
+    return t;
+  };
+  EXPECT_EQ(times({}), (std::vector<double>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(times({.stride = 2}), (std::vector<double>{0, 2, 3, 5}));
+  EXPECT_EQ(times({.stride = 100}), (std::vector<double>{0, 3, 5}));
+  EXPECT_TRUE(times({.stride = 2, .omit = true}).empty());
+  pb::PlanRequest request;
+  EXPECT_EQ(ToTrajectoryOutput(request).stride, 1);  // 0: every point
+  request.set_trajectory_stride(7);
+  request.set_omit_trajectory(true);
+  EXPECT_EQ(ToTrajectoryOutput(request).stride, 7);
+  EXPECT_TRUE(ToTrajectoryOutput(request).omit);
+}
+
 TEST(ConvertTest, ResultHeadingsInDegreesDefectsInRadians) {
   Result<PlanarUav> result;
   result.status = SolveStatus::kMaxIterations;
@@ -273,7 +302,7 @@ TEST(ConvertTest, ResultHeadingsInDegreesDefectsInRadians) {
   result.states = {PlanarUav::State(1, 2, M_PI / 2), PlanarUav::State(3, 4, -M_PI / 4)};
   result.controls = {PlanarUav::Control(0.25), PlanarUav::Control(-0.5)};
   pb::PlanResult out;
-  ToPlanResult(result, &out);
+  ToPlanResult(result, {}, &out);
   EXPECT_EQ(out.status(), pb::PLAN_STATUS_MAX_ITERATIONS);
   EXPECT_EQ(out.iterations(), 4u);
   ASSERT_EQ(out.segments_size(), 1);
