@@ -125,12 +125,13 @@ def best(workers):
 
 print()
 (t1, c1), (t2, c2) = best(1), best(2)
-p50_gap = med((1, 1, "off"), "p50_ms") - med((1, 1, "off"), "solve_p50_ms")
 print(f"best throughput: 1 worker {t1:.0f} plans/s (C={c1}), 2 workers {t2:.0f} plans/s (C={c2})"
       f"   target >= 1500: {'met' if t2 >= 1500 else 'MISSED'}")
 print(f"2 workers / 1 worker: {t2 / t1:.2f}x   target >= 1.8x: {'met' if t2 / t1 >= 1.8 else 'MISSED'}")
-print(f"p50 - solve (1 worker, C=1): {p50_gap:.3f} ms   target <= 0.5 ms: "
-      f"{'met' if p50_gap <= 0.5 else 'MISSED'}")
+if (1, 1, "off") in runs:
+    p50_gap = med((1, 1, "off"), "p50_ms") - med((1, 1, "off"), "solve_p50_ms")
+    print(f"p50 - solve (1 worker, C=1): {p50_gap:.3f} ms   target <= 0.5 ms: "
+          f"{'met' if p50_gap <= 0.5 else 'MISSED'}")
 # What the 2 cores could give if nothing else ran: server + client CPU per plan (2 workers).
 k2 = (2, c2, "off")
 srv_ms = med(k2, "server_cpu_ms_per_call")
