@@ -1,12 +1,14 @@
 #include "server/planner_service.h"
 
 #include <chrono>
+#include <memory>
 #include <mutex>
 #include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "core/mission.h"
 #include "google/protobuf/arena.h"
+#include "grpcpp/alarm.h"
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
@@ -123,6 +125,10 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   // thread as soon as the lock is released.
   void StartWriteOf(std::unique_lock<std::mutex>& lock, const pb::PlanEvent* event, bool is_result);
   void StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event);
+  void OnProgressAlarm();
+  // Marks the call finished and, unless a progress alarm is pending (then it finishes), unlocks
+  // `lock` and finishes; the caller must not touch `this` afterwards.
+  void FinishLocked(std::unique_lock<std::mutex>& lock, grpc::Status status);
   void DoFinish(const grpc::Status& status);
   grpc::Status StoppedStatus() const;
 
@@ -157,6 +163,12 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   bool write_failed_ = false;
   bool finish_called_ = false;
   std::optional<pb::PlanEvent> pending_progress_;
+  // A progress write is handed from the worker to gRPC's executor through an alarm that fires at
+  // once, so that serialising and writing it (about 0.05 ms here) is not part of the solve. The
+  // call does not end while one is pending: its callback touches the call.
+  std::unique_ptr<grpc::Alarm> progress_alarm_;
+  bool progress_alarm_armed_ = false;
+  std::optional<grpc::Status> finish_after_alarm_;
   std::optional<grpc::Status> pending_finish_;
 };
 
@@ -228,24 +240,58 @@ void PlanCall::PostProgress(const IterationInfo& info) {
   ToProgress(info, event.mutable_progress());
   std::unique_lock lock(mu_);
   if (write_failed_ || finish_called_) return;
-  if (write_in_flight_) {
-    pending_progress_ = std::move(event);  // coalesce: the newest replaces an unsent one
+  pending_progress_ = std::move(event);  // coalesce: the newest replaces an unsent one
+  if (write_in_flight_ || progress_alarm_armed_) return;  // OnWriteDone or the alarm sends it
+  progress_alarm_armed_ = true;
+  lock.unlock();
+  // Only this (the worker's) thread can end the call while no write is in flight, so `this` is
+  // still there. A fresh alarm each time: the last one's callback may still be returning.
+  progress_alarm_ = std::make_unique<grpc::Alarm>();
+  HappensBefore(&progress_alarm_);  // OnProgressAlarm, on gRPC's executor
+  progress_alarm_->Set(std::chrono::system_clock::now(), [this](bool) { OnProgressAlarm(); });
+}
+
+void PlanCall::OnProgressAlarm() {
+  HappensAfter(&progress_alarm_);
+  std::unique_lock lock(mu_);
+  progress_alarm_armed_ = false;
+  if (finish_after_alarm_) {
+    const grpc::Status status = std::move(*finish_after_alarm_);
+    finish_after_alarm_.reset();
+    lock.unlock();
+    DoFinish(status);
     return;
   }
-  StartProgressWrite(lock, std::move(event));
+  if (write_in_flight_ || finish_called_ || write_failed_) return;  // OnWriteDone goes on
+  if (pending_progress_) {
+    pb::PlanEvent next = std::move(*pending_progress_);
+    pending_progress_.reset();
+    StartProgressWrite(lock, std::move(next));
+  } else if (result_pending_) {
+    result_pending_ = false;
+    StartWriteOf(lock, result_event_, true);
+  }
+}
+
+void PlanCall::FinishLocked(std::unique_lock<std::mutex>& lock, grpc::Status status) {
+  finish_called_ = true;
+  if (progress_alarm_armed_) {
+    finish_after_alarm_ = std::move(status);
+    return;
+  }
+  lock.unlock();
+  DoFinish(status);
 }
 
 void PlanCall::PostResult() {
   std::unique_lock lock(mu_);
   if (finish_called_) return;
   if (write_failed_) {
-    finish_called_ = true;
-    lock.unlock();
-    DoFinish(grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading"));
+    FinishLocked(lock, grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading"));
     return;
   }
-  if (write_in_flight_) {
-    result_pending_ = true;
+  if (write_in_flight_ || progress_alarm_armed_) {
+    result_pending_ = true;  // after the progress in flight or handed to the alarm
     return;
   }
   StartWriteOf(lock, result_event_, true);
@@ -258,9 +304,7 @@ void PlanCall::FinishWith(grpc::Status status) {
     pending_finish_ = std::move(status);
     return;
   }
-  finish_called_ = true;
-  lock.unlock();
-  DoFinish(status);
+  FinishLocked(lock, std::move(status));
 }
 
 void PlanCall::StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event) {
@@ -303,9 +347,7 @@ void PlanCall::OnWriteDone(bool ok) {
     finish = std::move(pending_finish_);
   }
   if (!finish || finish_called_) return;
-  finish_called_ = true;
-  lock.unlock();
-  DoFinish(*finish);
+  FinishLocked(lock, std::move(*finish));
 }
 
 void PlanCall::DoFinish(const grpc::Status& status) {
