@@ -135,6 +135,20 @@ def main():
               % (["%.4f" % d for d in durations], result.cost, result.iterations,
                  progress_events))
 
+        # What a ground station uploads: every 30th point of each segment, or none at all.
+        request.progress_every = 0
+        request.trajectory_stride = 30
+        thinned, _ = plan(stub, request, pb)
+        check(len(thinned.trajectory) == 3 * 6 + 1, "stride 30: %d points" % len(thinned.trajectory))
+        first = thinned.trajectory[6]
+        check(abs(first.x_m - 8) < 1e-9 and abs(first.heading_deg - 60) < 1e-9,
+              "segment 1 does not start at waypoint 1: %s" % first)
+        request.omit_trajectory = True
+        bare, _ = plan(stub, request, pb)
+        check(len(bare.trajectory) == 0 and len(bare.segments) == 3, "omit_trajectory: %s" % bare)
+        print("trajectory_stride 30: %d points; omit_trajectory: %d points"
+              % (len(thinned.trajectory), len(bare.trajectory)))
+
         # A bad request: INVALID_ARGUMENT, with the field path in a google.rpc.BadRequest.
         request.waypoints[1].pose.x_m = float("nan")
         try:
