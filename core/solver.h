@@ -26,6 +26,17 @@ struct IterationInfo {
   double elapsed_ms = 0.0;
 };
 
+// What the backward pass takes of the dynamics' curvature.
+enum class DynamicsCurvature {
+  // Full DDP in the pinned mode; Gauss-Newton in the continuous mode, where all segments form one
+  // coupled block: an indefinite step anywhere fails the whole full-DDP pass, and the fallback's
+  // raised regularisation then stalls it (measured: a 10-waypoint zigzag at the 200-iteration
+  // limit, 59 iterations with Gauss-Newton; scenario 2 in 39 instead of 18, same optimum).
+  kAuto,
+  kSecondOrder,  // full DDP: eq. 15 plus the dynamics' Hessians contracted with the value gradient
+  kGaussNewton,  // iLQR: eq. 15 as the paper prints it
+};
+
 // Defaults are the paper's Table 1.
 struct SolveOptions {
   int max_iterations = 200;
@@ -47,7 +58,7 @@ struct SolveOptions {
   // The regularisation is lowered only after a step at least this long (crocoddyl's rule), so
   // that it does not oscillate between a rejected and an accepted iteration.
   double regularization_decrease_min_step = 0.5;
-  bool second_order = true;           // full DDP (dynamics Hessians); false gives iLQR
+  DynamicsCurvature curvature = DynamicsCurvature::kAuto;
   bool gauss_newton_fallback = true;  // on an indefinite full-DDP pass, step Gauss-Newton
   // A converged plan missing a target by more than this (m or rad) is solved again from guesses
   // that loop once left and once right on the segments that missed; the cheapest is kept.

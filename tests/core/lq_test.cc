@@ -96,7 +96,7 @@ TEST(LinearQuadraticTest, GaussNewtonAndFullDdpAgreeOnLinearDynamics) {
   options.tolerance = 1e-9;
   Solver<LinearModel> solver;
   const Result<LinearModel> full = solver.Solve(LqProblem(), options).value();
-  options.second_order = false;
+  options.curvature = DynamicsCurvature::kGaussNewton;
   const Result<LinearModel> gauss_newton = solver.Solve(LqProblem(), options).value();
   EXPECT_NEAR(full.cost, gauss_newton.cost, 1e-12);
 }

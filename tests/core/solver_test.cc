@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "bench/missions.h"
 #include "core/angles.h"
 #include "core/mission.h"
 
@@ -202,6 +203,43 @@ TEST(SolverTest, ContinuousModeConvergesWithFixedDurationsToo) {
   EXPECT_LT(result.max_defect, 2e-2);
   EXPECT_LT(result.cost, 0.460047);  // continuity frees the start of every segment
   for (int j = 1; j < 3; ++j) EXPECT_LT(result.segments[j].start_gap.norm(), 1e-9);
+}
+
+// The continuous mode couples every segment in one block. Its default curvature (kAuto) is
+// Gauss-Newton there: with full DDP this survey stopped at the 200-iteration limit (cost 1038,
+// durations at their 38 s bound), and a 3-waypoint one converged to a poor optimum (1.87, against
+// 0.7152). Ipopt's optimum of the 10-waypoint case is in tests/peer/agreement_test.cc.
+TEST(SolverTest, ContinuousModeConvergesOnAZigzagSurvey) {
+  for (const int waypoints : {3, 10}) {
+    Mission mission = bench::ZigzagMission(waypoints, true, 180);
+    mission.shooting = ShootingMode::kContinuous;
+    const Problem<PlanarUav> problem = BuildProblem(mission).value();
+    Solver<PlanarUav> solver;
+    const Result<PlanarUav> result = solver.Solve(problem, {}).value();
+    ASSERT_EQ(result.status, SolveStatus::kConverged) << waypoints << ": " << result.message;
+    EXPECT_LT(result.max_defect, 2e-2) << waypoints;
+    for (size_t j = 0; j < result.segments.size(); ++j) {
+      EXPECT_LT(result.segments[j].start_gap.lpNorm<Eigen::Infinity>(), 1e-9) << j;
+      EXPECT_LT(result.segments[j].duration_s, 25.0) << j;  // legs of about 16 m at 1 m/s
+    }
+  }
+}
+
+// Full DDP can still be chosen in the continuous mode; on scenario 2 it reaches the same optimum.
+TEST(SolverTest, ContinuousModeWithSecondOrderCurvatureReachesTheSameOptimum) {
+  Problem<PlanarUav> problem = Scenario2(true);
+  problem.shooting = ShootingMode::kContinuous;
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> automatic = solver.Solve(problem, {}).value();
+  SolveOptions second_order;
+  second_order.curvature = DynamicsCurvature::kSecondOrder;
+  const Result<PlanarUav> full = solver.Solve(problem, second_order).value();
+  ASSERT_EQ(automatic.status, SolveStatus::kConverged);
+  ASSERT_EQ(full.status, SolveStatus::kConverged);
+  EXPECT_NEAR(full.cost, automatic.cost, 1e-9 * automatic.cost);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(full.segments[j].duration_s, automatic.segments[j].duration_s, 1e-6) << j;
+  }
 }
 
 TEST(SolverTest, HeadingTargetsAreComparedModulo360) {

@@ -183,6 +183,15 @@ TEST(PeerAgreement, Scenario2MsddpContinuous) {
   Compare(mission);
 }
 
+// A 10-waypoint survey flown as one continuous path: all eleven segments coupled in one block.
+// With full DDP there (before DynamicsCurvature::kAuto chose Gauss-Newton for this mode) it
+// stopped at the 200-iteration limit with cost 1038.
+TEST(PeerAgreement, Zigzag10Continuous) {
+  Mission mission = bench::ZigzagMission(10, true, 180);
+  mission.shooting = ShootingMode::kContinuous;
+  Compare(mission);
+}
+
 class PeerScenario1 : public ::testing::TestWithParam<int> {};
 
 TEST_P(PeerScenario1, Agrees) { Compare(PaperScenario1(GetParam())); }
