@@ -660,10 +660,9 @@ bool SolverWorkspace<Model>::RaiseRegularization(const SolveOptions& options, Bl
 template <class Model>
 bool SolverWorkspace<Model>::BeginStep(const Problem<Model>& problem, const SolveOptions& options,
                                        Block* block) {
-  const bool second_order =
-      options.curvature == DynamicsCurvature::kSecondOrder ||
-      (options.curvature == DynamicsCurvature::kAuto &&
-       problem.shooting == ShootingMode::kPinnedAtWaypoints);
+  const bool second_order = options.curvature == DynamicsCurvature::kSecondOrder ||
+                            (options.curvature == DynamicsCurvature::kAuto &&
+                             problem.shooting == ShootingMode::kPinnedAtWaypoints);
   bool backward_ok = BackwardBlock(problem, *block, second_order);
   if (!backward_ok && second_order && options.gauss_newton_fallback) {
     // Far from a minimum the dynamics' curvature can make the full-DDP Hessian indefinite: take a
