@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds and runs the benchmarks (not part of the tests): bench_solver (core solver: scenario 2,
 # scaling in steps per segment and waypoints, allocations) and bench_peer (core vs Ipopt, medians
-# side by side). Usage: scripts/bench.sh [build_dir] [solver|peer|all] [extra benchmark flags...]
+# side by side) and bench_convert (the service's per-call message work). Usage:
+#   scripts/bench.sh [build_dir] [solver|peer|convert|all] [extra benchmark flags...]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-${root}/build}"
@@ -10,6 +11,7 @@ shift $(( $# > 2 ? 2 : $# ))
 cmake -S "${root}" -B "${build}" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 targets=()
 [[ "${which}" == solver || "${which}" == all ]] && targets+=(bench_solver)
+[[ "${which}" == convert || "${which}" == all ]] && targets+=(bench_convert)
 if [[ "${which}" == peer || "${which}" == all ]]; then
   if pkg-config --exists ipopt; then
     targets+=(bench_peer)
