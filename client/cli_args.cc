@@ -105,9 +105,8 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "compare-paper") return boolean(&out->compare_paper);
   if (name == "mission" || name == "server" || name == "output" || name == "csv" || name == "svg" ||
       name == "deadline" || name == "algorithm" || name == "progress" || name == "progress-every" ||
-      name == "trajectory-stride" ||
-      name == "request-id" || name == "service" || TlsField(name, &out->tls) != nullptr ||
-      OverridableField(name) != nullptr) {
+      name == "trajectory-stride" || name == "request-id" || name == "service" ||
+      TlsField(name, &out->tls) != nullptr || OverridableField(name) != nullptr) {
     v = value();
     if (!v.ok()) return v.status();
   } else {
