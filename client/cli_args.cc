@@ -217,6 +217,12 @@ absl::Status ApplyOverrides(const CliArgs& args, PlanRequest* request) {
       absl::StatusOr<uint32_t> v = ParseUint32(flag, text);
       if (!v.ok()) return v.status();
       reflection->SetUInt32(options, field, *v);
+    } else if (field->cpp_type() == pb::FieldDescriptor::CPPTYPE_BOOL) {
+      if (text != "true" && text != "false") {
+        return absl::InvalidArgumentError(
+            absl::StrCat(flag, ": '", text, "' is not one of true, false"));
+      }
+      reflection->SetBool(options, field, text == "true");
     } else {
       return absl::UnimplementedError(flag + ": field type not supported on the command line");
     }

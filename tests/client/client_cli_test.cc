@@ -278,6 +278,25 @@ TEST_F(ClientCliTest, TrajectoryStrideThinsTheCsv) {
   EXPECT_EQ(Lines(ReadFile(csv)).size(), 1u + 3 * 6 + 1);
 }
 
+// The boolean solver options: hard waypoints are met exactly (REPRODUCTION.md: defect 0 there).
+TEST_F(ClientCliTest, BooleanSolverOptionFlagsAreApplied) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--hard-waypoints", "true", "--continuous-path=false", "--output", out, "--progress",
+              "none"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
+  ASSERT_EQ(result.segments_size(), 3);
+  for (int j = 0; j < 2; ++j) {
+    const auto& defect = result.segments(j).end_defect();
+    EXPECT_LT(
+        std::max({std::abs(defect.x_m()), std::abs(defect.y_m()), std::abs(defect.heading_rad())}),
+        1e-6)
+        << "waypoint " << j + 1;
+  }
+}
+
 // 3 x 40000 points of 5 doubles: a result well past gRPC's default 4 MiB receive limit.
 TEST_F(ClientCliTest, ResultLargerThanFourMebibytesIsReceived) {
   const std::string out = UniqueTempPath(".json");
@@ -344,6 +363,9 @@ TEST_F(ClientCliTest, BadCommandLinesAreUsageErrorsNamingTheFlag) {
        "--tolerance"},
       {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--deadline", "0"},
        "--deadline"},
+      {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--hard-waypoints",
+        "maybe"},
+       "--hard-waypoints"},
       {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--trajectory-stride",
         "-1"},
        "--trajectory-stride"},
