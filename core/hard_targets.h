@@ -25,8 +25,8 @@ struct HardTargetOptions {
 // Solves `problem` with the ends of the segments flagged in `hard` (one flag per segment) as
 // equality constraints. The result's cost is the original problem's cost with those mismatches
 // at zero weight, its defects are measured against the original targets, and its iterations
-// count every inner iteration. The status is the last inner solve's, or kFailed when the
-// mismatch tolerance is not reached.
+// count every inner iteration (and its solve time every inner solve). The status is the last inner
+// solve's, or kFailed when the mismatch tolerance is not reached.
 template <class Model>
 absl::Status SolveWithHardTargets(Solver<Model>* solver, const Problem<Model>& problem,
                                   const std::vector<bool>& hard, const SolveOptions& options,
@@ -38,12 +38,14 @@ absl::Status SolveWithHardTargets(Solver<Model>* solver, const Problem<Model>& p
   }
   Problem<Model> working = problem;
   int iterations = 0;
-  // Progress keeps counting up across the outer iterations.
+  double solve_ms = 0.0;  // of the inner solves so far
+  // Progress keeps counting up across the outer iterations, in iterations and in time.
   SolveOptions inner = options;
   if (options.on_iteration) {
     inner.on_iteration = [&](const IterationInfo& info) {
       IterationInfo shifted = info;
       shifted.iteration += iterations;
+      shifted.elapsed_ms += solve_ms;
       options.on_iteration(shifted);
     };
   }
@@ -58,6 +60,8 @@ absl::Status SolveWithHardTargets(Solver<Model>* solver, const Problem<Model>& p
     }
     if (absl::Status status = solver->Solve(working, inner, result); !status.ok()) return status;
     iterations += result->iterations;
+    solve_ms += result->solve_time_ms;
+    result->solve_time_ms = solve_ms;  // all the inner solves', not the last one's
     double mismatch = 0.0;
     for (int j = 0; j < segments; ++j) {
       if (!hard[j]) continue;

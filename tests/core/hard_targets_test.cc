@@ -42,6 +42,30 @@ TEST(HardTargetsTest, MissionWithHardWaypointsMatchesTheDirectCall) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// Iterations and time count up over the outer iterations: progress never goes back, and the
+// result's solve time covers every inner solve (it was the last one's, a fraction of a
+// millisecond).
+TEST(HardTargetsTest, ProgressAndSolveTimeCountEveryInnerSolve) {
+  const Problem<PlanarUav> problem = BuildProblem(PaperScenario2(true)).value();
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  int last_iteration = 0;
+  double last_elapsed_ms = 0.0;
+  SolveOptions options;
+  options.on_iteration = [&](const IterationInfo& info) {
+    EXPECT_GT(info.iteration, last_iteration);
+    EXPECT_GE(info.elapsed_ms, last_elapsed_ms) << "iteration " << info.iteration;
+    last_iteration = info.iteration;
+    last_elapsed_ms = info.elapsed_ms;
+  };
+  ASSERT_TRUE(SolveWithHardTargets(&solver, problem, {true, true, false}, options,
+                                   HardTargetOptions{}, &result)
+                  .ok());
+  ASSERT_EQ(result.status, SolveStatus::kConverged) << result.message;
+  EXPECT_EQ(result.iterations, last_iteration);
+  EXPECT_GE(result.solve_time_ms, last_elapsed_ms);
+}
+
 TEST(HardTargetsTest, NeedsOneFlagPerSegment) {
   const Problem<PlanarUav> problem = BuildProblem(PaperScenario2(true)).value();
   Solver<PlanarUav> solver;
