@@ -135,6 +135,10 @@ void RegisterCase(const std::string& name, const Mission& mission) {
 void RegisterAll() {
   RegisterCase("scenario2_mspddp", PaperScenario2(true));
   RegisterCase("scenario2_msddp", PaperScenario2(false));
+  // The paper's start, 18 s for every segment (the default starts from each leg's biarc).
+  Mission from_18s = PaperScenario2(true);
+  from_18s.initial_segment_duration_s = kPaperSegmentDuration_s;
+  RegisterCase("scenario2_mspddp_from_18s", from_18s);
   RegisterCase("scenario1_case1", PaperScenario1(1));
   RegisterCase("zigzag_10_waypoints", ZigzagMission(10, true, 180));
   RegisterCase("zigzag_30_waypoints", ZigzagMission(30, true, 180));

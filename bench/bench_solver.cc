@@ -108,6 +108,10 @@ void Register(const std::string& name, const Mission& mission) {
 void RegisterAll() {
   Register("scenario2/mspddp", PaperScenario2(true));
   Register("scenario2/msddp", PaperScenario2(false));
+  // The paper's start, 18 s for every segment (the default starts from each leg's biarc).
+  Mission from_18s = PaperScenario2(true);
+  from_18s.initial_segment_duration_s = kPaperSegmentDuration_s;
+  Register("scenario2/mspddp_from_18s", from_18s);
   for (int steps : {180, 1800, 18000}) {
     Mission mission = PaperScenario2(true);
     mission.steps_per_segment = steps;

@@ -172,6 +172,8 @@ void PlanarUavTranscription::InitialPoint(double* x) const {
     const double dt_s = segment.initial_duration_s / segment.steps;
     x[DurationIndex(j)] = segment.initial_duration_s;
     State state = SegmentStart(j);
+    const PlanarUav::PathGuess path(problem_.model, SegmentStart(j), segment.target,
+                                    segment.initial_duration_s, /*loops=*/0);
     for (int k = 0; k <= segment.steps; ++k) {
       for (int i = 0; i < 3; ++i) x[StateIndex(j, k) + i] = state[i];
       if (k == segment.steps) break;
@@ -179,6 +181,8 @@ void PlanarUavTranscription::InitialPoint(double* x) const {
       PlanarUav::Control u = PlanarUav::Control::Zero();
       if (!problem_.initial_controls.empty()) {
         u = problem_.initial_controls[global_step];
+      } else if (problem_.initial_guess == InitialGuess::kPath) {
+        u = path.At((k + 0.5) / segment.steps);
       } else if (problem_.initial_guess == InitialGuess::kSteadyTurn) {
         u = problem_.model.SteadyTurnControl(SegmentStart(j), segment.target,
                                              segment.initial_duration_s, /*loops=*/0);

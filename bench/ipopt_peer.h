@@ -47,7 +47,8 @@ class PlanarUavTranscription {
   // Variable bounds; every constraint is an equality to zero.
   void VariableBounds(double* lower, double* upper) const;
   // Core's first iterate: u from problem.initial_controls, else by problem.initial_guess (a
-  // steady turn or zero), clamped to the limits; theta = initial_duration_s; states rolled out.
+  // path guess, a steady turn or zero), clamped to the limits; theta = initial_duration_s; states
+  // rolled out.
   void InitialPoint(double* x) const;
 
   double Objective(const double* x) const;

@@ -193,14 +193,18 @@ void AppendHeadingPanel(const std::vector<PlotSeries>& series, double left, std:
 }
 
 // Durations per iteration from the progress events; the result's final durations close each line.
-// Iteration 0 is the initial guess (the proto's default 18 s when the request leaves it unset).
+// Iteration 0 is the initial guess where the request gives it (or MSDDP's default 18 s); unset,
+// MSPDDP starts each segment from its own path, which only the server knows.
 std::vector<std::vector<std::pair<double, double>>> DurationHistory(const PlanRequest& request,
                                                                     const PlotSeries& s) {
-  const double initial_s = request.options().has_initial_segment_duration_s()
-                               ? request.options().initial_segment_duration_s()
-                               : 18.0;
-  std::vector<std::vector<std::pair<double, double>>> lines(s.result->segments_size(),
-                                                            {{0.0, initial_s}});
+  std::vector<std::vector<std::pair<double, double>>> lines(s.result->segments_size());
+  const auto& options = request.options();
+  if (options.has_initial_segment_duration_s() ||
+      options.algorithm() == mspddp::planner::v1::ALGORITHM_MSDDP) {
+    const double initial_s =
+        options.has_initial_segment_duration_s() ? options.initial_segment_duration_s() : 18.0;
+    for (auto& line : lines) line.emplace_back(0.0, initial_s);
+  }
   for (const auto& p : *s.progress) {
     for (int j = 0; j < p.segment_durations_s_size() && j < static_cast<int>(lines.size()); ++j) {
       lines[j].emplace_back(p.iteration(), p.segment_durations_s(j));

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/biarc.h"
 #include "core/hard_targets.h"
 
 namespace mspddp {
@@ -41,6 +42,21 @@ absl::Status CheckPositive(double value, const char* field,
                                                  min, ", ", max, "], got ", value));
 }
 
+// The initial duration of every segment, when one is given or MSDDP's default applies.
+std::optional<double> GivenInitialDuration(const Mission& m) {
+  if (m.initial_segment_duration_s || m.free_durations) return m.initial_segment_duration_s;
+  return kPaperSegmentDuration_s;
+}
+
+// The flight time along the biarc from `from` to `to`, within the bounds (the paper's 18 s where
+// there is no biarc).
+double PathDuration(const Mission& m, const PlanarUav::State& from, const PlanarUav::State& to) {
+  const std::optional<Biarc> biarc = FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2]);
+  double duration_s = biarc ? biarc->length_m() / m.speed_m_s : kPaperSegmentDuration_s;
+  if (!std::isfinite(duration_s)) duration_s = m.max_segment_duration_s;
+  return std::clamp(duration_s, m.min_segment_duration_s, m.max_segment_duration_s);
+}
+
 absl::Status CheckMission(const Mission& m) {
   for (auto status :
        {CheckPose(m.start, "start"), CheckPose(m.goal, "goal"),
@@ -49,7 +65,7 @@ absl::Status CheckMission(const Mission& m) {
                       kMaxLateralAccel_deg_s2),
         CheckPositive(m.min_segment_duration_s, "min_segment_duration_s", kMaxSegmentDuration_s),
         CheckPositive(m.max_segment_duration_s, "max_segment_duration_s", kMaxSegmentDuration_s),
-        CheckPositive(m.initial_segment_duration_s, "initial_segment_duration_s",
+        CheckPositive(GivenInitialDuration(m).value_or(1.0), "initial_segment_duration_s",
                       kMaxSegmentDuration_s),
         CheckPositive(m.control_weight, "control_weight", kMaxWeight, kMinControlWeight)}) {
     if (!status.ok()) return status;
@@ -68,8 +84,9 @@ absl::Status CheckMission(const Mission& m) {
   if (m.min_segment_duration_s > m.max_segment_duration_s) {
     return absl::InvalidArgumentError("min_segment_duration_s: exceeds max_segment_duration_s");
   }
-  if (m.initial_segment_duration_s < m.min_segment_duration_s ||
-      m.initial_segment_duration_s > m.max_segment_duration_s) {
+  const std::optional<double> initial_s = GivenInitialDuration(m);
+  if (initial_s &&
+      (*initial_s < m.min_segment_duration_s || *initial_s > m.max_segment_duration_s)) {
     return absl::InvalidArgumentError("initial_segment_duration_s: outside the duration bounds");
   }
   return absl::OkStatus();
@@ -88,12 +105,15 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
   problem.control_max.setConstant(max_accel);
   problem.shooting = mission.shooting;
   problem.segments.reserve(mission.waypoints.size() + 1);
+  const std::optional<double> initial_s = GivenInitialDuration(mission);
   const auto add_segment = [&](const Pose2D& target) {
     Segment<PlanarUav> segment;
     segment.steps = mission.steps_per_segment;
     segment.target = ToState(target);
     segment.endpoint_weight.setConstant(mission.waypoint_weight);
-    segment.initial_duration_s = mission.initial_segment_duration_s;
+    const PlanarUav::State& from =
+        problem.segments.empty() ? problem.start : problem.segments.back().target;
+    segment.initial_duration_s = initial_s.value_or(PathDuration(mission, from, segment.target));
     segment.min_duration_s = mission.min_segment_duration_s;
     segment.max_duration_s = mission.max_segment_duration_s;
     segment.duration_free = mission.free_durations;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -26,6 +27,7 @@ inline constexpr double kMaxLateralAccel_deg_s2 = 1e6;
 inline constexpr double kMaxSegmentDuration_s = 1e6;  // 11.6 days
 inline constexpr double kMaxWeight = 1e12;            // waypoint and control weights
 inline constexpr double kMinControlWeight = 1e-12;
+inline constexpr double kPaperSegmentDuration_s = 18.0;  // the paper's initial (MSDDP: fixed)
 
 // A waypoint mission in the user's terms; defaults are the paper's Tables 1-3. BuildProblem turns
 // it into the solver's Problem (one segment per waypoint plus one to the goal).
@@ -37,7 +39,10 @@ struct Mission {
   double max_lateral_accel_deg_s2 = 30.0;  // bounds |a_y| by this, converted to rad
   bool free_durations = true;              // MSPDDP; false gives MSDDP
   int steps_per_segment = 180;
-  double initial_segment_duration_s = 18.0;
+  // Where the solve starts each segment's duration. Unset: MSPDDP starts from the flight time
+  // along the segment's biarc (core/biarc.h, clamped to the bounds), close to the optimum;
+  // MSDDP, whose durations stay fixed, uses the paper's kPaperSegmentDuration_s.
+  std::optional<double> initial_segment_duration_s;
   double min_segment_duration_s = 5.0;
   double max_segment_duration_s = 38.0;
   double waypoint_weight = 20.0;  // W = weight * I on each segment's end mismatch

@@ -90,6 +90,27 @@ class EulerRollout {
   State x_;
 };
 
+// The controls of a segment's first iterate: a steady turn from the segment's start pose to its
+// target (Model::SteadyTurnControl), the same at every step. A model with a better guess of the
+// path (e.g. one that also meets the target's position) provides its own `Model::PathGuess` with
+// the same constructor and members.
+template <class Model>
+class SteadyTurnGuess {
+ public:
+  using State = typename Model::State;
+  using Control = typename Model::Control;
+
+  SteadyTurnGuess(const Model& model, const State& from, const State& to, double duration_s,
+                  int loops)
+      : u_(model.SteadyTurnControl(from, to, duration_s, loops)) {}
+
+  // The control a fraction (in [0, 1]) of the way through the segment's duration.
+  Control At(double /*fraction*/) const { return u_; }
+
+ private:
+  Control u_;
+};
+
 // Model::LinearStep where the model has one, DenseLinearStep<Model> otherwise.
 template <class Model>
 struct LinearStepOf {
@@ -110,6 +131,17 @@ template <class Model>
 requires requires { typename Model::Rollout; }
 struct RolloutOf<Model> {
   using type = typename Model::Rollout;
+};
+
+// Model::PathGuess where the model has one, SteadyTurnGuess<Model> otherwise.
+template <class Model>
+struct PathGuessOf {
+  using type = SteadyTurnGuess<Model>;
+};
+template <class Model>
+requires requires { typename Model::PathGuess; }
+struct PathGuessOf<Model> {
+  using type = typename Model::PathGuess;
 };
 
 }  // namespace mspddp

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/angles.h"
+#include "core/biarc.h"
 
 namespace mspddp {
 
@@ -21,6 +22,7 @@ namespace mspddp {
 // and, optionally, faster forms of what the solver otherwise builds from these:
 //   LinearStep                                the linearised Euler step (core/model_hooks.h)
 //   Rollout                                   a forward-Euler rollout (core/model_hooks.h)
+//   PathGuess                                 the first iterate's controls (core/model_hooks.h)
 struct PlanarUav {
   static constexpr int kStateDim = 3;
   static constexpr int kControlDim = 1;
@@ -157,6 +159,35 @@ struct PlanarUav {
     double x_m_, y_m_, heading_rad_;
     double cos_ = 1.0, sin_ = 0.0;
     int since_resync_ = 0;
+  };
+
+  // The first iterate's controls for a segment, with PathGuessOf's members (core/model_hooks.h):
+  // along the biarc from `from` to `to` (core/biarc.h), its length flown in duration_s (so that
+  // the heading turns as the biarc's does even when the length does not match), plus `loops`
+  // full turns spread evenly. A steady turn where no biarc exists.
+  class PathGuess {
+   public:
+    PathGuess(const PlanarUav& model, const State& from, const State& to, double duration_s,
+              int loops)
+        : biarc_(FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2])),
+          speed_m_s_(model.speed_m_s),
+          duration_s_(duration_s),
+          loop_rad_(2.0 * std::numbers::pi * loops),
+          steady_turn_(model.SteadyTurnControl(from, to, duration_s, loops)) {}
+
+    // The lateral acceleration a fraction of the way through the segment's duration:
+    // a_y = V dpsi/dt with dpsi/dt = curvature * (length / duration).
+    Control At(double fraction) const {
+      if (!biarc_) return steady_turn_;
+      const double length_m = biarc_->length_m();
+      const double turn_rad = biarc_->CurvatureAt(fraction * length_m) * length_m + loop_rad_;
+      return Control(speed_m_s_ * turn_rad / duration_s_);
+    }
+
+   private:
+    std::optional<Biarc> biarc_;
+    double speed_m_s_, duration_s_, loop_rad_;
+    Control steady_turn_;
   };
 
   // Only d2F/dpsi2 = (-V cos, -V sin, 0) is non-zero.

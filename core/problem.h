@@ -19,6 +19,10 @@ enum class ShootingMode {
 
 // The controls the first iterate is rolled out with (when Problem::initial_controls is empty).
 enum class InitialGuess {
+  // Each segment follows the model's guess of its path (PathGuessOf in core/model_hooks.h; for
+  // PlanarUav the biarc that meets the target's position and heading, core/biarc.h), flown in
+  // its initial duration.
+  kPath,
   // Each segment turns steadily by its heading change (the shorter way) over its initial
   // duration: starts the solver in the basin of the optimum without loops.
   kSteadyTurn,
@@ -54,7 +58,7 @@ struct Problem {
   Control control_min = Control::Constant(-1e300);
   Control control_max = Control::Constant(1e300);
   ShootingMode shooting = ShootingMode::kPinnedAtWaypoints;
-  InitialGuess initial_guess = InitialGuess::kSteadyTurn;
+  InitialGuess initial_guess = InitialGuess::kPath;
   // Initial controls, one per step over all segments; empty means initial_guess decides.
   std::vector<Control> initial_controls;
 

@@ -180,12 +180,20 @@ void SolverWorkspace<Model>::InitialIterate(const Problem<Model>& problem,
     const double dt_s = segment.initial_duration_s / segment.steps;
     const State segment_start = j == 0 ? problem.start : problem.segments[j - 1].target;
     typename RolloutOf<Model>::type rollout(*model_, segment_start);
+    const typename PathGuessOf<Model>::type path(*model_, segment_start, segment.target,
+                                                 segment.initial_duration_s, loops_[j]);
+    const SteadyTurnGuess<Model> turn(*model_, segment_start, segment.target,
+                                      segment.initial_duration_s, loops_[j]);
     for (int k = 0; k < segment.steps; ++k) {
       const int ku = control_offset_[j] + k;
-      Control u = problem.initial_controls.empty() ? Control::Zero() : problem.initial_controls[ku];
-      if (problem.initial_controls.empty() && problem.initial_guess == InitialGuess::kSteadyTurn) {
-        u = model_->SteadyTurnControl(segment_start, segment.target, segment.initial_duration_s,
-                                      loops_[j]);
+      const double fraction = (k + 0.5) / segment.steps;  // the step's midpoint
+      Control u = Control::Zero();
+      if (!problem.initial_controls.empty()) {
+        u = problem.initial_controls[ku];
+      } else if (problem.initial_guess == InitialGuess::kPath) {
+        u = path.At(fraction);
+      } else if (problem.initial_guess == InitialGuess::kSteadyTurn) {
+        u = turn.At(fraction);
       }
       u = u.cwiseMax(problem.control_min).cwiseMin(problem.control_max);
       it->xs[state_offset_[j] + k] = rollout.state();
@@ -764,7 +772,7 @@ absl::Status SolverWorkspace<Model>::Solve(const Problem<Model>& problem,
   loops_.assign(segments, 0);
   iteration_offset_ = 0;
   SolveOnce(problem, options, result);
-  if (!(options.retry_defect > 0.0) || problem.initial_guess != InitialGuess::kSteadyTurn ||
+  if (!(options.retry_defect > 0.0) || problem.initial_guess == InitialGuess::kZero ||
       !problem.initial_controls.empty() || result->status != SolveStatus::kConverged) {
     return absl::OkStatus();
   }

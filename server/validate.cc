@@ -91,8 +91,12 @@ void CheckVehicle(const pb::PlanRequest& request, Violations* v) {
 }
 
 void CheckDurations(const pb::SolverOptions& o, Violations* v) {
-  // The effective values: unset ones are the paper's defaults (18, 5, 38 s).
-  const double initial_s = o.has_initial_segment_duration_s() ? o.initial_segment_duration_s() : 18;
+  // The effective values: unset ones are the paper's defaults (5, 38 s; an unset initial duration
+  // is MSDDP's fixed 18 s, and for MSPDDP each segment's own, already within the bounds).
+  const bool initial_given =
+      o.has_initial_segment_duration_s() || o.algorithm() == pb::ALGORITHM_MSDDP;
+  const double initial_s =
+      o.has_initial_segment_duration_s() ? o.initial_segment_duration_s() : kPaperSegmentDuration_s;
   const double min_s = o.has_min_segment_duration_s() ? o.min_segment_duration_s() : 5;
   const double max_s = o.has_max_segment_duration_s() ? o.max_segment_duration_s() : 38;
   bool ok = true;
@@ -117,7 +121,7 @@ void CheckDurations(const pb::SolverOptions& o, Violations* v) {
     v->Add("options.min_segment_duration_s",
            absl::StrCat("min_segment_duration_s ", min_s, " s exceeds max_segment_duration_s ",
                         max_s, " s"));
-  } else if (initial_s < min_s || initial_s > max_s) {
+  } else if (initial_given && (initial_s < min_s || initial_s > max_s)) {
     v->Add("options.initial_segment_duration_s",
            absl::StrCat("must lie in [", min_s, ", ", max_s, "] s, got ", initial_s));
   }

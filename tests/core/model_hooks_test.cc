@@ -41,12 +41,19 @@ struct PlainPlanarUav {
     return uav.SteadyTurnControl(from, to, duration_s, loops);
   }
   State Difference(const State& a, const State& b) const { return uav.Difference(a, b); }
+  // The same first iterate as PlanarUav's: this test is about the other hooks.
+  struct PathGuess : PlanarUav::PathGuess {
+    PathGuess(const PlainPlanarUav& model, const State& from, const State& to, double duration_s,
+              int loops)
+        : PlanarUav::PathGuess(model.uav, from, to, duration_s, loops) {}
+  };
 };
 
 static_assert(std::is_same_v<LinearStepOf<PlanarUav>::type, PlanarUav::LinearStep>);
 static_assert(std::is_same_v<RolloutOf<PlanarUav>::type, PlanarUav::Rollout>);
 static_assert(std::is_same_v<LinearStepOf<PlainPlanarUav>::type, DenseLinearStep<PlainPlanarUav>>);
 static_assert(std::is_same_v<RolloutOf<PlainPlanarUav>::type, EulerRollout<PlainPlanarUav>>);
+static_assert(std::is_same_v<PathGuessOf<PlanarUav>::type, PlanarUav::PathGuess>);
 
 double MaxDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).lpNorm<Eigen::Infinity>();

@@ -9,7 +9,8 @@ namespace {
 
 using State = PlanarUav::State;
 
-// The project's default start, and the paper's: zero controls with plain full DDP (the
+// The project's default start (each segment along its biarc), and the paper's: zero controls and
+// 18 s durations with plain full DDP (the
 // Gauss-Newton fallback, from zero controls, leads MSDDP into a local minimum that loops).
 enum class Start { kDefault, kPaper };
 
@@ -18,6 +19,7 @@ Result<PlanarUav> SolveMission(const Mission& mission, Start start) {
   SolveOptions options;
   if (start == Start::kPaper) {
     problem.initial_guess = InitialGuess::kZero;
+    for (auto& segment : problem.segments) segment.initial_duration_s = kPaperSegmentDuration_s;
     options.gauss_newton_fallback = false;
   }
   Solver<PlanarUav> solver;

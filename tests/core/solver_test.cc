@@ -9,6 +9,7 @@
 
 #include "bench/missions.h"
 #include "core/angles.h"
+#include "core/biarc.h"
 #include "core/mission.h"
 
 namespace mspddp {
@@ -112,9 +113,12 @@ TEST(SolverTest, DurationGradientMatchesFiniteDifferenceOfOptimalCosts) {
 
 TEST(SolverTest, FreeDurationGradientVanishesAtTheOptimum) {
   Solver<PlanarUav> solver;
-  const Result<PlanarUav> result = solver.Solve(Scenario2(true), {}).value();
+  SolveOptions options;
+  options.tolerance = 1e-9;
+  const Result<PlanarUav> result = solver.Solve(Scenario2(true), options).value();
+  ASSERT_EQ(result.status, SolveStatus::kConverged);
   for (const SegmentResult<PlanarUav>& segment : result.segments) {
-    EXPECT_LT(std::abs(segment.cost_gradient_per_s), 1e-6);
+    EXPECT_LT(std::abs(segment.cost_gradient_per_s), 1e-8);
   }
 }
 
@@ -142,7 +146,7 @@ TEST(SolverTest, PassedDeadlineStopsBeforeTheFirstIteration) {
   EXPECT_EQ(result.status, SolveStatus::kStopped);
   EXPECT_EQ(result.iterations, 0);
   EXPECT_EQ(result.message, "deadline passed");
-  EXPECT_EQ(result.segments[0].duration_s, 18.0);  // the initial iterate
+  EXPECT_EQ(result.segments[0].duration_s, Scenario2(true).segments[0].initial_duration_s);
 }
 
 TEST(SolverTest, IterationLimitIsReported) {
@@ -222,6 +226,49 @@ TEST(SolverTest, ContinuousModeConvergesOnAZigzagSurvey) {
       EXPECT_LT(result.segments[j].start_gap.lpNorm<Eigen::Infinity>(), 1e-9) << j;
       EXPECT_LT(result.segments[j].duration_s, 25.0) << j;  // legs of about 16 m at 1 m/s
     }
+  }
+}
+
+// The default start flies each segment along its biarc for the biarc's flight time: on scenario 2
+// it reaches the optimum found from the paper's start (zero controls, 18 s) in a third of the
+// iterations (measured 6 against 18 from a steady turn over 18 s).
+TEST(SolverTest, PathStartReachesTheSameOptimumInFewerIterations) {
+  Solver<PlanarUav> solver;
+  const Problem<PlanarUav> path = Scenario2(true);
+  ASSERT_EQ(path.initial_guess, InitialGuess::kPath);
+  Problem<PlanarUav> turn = path;
+  turn.initial_guess = InitialGuess::kSteadyTurn;
+  for (auto& segment : turn.segments) segment.initial_duration_s = kPaperSegmentDuration_s;
+  const Result<PlanarUav> from_path = solver.Solve(path, {}).value();
+  const Result<PlanarUav> from_turn = solver.Solve(turn, {}).value();
+  ASSERT_EQ(from_path.status, SolveStatus::kConverged);
+  ASSERT_EQ(from_turn.status, SolveStatus::kConverged);
+  EXPECT_NEAR(from_path.cost, from_turn.cost, 1e-9 * from_turn.cost);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(from_path.segments[j].duration_s, from_turn.segments[j].duration_s, 1e-6);
+    // The biarc's flight time is already within 1 % of the optimal duration.
+    EXPECT_NEAR(path.segments[j].initial_duration_s, from_path.segments[j].duration_s,
+                0.01 * from_path.segments[j].duration_s);
+  }
+  EXPECT_LE(2 * from_path.iterations, from_turn.iterations);
+}
+
+// On the 100-waypoint zigzag a steady turn over 18 s ends in a poor local optimum with one
+// segment at its 38 s bound (cost 17.74); the path start finds the better one (17.12), every leg
+// near its length.
+TEST(SolverTest, PathStartAvoidsAPoorOptimumOnALongSurvey) {
+  Mission mission = bench::ZigzagMission(100, true, 180);
+  Solver<PlanarUav> solver;
+  const Result<PlanarUav> from_path = solver.Solve(BuildProblem(mission).value(), {}).value();
+  mission.initial_segment_duration_s = kPaperSegmentDuration_s;
+  Problem<PlanarUav> turn = BuildProblem(mission).value();
+  turn.initial_guess = InitialGuess::kSteadyTurn;
+  const Result<PlanarUav> from_18s = solver.Solve(turn, {}).value();
+  ASSERT_EQ(from_path.status, SolveStatus::kConverged);
+  ASSERT_EQ(from_18s.status, SolveStatus::kConverged);
+  EXPECT_LT(from_path.cost, from_18s.cost - 0.1);
+  for (const SegmentResult<PlanarUav>& segment : from_path.segments) {
+    EXPECT_LT(segment.duration_s, 25.0);
   }
 }
 
@@ -317,6 +364,36 @@ TEST(MissionTest, BadMissionFieldsAreNamed) {
   mission.steps_per_segment = 0;
   EXPECT_NE(BuildProblem(mission).status().message().find("steps_per_segment"),
             absl::string_view::npos);
+}
+
+// Unset, MSPDDP's initial durations are each leg's biarc flight time within the bounds, and
+// MSDDP's the paper's fixed 18 s; a given one applies to every segment.
+TEST(MissionTest, InitialDurationsComeFromThePathUnlessGiven) {
+  Mission mission = PaperScenario2(true);
+  mission.speed_m_s = 2.0;
+  const Problem<PlanarUav> path = BuildProblem(mission).value();
+  for (size_t j = 0; j < path.segments.size(); ++j) {
+    const PlanarUav::State from = j == 0 ? path.start : path.segments[j - 1].target;
+    const PlanarUav::State& to = path.segments[j].target;
+    const Biarc biarc = FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2]).value();
+    EXPECT_DOUBLE_EQ(path.segments[j].initial_duration_s, biarc.length_m() / 2.0) << j;
+  }
+  mission.max_segment_duration_s = 7.0;  // below the legs' flight times (7.8-8.4 s at 2 m/s)
+  for (const auto& segment : BuildProblem(mission).value().segments) {
+    EXPECT_EQ(segment.initial_duration_s, 7.0);
+  }
+  mission = PaperScenario2(false);
+  for (const auto& segment : BuildProblem(mission).value().segments) {
+    EXPECT_EQ(segment.initial_duration_s, kPaperSegmentDuration_s);
+  }
+  mission.max_segment_duration_s = 10.0;  // MSDDP's default 18 s no longer fits: named
+  EXPECT_NE(BuildProblem(mission).status().message().find("initial_segment_duration_s"),
+            absl::string_view::npos);
+  mission = PaperScenario2(true);
+  mission.initial_segment_duration_s = 12.0;
+  for (const auto& segment : BuildProblem(mission).value().segments) {
+    EXPECT_EQ(segment.initial_duration_s, 12.0);
+  }
 }
 
 TEST(SolverTest, BadOptionsAreRejected) {

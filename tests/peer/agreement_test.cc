@@ -112,7 +112,7 @@ void Compare(const Mission& mission) {
 
 // Both start from the same first iterate: core stopped before its first step returns it.
 TEST(PeerAgreement, SameInitialPoint) {
-  for (InitialGuess guess : {InitialGuess::kSteadyTurn, InitialGuess::kZero}) {
+  for (InitialGuess guess : {InitialGuess::kPath, InitialGuess::kSteadyTurn, InitialGuess::kZero}) {
     Problem<PlanarUav> problem = Build(PaperScenario2(true));
     problem.initial_guess = guess;
     SolveOptions options;

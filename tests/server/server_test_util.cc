@@ -56,6 +56,9 @@ pb::PlanRequest SlowRequest(uint32_t max_iterations, uint32_t steps_per_segment,
     SetPose(request.mutable_goal(), 28.0 + 10 * (extra_waypoints + 1), 40, 90);
   request.mutable_options()->set_steps_per_segment(ScaledSteps(steps_per_segment));
   request.mutable_options()->set_max_iterations(max_iterations);
+  // The paper's 18 s start, far from these legs' optimum: the default start, from each segment's
+  // biarc, converges within the iteration limits these tests rely on reaching.
+  request.mutable_options()->set_initial_segment_duration_s(18);
   request.set_progress_every(1);
   return request;
 }

@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 
+#include "core/mission.h"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "grpcpp/support/error_details.h"
@@ -123,6 +124,12 @@ const BadCase kBadCases[] = {
     {"initial_outside_bounds",
      [](pb::PlanRequest* r) { r->mutable_options()->set_initial_segment_duration_s(50); },
      "options.initial_segment_duration_s"},
+    {"msddp_default_initial_outside_bounds",
+     [](pb::PlanRequest* r) {
+       r->mutable_options()->set_algorithm(pb::ALGORITHM_MSDDP);
+       r->mutable_options()->set_max_segment_duration_s(10);  // below MSDDP's fixed 18 s
+     },
+     "options.initial_segment_duration_s"},
     {"zero_tolerance", [](pb::PlanRequest* r) { r->mutable_options()->set_tolerance(0); },
      "options.tolerance"},
     {"nan_tolerance", [](pb::PlanRequest* r) { r->mutable_options()->set_tolerance(kNaN); },
@@ -216,6 +223,16 @@ TEST(ValidateTest, PaperRequestAndServerLimitsAreHonoured) {
   ASSERT_EQ(bad.field_violations_size(), 2);
   EXPECT_EQ(bad.field_violations(0).field(), "waypoints");
   EXPECT_EQ(bad.field_violations(1).field(), "options.steps_per_segment");
+}
+
+// MSPDDP with the initial duration unset starts each segment within the bounds, whatever they
+// are: a maximum below the paper's 18 s is valid (MSDDP's fixed 18 s is not: see kBadCases).
+TEST(ValidateTest, UnsetInitialDurationFitsAnyBoundsForMspddp) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_options()->set_max_segment_duration_s(10);
+  EXPECT_EQ(ValidateRequest(request, RequestLimits()).field_violations_size(), 0);
+  const Problem<PlanarUav> problem = BuildProblem(ToMission(request)).value();
+  for (const auto& segment : problem.segments) EXPECT_EQ(segment.initial_duration_s, 10);
 }
 
 TEST(ConvertTest, UnsetVehicleAndOptionsGiveThePaperValues) {
