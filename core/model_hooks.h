@@ -111,6 +111,14 @@ class SteadyTurnGuess {
   Control u_;
 };
 
+// A model may supply the whole backward pass of a segment, faster than the solver's generic one,
+// by specialising this with kAvailable = true and the members of SegmentBackward<PlanarUav>
+// (core/planar_backward.h); the solver uses it where the problem has no running state cost.
+template <class Model>
+struct SegmentBackward {
+  static constexpr bool kAvailable = false;
+};
+
 // Model::LinearStep where the model has one, DenseLinearStep<Model> otherwise.
 template <class Model>
 struct LinearStepOf {

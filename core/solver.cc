@@ -1,3 +1,4 @@
+#include "core/planar_backward.h"
 #include "core/solver_impl.h"
 
 namespace mspddp {

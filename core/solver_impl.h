@@ -94,6 +94,8 @@ class SolverWorkspace {
   SolveStatus BlocksStatus(const Problem<Model>& problem, std::string* message) const;
   void BackwardSegment(const Problem<Model>& problem, bool second_order, int j, State* s,
                        StateMatrix* S, StateRow* M, double* g, double* G);
+  void ModelBackwardSegment(const Problem<Model>& problem, bool second_order, int j, State* s,
+                            StateMatrix* S, StateRow* M, double* g, double* G);
   template <class Derived>
   static void SymmetricDowndate(const StateMatrix& Qxx, const Gain& K, const Gain& CK,
                                 Eigen::MatrixBase<Derived>* S);
@@ -297,6 +299,10 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
   const double inv_steps = 1.0 / segment.steps;
   const double dt_s = theta_s * inv_steps;
   const bool state_cost = (problem.state_weight.array() != 0.0).any();
+  if constexpr (SegmentBackward<Model>::kAvailable) {
+    if (!state_cost)
+      return ModelBackwardSegment(problem, second_order, j, s_io, S_io, M_io, g_io, G_io);
+  }
   const Control R = problem.control_weight;
   State s = *s_io;
   // S lives in a matrix padded to an even column length, so that its columns' pairs of entries
@@ -403,6 +409,43 @@ void SolverWorkspace<Model>::BackwardSegment(const Problem<Model>& problem, bool
   *M_io = M;
   *g_io = g;
   *G_io = G;
+}
+
+// BackwardSegment through the model's own backward pass (SegmentBackward<Model>).
+template <class Model>
+void SolverWorkspace<Model>::ModelBackwardSegment(const Problem<Model>& problem, bool second_order,
+                                                  int j, State* s, StateMatrix* S, StateRow* M,
+                                                  double* g, double* G) {
+  using Backward = SegmentBackward<Model>;
+  const Segment<Model>& segment = problem.segments[j];
+  const double inv_steps = 1.0 / segment.steps;
+  const typename Backward::Args args{segment.steps,
+                                     model_->speed_m_s,
+                                     current_.durations_s[j] * inv_steps,
+                                     inv_steps,
+                                     problem.control_weight[0],
+                                     regularization_,
+                                     problem.control_min[0],
+                                     problem.control_max[0],
+                                     second_order,
+                                     current_.us.data() + control_offset_[j],
+                                     current_.xdots.data() + control_offset_[j],
+                                     k_.data() + control_offset_[j],
+                                     K_.data() + control_offset_[j],
+                                     K_theta_.data() + control_offset_[j]};
+  typename Backward::Value value{(*s)[0],    (*s)[1],    (*s)[2],    (*S)(0, 0), (*S)(0, 1),
+                                 (*S)(0, 2), (*S)(1, 1), (*S)(1, 2), (*S)(2, 2), (*M)[0],
+                                 (*M)[1],    (*M)[2],    *g,         *G};
+  if (!Backward::Run(args, &value, &expected_linear_, &expected_quadratic_)) {
+    *g = std::numeric_limits<double>::quiet_NaN();  // signals the failed factorisation
+    return;
+  }
+  *s << value.s0, value.s1, value.s2;
+  *S << value.S00, value.S01, value.S02, value.S01, value.S11, value.S12, value.S02, value.S12,
+      value.S22;
+  *M << value.M0, value.M1, value.M2;
+  *g = value.g;
+  *G = value.G;
 }
 
 // S = Qxx - K^T CK from the upper triangles, so that S stays exactly symmetric (LinearStep's

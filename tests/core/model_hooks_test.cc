@@ -3,6 +3,9 @@
 // and a whole solve through the hooks against one through the defaults.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+#include <tuple>
 #include <type_traits>
 
 #include "core/mission.h"
@@ -152,13 +155,24 @@ Problem<PlainPlanarUav> WithoutHooks(const Problem<PlanarUav>& problem) {
   return plain;
 }
 
-class HooksSolveTest : public ::testing::TestWithParam<ShootingMode> {};
+// Scenario 2 solved with the model's hooks (its LinearStep, Rollout and backward pass,
+// core/planar_backward.h) and without (the generic code), in both shooting modes, with and
+// without free durations, and in variants that reach the kernel's other branches: a turn limit
+// that binds (clamped controls, no feedback), and the 18 s steady-turn start, far enough from the
+// optimum that full DDP meets indefinite steps and falls back to Gauss-Newton.
+enum class Variant { kDefault, kTightTurnLimit, kSteadyTurnFrom18s };
+
+class HooksSolveTest : public ::testing::TestWithParam<std::tuple<ShootingMode, Variant>> {};
 
 TEST_P(HooksSolveTest, Scenario2SolvesAlikeWithAndWithoutTheHooks) {
+  const auto [shooting, variant] = GetParam();
   for (bool free_durations : {true, false}) {
     Mission mission = PaperScenario2(free_durations);
-    mission.shooting = GetParam();
-    const Problem<PlanarUav> problem = BuildProblem(mission).value();
+    mission.shooting = shooting;
+    if (variant == Variant::kTightTurnLimit) mission.max_lateral_accel_deg_s2 = 8.0;
+    if (variant == Variant::kSteadyTurnFrom18s) mission.initial_segment_duration_s = 18.0;
+    Problem<PlanarUav> problem = BuildProblem(mission).value();
+    if (variant == Variant::kSteadyTurnFrom18s) problem.initial_guess = InitialGuess::kSteadyTurn;
     const Result<PlanarUav> fast = Solver<PlanarUav>().Solve(problem, SolveOptions()).value();
     const Result<PlainPlanarUav> plain =
         Solver<PlainPlanarUav>().Solve(WithoutHooks(problem), SolveOptions()).value();
@@ -175,15 +189,29 @@ TEST_P(HooksSolveTest, Scenario2SolvesAlikeWithAndWithoutTheHooks) {
       EXPECT_LT(MaxDifference(fast.segments[j].end_defect, plain.segments[j].end_defect), 1e-7)
           << "segment " << j;
     }
+    if (variant == Variant::kTightTurnLimit) {
+      const double limit = DegToRad(8.0);
+      int at_limit = 0;
+      for (const auto& u : fast.controls) at_limit += std::abs(u[0]) > limit * (1 - 1e-9);
+      EXPECT_GT(at_limit, 10);  // the limit binds, so the clamped branch ran
+    }
   }
 }
 
+std::string HooksCaseName(const ::testing::TestParamInfo<HooksSolveTest::ParamType>& info) {
+  static constexpr const char* kVariants[] = {"Default", "TightTurnLimit", "SteadyTurnFrom18s"};
+  const bool continuous = std::get<0>(info.param) == ShootingMode::kContinuous;
+  return std::string(continuous ? "Continuous" : "Pinned") +
+         kVariants[static_cast<int>(std::get<1>(info.param))];
+}
+
 INSTANTIATE_TEST_SUITE_P(Modes, HooksSolveTest,
-                         ::testing::Values(ShootingMode::kPinnedAtWaypoints,
-                                           ShootingMode::kContinuous),
-                         [](const auto& info) {
-                           return info.param == ShootingMode::kContinuous ? "Continuous" : "Pinned";
-                         });
+                         ::testing::Combine(::testing::Values(ShootingMode::kPinnedAtWaypoints,
+                                                              ShootingMode::kContinuous),
+                                            ::testing::Values(Variant::kDefault,
+                                                              Variant::kTightTurnLimit,
+                                                              Variant::kSteadyTurnFrom18s)),
+                         HooksCaseName);
 
 }  // namespace
 }  // namespace mspddp

@@ -1,0 +1,172 @@
+#pragma once
+
+// The backward pass over one segment (eqs. 12-17) for the planar UAV, with its structure written
+// out: the generic step of SolverWorkspace::BackwardSegment (core/solver_impl.h) for 3 states and
+// 1 control, F_x non-zero only in its heading column and F_u only in its heading row, and no
+// running state cost. The position's x and y entries travel as pairs in 2-lane vectors (GCC/Clang
+// vector extensions: SSE2 on x86-64, NEON on ARM), so that the value function stays in
+// registers from step to step; Eigen's 3-vectors compile to loads, stores and shuffles around
+// every product. The same arithmetic up to rounding: tests/core/model_hooks_test.cc compares
+// whole solves with the generic path.
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+#include "core/model_hooks.h"
+#include "core/planar_uav.h"
+
+namespace mspddp {
+
+template <>
+struct SegmentBackward<PlanarUav> {
+  static constexpr bool kAvailable = true;
+
+  // The value function's expansion in the state and the segment's duration: s, S (symmetric),
+  // the mixed row M, and g, G in the duration.
+  struct Value {
+    double s0, s1, s2;
+    double S00, S01, S02, S11, S12, S22;
+    double M0, M1, M2;
+    double g, G;
+  };
+
+  struct Args {
+    int steps;
+    double speed_m_s, dt_s, inv_steps;
+    double control_weight, regularization;
+    double u_min, u_max;
+    bool second_order;
+    const PlanarUav::Control* us;
+    const PlanarUav::State* xdots;    // F(x_k, u_k): (V cos, V sin, u / V)
+    PlanarUav::Control* ks;           // out: feedforward
+    Eigen::Matrix<double, 1, 3>* Ks;  // out: feedback on the state
+    PlanarUav::Control* K_thetas;     // out: feedback on the duration
+  };
+
+  // From the value at the segment's end to the value at its start, adding to the predicted
+  // merit change. False when a step's control Hessian (plus regularisation) is not positive.
+  static bool Run(const Args& args, Value* value, double* expected_linear,
+                  double* expected_quadratic) {
+    return args.second_order ? Loop<true>(args, value, expected_linear, expected_quadratic)
+                             : Loop<false>(args, value, expected_linear, expected_quadratic);
+  }
+
+ private:
+  using Pair = double __attribute__((vector_size(16)));  // (x, y) entries
+
+  static Pair Load(const double* p) {
+    Pair v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  static void Store(double* p, Pair v) { std::memcpy(p, &v, sizeof v); }
+  static double Sum(Pair v) { return v[0] + v[1]; }
+
+  template <bool kSecondOrder>
+  static bool Loop(const Args& args, Value* value, double* expected_linear,
+                   double* expected_quadratic);
+};
+
+template <bool kSecondOrder>
+bool SegmentBackward<PlanarUav>::Loop(const Args& args, Value* value, double* expected_linear,
+                                      double* expected_quadratic) {
+  const double dt = args.dt_s, n_inv = args.inv_steps, R = args.control_weight;
+  const double rho = args.regularization, u_min = args.u_min, u_max = args.u_max;
+  const double b = dt / args.speed_m_s;  // beta's heading entry
+  const double luu = R * dt, fu_n = n_inv / args.speed_m_s, theta_inv = n_inv / dt;
+  const double b2 = b * b, luu_rho = luu + rho;
+  const PlanarUav::Control* __restrict us = args.us;
+  const PlanarUav::State* __restrict xdots = args.xdots;
+  PlanarUav::Control* __restrict ks = args.ks;
+  Eigen::Matrix<double, 1, 3>* __restrict Ks = args.Ks;
+  PlanarUav::Control* __restrict K_thetas = args.K_thetas;
+  const Value& in = *value;
+  // S's columns 0 and 1 and column 2's position part as pairs, S22 alone; likewise s and M.
+  Pair sxy = {in.s0, in.s1}, col0 = {in.S00, in.S01}, col1 = {in.S01, in.S11};
+  Pair c2 = {in.S02, in.S12}, Mxy = {in.M0, in.M1};
+  double s2 = in.s2, S22 = in.S22, M2 = in.M2, g = in.g, G = in.G;
+  double e_lin = *expected_linear, e_quad = *expected_quadratic;
+  for (int k = args.steps - 1; k >= 0; --k) {
+    const Pair vxy = Load(xdots[k].data());
+    const double u = us[k][0];
+    const Pair p = Pair{-vxy[1], vxy[0]} * dt;  // Phi = I + p e_psi^T
+    const Pair gxy = vxy * n_inv;               // gamma = d x_{k+1} / d theta
+    const double g2 = xdots[k][2] * n_inv;
+    const double Ru = R * u;
+
+    // The expansion of the step's cost-to-go (eqs. 12-14).
+    const Pair sb = c2 * b;  // S beta
+    const double sb2 = S22 * b;
+    const Pair sg = col0 * gxy[0] + col1 * gxy[1] + c2 * g2;  // S gamma
+    const double sg2 = Sum(c2 * gxy) + S22 * g2;
+    const Pair sgm = sg + Mxy;
+    const double sgm2 = sg2 + M2;
+    const double p_s = Sum(p * sxy);
+    const double Qx2 = s2 + p_s;
+    const double Qu = Ru * dt + b * s2;
+    const Pair w = col0 * p[0] + col1 * p[1];  // S p: Phi^T S Phi = S + w e^T + e w^T + ...
+    const double w2 = Sum(p * c2);
+    const Pair Qc2 = c2 + w;
+    double Q22 = (S22 + w2) + (w2 + Sum(p * w));
+    const double Quu = luu + b2 * S22;
+    const double Qux2 = sb2 + Sum(p * sb);
+    double Qxt2 = sgm2 + Sum(p * sgm);
+    double Qut = Ru * n_inv + b * sgm2;
+    const double Qtt = G + (Sum(gxy * sg) + g2 * sg2) + 2.0 * (Sum(Mxy * gxy) + M2 * g2);
+    const double Qt = 0.5 * u * Ru * n_inv + (Sum(gxy * sxy) + g2 * s2) + g;
+    if constexpr (kSecondOrder) {
+      // lambda^T d2f with lambda = s: d2F/dpsi2 = -(V cos, V sin, 0) and d2F/dpsi dtheta = F_x/N,
+      // whose products with s are multiples of p's (p = F_x's heading column times dt).
+      Q22 -= dt * Sum(sxy * vxy);
+      Qxt2 += p_s * theta_inv;
+      Qut += fu_n * s2;
+    }
+
+    // The control's box QP in one dimension: the clamped minimiser, and no feedback where it is
+    // clamped (H_F^-1 = 0). Whether it is, is read off before the division, so that the next
+    // step's chain (S22 -> H -> 1/H -> S22) does not wait on the clamp.
+    const double H = luu_rho + b2 * S22;  // Quu + rho, in two operations from S22
+    if (!(H > 0.0)) {
+      value->g = std::numeric_limits<double>::quiet_NaN();
+      return false;
+    }
+    const double lo = u_min - u, hi = u_max - u;
+    const bool clamped = -Qu < lo * H || -Qu > hi * H;  // -Qu / H outside [lo, hi]
+    const double inv_h = 1.0 / H;
+    const double kff = std::clamp(-Qu * inv_h, lo, hi);
+    const double free_inv = clamped ? 0.0 : inv_h;
+    ks[k][0] = kff;
+    Store(Ks[k].data(), sb * -free_inv);  // K = -H_F^-1 Qux
+    Ks[k][2] = -free_inv * Qux2;
+    K_thetas[k][0] = -free_inv * Qut;
+    const double Quu_kff = Quu * kff;
+    e_lin += kff * Qu;
+    e_quad += 0.5 * kff * Quu_kff;
+
+    // The value update (see BackwardSegment) with K = -H_F^-1 Qux and K_theta = -H_F^-1 Qutheta
+    // substituted: S = Qxx - (C H_F^-2) Qux^T Qux with C = Quu + 2 rho, plus rho; s = Qx + Qux^T
+    // kappa with kappa = kff - H_F^-1 (Quu kff + Qu); M, g and G likewise.
+    const double C = Quu + 2.0 * rho;
+    const double f2 = free_inv * free_inv;
+    const double kappa = kff - free_inv * (Quu_kff + Qu);
+    const double C_Qux2 = C * Qux2, C_Qut = C * Qut;
+    sxy = sxy + sb * kappa;
+    s2 = Qx2 + Qux2 * kappa;
+    col0 = col0 - f2 * (sb * (C * sb[0])) + Pair{rho, 0.0};
+    col1 = Pair{col0[1], (col1[1] - f2 * (C * sb[1] * sb[1])) + rho};  // S01 once: symmetric
+    c2 = Qc2 - f2 * (sb * C_Qux2);
+    S22 = (Q22 + rho) - f2 * (C_Qux2 * Qux2);
+    Mxy = sgm - f2 * (sb * C_Qut);
+    M2 = Qxt2 - f2 * (C_Qux2 * Qut);
+    g = Qt + Qut * kappa;
+    G = Qtt - f2 * (C_Qut * Qut);
+  }
+  *value = {sxy[0], sxy[1], s2,     col0[0], col0[1], c2[0], col1[1],
+            c2[1],  S22,    Mxy[0], Mxy[1],  M2,      g,     G};
+  *expected_linear = e_lin;
+  *expected_quadratic = e_quad;
+  return true;
+}
+
+}  // namespace mspddp
