@@ -165,8 +165,8 @@ TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
   auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // 20 of the 48 iterations it needs, about 20 ms each: still solving when Shutdown starts after
-  // the first one.
+  // 20 of the 26 iterations it needs from 18 s, about 20 ms each: still solving when Shutdown
+  // starts after the first one.
   const pb::PlanRequest request = SlowRequest(20, 50000, 5);
   StreamingCall a(stub.get(), request);
   StreamingCall b(stub.get(), request);
