@@ -64,6 +64,9 @@ struct SolveOptions {
   // that loop once left and once right on the segments that missed; the cheapest is kept.
   // 0 disables the retries.
   double retry_defect = 0.5;
+  // The steady-turn retries after a path guess (InitialGuess::kPath) start each free segment's
+  // duration here, within its bounds: the paper's 18 s.
+  double retry_duration_s = 18.0;
   // Called after every accepted iteration; keep it cheap, it runs on the solver's thread.
   std::function<void(const IterationInfo&)> on_iteration;
   // Checked every iteration: a set flag or a passed deadline stops the solve (status kStopped).

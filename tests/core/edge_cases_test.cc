@@ -44,8 +44,9 @@ TEST_P(EdgeCaseTest, EndsWithAStatusAndFiniteNumbers) {
   EXPECT_TRUE(AllFinite(result));
   EXPECT_NE(result.status, SolveStatus::kStopped);
   EXPECT_FALSE(result.message.empty() && result.status != SolveStatus::kConverged);
-  // Up to three attempts (the loop retries), each bounded by the iteration limit.
-  EXPECT_LE(result.iterations, 3 * options.max_iterations);
+  // Up to four attempts (the path guess, a steady turn, the two loop retries), each bounded by the
+  // iteration limit.
+  EXPECT_LE(result.iterations, 4 * options.max_iterations);
   for (const auto& segment : result.segments) {
     EXPECT_GE(segment.duration_s, mission.min_segment_duration_s);
     EXPECT_LE(segment.duration_s, mission.max_segment_duration_s);

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <random>
 
 #include "bench/missions.h"
 #include "core/angles.h"
@@ -152,6 +153,7 @@ TEST(SolverTest, PassedDeadlineStopsBeforeTheFirstIteration) {
 TEST(SolverTest, IterationLimitIsReported) {
   SolveOptions options;
   options.max_iterations = 2;
+  options.retry_defect = 0.0;  // no retries: each would take its own 2 iterations
   Solver<PlanarUav> solver;
   const Result<PlanarUav> result = solver.Solve(Scenario2(true), options).value();
   EXPECT_EQ(result.status, SolveStatus::kMaxIterations);
@@ -270,6 +272,45 @@ TEST(SolverTest, PathStartAvoidsAPoorOptimumOnALongSurvey) {
   for (const SegmentResult<PlanarUav>& segment : from_path.segments) {
     EXPECT_LT(segment.duration_s, 25.0);
   }
+}
+
+// 1-5 waypoints, each within 15 m of the last, with random headings: harder than a survey (legs
+// with large turns where the biarc loops or outturns the vehicle).
+Mission RandomMission(std::mt19937* rng) {
+  std::uniform_real_distribution<double> step_m(-15.0, 15.0), heading_deg(-180.0, 180.0);
+  std::uniform_int_distribution<int> waypoints(1, 5);
+  Mission mission;
+  Pose2D last = mission.start;
+  for (int i = waypoints(*rng); i > 0; --i) {
+    last = {last.x_m + step_m(*rng), last.y_m + step_m(*rng), heading_deg(*rng)};
+    mission.waypoints.push_back(last);
+  }
+  mission.goal = {last.x_m + step_m(*rng), last.y_m + step_m(*rng), heading_deg(*rng)};
+  return mission;
+}
+
+// The default start (biarc, then steady-turn retries where it misses) against the steady turn over
+// 18 s, on random missions. Measured on 900 such missions: 1.5 times costlier in 13, 1.5 times
+// cheaper in 256, in 35 % fewer iterations (core/solver_impl.h, Solve); here a seeded 60.
+TEST(SolverTest, DefaultStartBeatsTheSteadyTurnOnRandomMissions) {
+  std::mt19937 rng(11);
+  Solver<PlanarUav> solver;
+  int much_costlier = 0, much_cheaper = 0, iterations = 0, turn_iterations = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    Mission mission = RandomMission(&rng);
+    const Result<PlanarUav> path = solver.Solve(BuildProblem(mission).value(), {}).value();
+    mission.initial_segment_duration_s = 18.0;
+    Problem<PlanarUav> turn = BuildProblem(mission).value();
+    turn.initial_guess = InitialGuess::kSteadyTurn;
+    const Result<PlanarUav> steady = solver.Solve(turn, {}).value();
+    EXPECT_EQ(path.status, SolveStatus::kConverged) << "trial " << trial << ": " << path.message;
+    much_costlier += path.cost > 1.5 * steady.cost;
+    much_cheaper += steady.cost > 1.5 * path.cost;
+    iterations += path.iterations;
+    turn_iterations += steady.iterations;
+  }
+  EXPECT_GE(much_cheaper, 5 * std::max(1, much_costlier));
+  EXPECT_LT(iterations, turn_iterations);
 }
 
 // Full DDP can still be chosen in the continuous mode; on scenario 2 it reaches the same optimum.
@@ -402,6 +443,11 @@ TEST(SolverTest, BadOptionsAreRejected) {
   Solver<PlanarUav> solver;
   EXPECT_EQ(solver.Solve(Scenario2(true), options).status().code(),
             absl::StatusCode::kInvalidArgument);
+  options = SolveOptions();
+  options.retry_duration_s = std::nan("");
+  const absl::Status status = solver.Solve(Scenario2(true), options).status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("retry_duration_s"), absl::string_view::npos);
 }
 
 }  // namespace
