@@ -420,11 +420,11 @@ TEST(MissionTest, InitialDurationsComeFromThePathUnlessGiven) {
     EXPECT_DOUBLE_EQ(path.segments[j].initial_duration_s, biarc.length_m() / 2.0) << j;
   }
   mission.max_segment_duration_s = 7.0;  // below the legs' flight times (7.8-8.4 s at 2 m/s)
-  for (const auto& segment : BuildProblem(mission).value().segments) {
-    EXPECT_EQ(segment.initial_duration_s, 7.0);
-  }
+  const Problem<PlanarUav> capped = BuildProblem(mission).value();
+  for (const auto& segment : capped.segments) EXPECT_EQ(segment.initial_duration_s, 7.0);
   mission = PaperScenario2(false);
-  for (const auto& segment : BuildProblem(mission).value().segments) {
+  const Problem<PlanarUav> fixed = BuildProblem(mission).value();
+  for (const auto& segment : fixed.segments) {
     EXPECT_EQ(segment.initial_duration_s, kPaperSegmentDuration_s);
   }
   mission.max_segment_duration_s = 10.0;  // MSDDP's default 18 s no longer fits: named
@@ -432,9 +432,8 @@ TEST(MissionTest, InitialDurationsComeFromThePathUnlessGiven) {
             absl::string_view::npos);
   mission = PaperScenario2(true);
   mission.initial_segment_duration_s = 12.0;
-  for (const auto& segment : BuildProblem(mission).value().segments) {
-    EXPECT_EQ(segment.initial_duration_s, 12.0);
-  }
+  const Problem<PlanarUav> given = BuildProblem(mission).value();
+  for (const auto& segment : given.segments) EXPECT_EQ(segment.initial_duration_s, 12.0);
 }
 
 TEST(SolverTest, BadOptionsAreRejected) {
