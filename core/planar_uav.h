@@ -168,26 +168,30 @@ struct PlanarUav {
   class PathGuess {
    public:
     PathGuess(const PlanarUav& model, const State& from, const State& to, double duration_s,
-              int loops)
-        : biarc_(FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2])),
-          speed_m_s_(model.speed_m_s),
-          duration_s_(duration_s),
-          loop_rad_(2.0 * std::numbers::pi * loops),
-          steady_turn_(model.SteadyTurnControl(from, to, duration_s, loops)) {}
-
-    // The lateral acceleration a fraction of the way through the segment's duration:
-    // a_y = V dpsi/dt with dpsi/dt = curvature * (length / duration).
-    Control At(double fraction) const {
-      if (!biarc_) return steady_turn_;
-      const double length_m = biarc_->length_m();
-      const double turn_rad = biarc_->CurvatureAt(fraction * length_m) * length_m + loop_rad_;
-      return Control(speed_m_s_ * turn_rad / duration_s_);
+              int loops) {
+      const std::optional<Biarc> biarc = FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2]);
+      if (!biarc || !(biarc->length_m() > 0.0)) {
+        first_ = second_ = model.SteadyTurnControl(from, to, duration_s, loops);
+        return;
+      }
+      // a_y = V dpsi/dt with dpsi/dt = curvature * (length / duration), constant on each arc.
+      const double length_m = biarc->length_m();
+      const double loop_rad = 2.0 * std::numbers::pi * loops;
+      const auto control = [&](double s_m) {
+        const double turn_rad = biarc->CurvatureAt(s_m) * length_m + loop_rad;
+        return Control(model.speed_m_s * turn_rad / duration_s);
+      };
+      first_ = control(0.0);
+      second_ = control(length_m);
+      first_fraction_ = biarc->length1_m / length_m;
     }
 
+    // The lateral acceleration a fraction of the way through the segment's duration.
+    Control At(double fraction) const { return fraction < first_fraction_ ? first_ : second_; }
+
    private:
-    std::optional<Biarc> biarc_;
-    double speed_m_s_, duration_s_, loop_rad_;
-    Control steady_turn_;
+    Control first_, second_;       // on the first arc and on the second
+    double first_fraction_ = 1.0;  // of the duration, on the first arc
   };
 
   // Only d2F/dpsi2 = (-V cos, -V sin, 0) is non-zero.
