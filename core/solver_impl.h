@@ -91,7 +91,9 @@ class SolverWorkspace {
   void LineSearch(const Problem<Model>& problem, const SolveOptions& options);
   bool BackwardBlock(const Problem<Model>& problem, const Block& block, bool second_order);
   void RolloutBlocks(const Problem<Model>& problem, Block* const* blocks, int count);
-  bool AcceptStep(const Problem<Model>& problem, const Block& block, bool allow_equal);
+  bool AcceptStep(const Problem<Model>& problem, const Block& block, bool allow_equal,
+                  bool copy = true);
+  void KeepTrials(const Problem<Model>& problem, const char* accepted, int count);
   double BlockMerit(const Block& block, const Iterate<Model>& it) const;
   double BlockStepNorm(const Problem<Model>& problem, const Block& block) const;
   bool RaiseRegularization(const SolveOptions& options, Block* block) const;
@@ -139,6 +141,7 @@ class SolverWorkspace {
   double sufficient_decrease_ = 0.0;
   std::vector<Block> blocks_;
   std::vector<Block*> searching_;         // the blocks in this iteration's line search
+  std::vector<char> accepted_;            // this trial's verdict for each of searching_
   double regularization_ = 0.0;           // rho_mu of the block in the backward pass
   double duration_regularization_ = 0.0;  // rho_nu of the block in the backward pass
   // The backward pass's predicted merit change for step size alpha:
@@ -660,12 +663,12 @@ double SolverWorkspace<Model>::BlockMerit(const Block& block, const Iterate<Mode
   return merit;
 }
 
-// Keeps a block's rollout in trial_ (copies it into current_) when the block's merit decreases
-// (eq. 19) by at least options.sufficient_decrease of the predicted decrease, or does not rise if
-// `allow_equal`.
+// Keeps a block's rollout in trial_ (copies it into current_, unless `copy` is false: the caller
+// then keeps it) when the block's merit decreases (eq. 19) by at least
+// options.sufficient_decrease of the predicted decrease, or does not rise if `allow_equal`.
 template <class Model>
 bool SolverWorkspace<Model>::AcceptStep(const Problem<Model>& problem, const Block& block,
-                                        bool allow_equal) {
+                                        bool allow_equal, bool copy) {
   const double alpha = block.alpha;
   const double merit = BlockMerit(block, trial_), before = BlockMerit(block, current_);
   if (!std::isfinite(merit) || merit > before || (merit == before && !allow_equal)) return false;
@@ -677,7 +680,9 @@ bool SolverWorkspace<Model>::AcceptStep(const Problem<Model>& problem, const Blo
   if (!allow_equal && expected < 0.0 && merit - before > sufficient_decrease_ * expected) {
     return false;
   }
-  for (int j = block.first; j < block.end; ++j) CopySegment(problem, j, trial_, &current_);
+  if (copy) {
+    for (int j = block.first; j < block.end; ++j) CopySegment(problem, j, trial_, &current_);
+  }
   return true;
 }
 
@@ -767,12 +772,17 @@ template <class Model>
 void SolverWorkspace<Model>::LineSearch(const Problem<Model>& problem,
                                         const SolveOptions& options) {
   int count = static_cast<int>(searching_.size());
+  accepted_.assign(blocks_.size(), false);
   for (int trial = 0; trial < options.max_line_search_trials && count > 0; ++trial) {
     RolloutBlocks(problem, searching_.data(), count);
+    for (int b = 0; b < count; ++b) {
+      accepted_[b] = AcceptStep(problem, *searching_[b], /*allow_equal=*/false, /*copy=*/false);
+    }
+    KeepTrials(problem, accepted_.data(), count);
     int still = 0;
     for (int b = 0; b < count; ++b) {
       Block* block = searching_[b];
-      if (!AcceptStep(problem, *block, /*allow_equal=*/false)) {
+      if (!accepted_[b]) {
         block->alpha *= options.line_search_factor;
         searching_[still++] = block;
         continue;
@@ -798,6 +808,24 @@ void SolverWorkspace<Model>::LineSearch(const Problem<Model>& problem,
     }
   }
   searching_.clear();
+}
+
+// Moves the accepted blocks' rollouts from trial_ into current_: by swapping the two iterates when
+// every block rolled out and was accepted (the common case near the optimum), else by copying.
+template <class Model>
+void SolverWorkspace<Model>::KeepTrials(const Problem<Model>& problem, const char* accepted,
+                                        int count) {
+  if (count == static_cast<int>(blocks_.size()) &&
+      std::all_of(accepted, accepted + count, [](char a) { return a != 0; })) {
+    std::swap(current_, trial_);
+    return;
+  }
+  for (int b = 0; b < count; ++b) {
+    if (!accepted[b]) continue;
+    for (int j = searching_[b]->first; j < searching_[b]->end; ++j) {
+      CopySegment(problem, j, trial_, &current_);
+    }
+  }
 }
 
 // The independent subproblems: each segment alone in the pinned mode (its start is fixed), all of
