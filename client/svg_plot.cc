@@ -192,18 +192,12 @@ void AppendHeadingPanel(const std::vector<PlotSeries>& series, double left, std:
   }
 }
 
-// Durations per iteration from the progress events; the result's final durations close each line.
-// Iteration 0 is the initial guess where the request gives it (or MSDDP's default 18 s); unset,
-// MSPDDP starts each segment from its own path, which only the server knows.
-std::vector<std::vector<std::pair<double, double>>> DurationHistory(const PlanRequest& request,
-                                                                    const PlotSeries& s) {
+// Durations per iteration from the progress events; iteration 0 is where the solve started each
+// segment (the result's initial durations), and the result's final durations close each line.
+std::vector<std::vector<std::pair<double, double>>> DurationHistory(const PlotSeries& s) {
   std::vector<std::vector<std::pair<double, double>>> lines(s.result->segments_size());
-  const auto& options = request.options();
-  if (options.has_initial_segment_duration_s() ||
-      options.algorithm() == mspddp::planner::v1::ALGORITHM_MSDDP) {
-    const double initial_s =
-        options.has_initial_segment_duration_s() ? options.initial_segment_duration_s() : 18.0;
-    for (auto& line : lines) line.emplace_back(0.0, initial_s);
+  for (int j = 0; j < s.result->segments_size(); ++j) {
+    lines[j].emplace_back(0.0, s.result->segments(j).initial_duration_s());
   }
   for (const auto& p : *s.progress) {
     for (int j = 0; j < p.segment_durations_s_size() && j < static_cast<int>(lines.size()); ++j) {
@@ -219,12 +213,11 @@ std::vector<std::vector<std::pair<double, double>>> DurationHistory(const PlanRe
   return lines;
 }
 
-void AppendDurationPanel(const PlanRequest& request, const std::vector<PlotSeries>& series,
-                         double left, std::string* svg) {
+void AppendDurationPanel(const std::vector<PlotSeries>& series, double left, std::string* svg) {
   Range ir, dr;
   std::vector<std::vector<std::vector<std::pair<double, double>>>> histories;
   for (const PlotSeries& s : series) {
-    histories.push_back(DurationHistory(request, s));
+    histories.push_back(DurationHistory(s));
     for (const auto& line : histories.back()) {
       for (const auto& [it, d] : line) ir.Add(it), dr.Add(d);
     }
@@ -272,7 +265,7 @@ std::string RenderSvg(const PlanRequest& request, const std::vector<PlotSeries>&
       Escape(request.request_id().empty() ? "mspddp plan" : request.request_id()));
   AppendPathPanel(request, series, kMarginL, &svg);
   AppendHeadingPanel(series, kMarginL + kPanelW + kGap, &svg);
-  AppendDurationPanel(request, series, kMarginL + 2 * (kPanelW + kGap), &svg);
+  AppendDurationPanel(series, kMarginL + 2 * (kPanelW + kGap), &svg);
   AppendLegend(series, &svg);
   svg += "</svg>\n";
   return svg;

@@ -52,6 +52,7 @@ absl::Status SolveWithHardTargets(Solver<Model>* solver, const Problem<Model>& p
   std::vector<State> multipliers(segments, State::Zero());
   double penalty = al.initial_penalty;
   double previous_mismatch = std::numeric_limits<double>::infinity();
+  std::vector<double> start_s;  // each segment's initial duration in the first inner solve
   for (int outer = 0; outer < al.max_outer_iterations; ++outer) {
     for (int j = 0; j < segments; ++j) {
       if (!hard[j]) continue;
@@ -59,6 +60,11 @@ absl::Status SolveWithHardTargets(Solver<Model>* solver, const Problem<Model>& p
       working.segments[j].endpoint_multiplier = multipliers[j];
     }
     if (absl::Status status = solver->Solve(working, inner, result); !status.ok()) return status;
+    // The first inner solve's start is the plan's; later ones start where the last one ended.
+    if (outer == 0) {
+      for (const auto& segment : result->segments) start_s.push_back(segment.initial_duration_s);
+    }
+    for (int j = 0; j < segments; ++j) result->segments[j].initial_duration_s = start_s[j];
     iterations += result->iterations;
     solve_ms += result->solve_time_ms;
     result->solve_time_ms = solve_ms;  // all the inner solves', not the last one's

@@ -1031,6 +1031,7 @@ void SolverWorkspace<Model>::FillResult(const Problem<Model>& problem,
     const Segment<Model>& segment = problem.segments[j];
     SegmentResult<Model>& out = result->segments[j];
     out.duration_s = current_.durations_s[j];
+    out.initial_duration_s = StartDuration(segment);
     out.end_defect = current_.end_defects[j];
     out.start_gap = current_.gaps[j];
     out.cost_gradient_per_s = node_gradient_[j];

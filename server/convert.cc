@@ -99,6 +99,7 @@ void ToPlanResult(const Result<PlanarUav>& result, const TrajectoryOutput& outpu
   for (const auto& segment : result.segments) {
     pb::Segment* s = out->add_segments();
     s->set_duration_s(segment.duration_s);
+    s->set_initial_duration_s(segment.initial_duration_s);
     s->mutable_end_defect()->set_x_m(segment.end_defect[0]);
     s->mutable_end_defect()->set_y_m(segment.end_defect[1]);
     s->mutable_end_defect()->set_heading_rad(segment.end_defect[2]);

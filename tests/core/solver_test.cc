@@ -251,6 +251,8 @@ TEST(SolverTest, PathStartReachesTheSameOptimumInFewerIterations) {
     // The biarc's flight time is already within 1 % of the optimal duration.
     EXPECT_NEAR(path.segments[j].initial_duration_s, from_path.segments[j].duration_s,
                 0.01 * from_path.segments[j].duration_s);
+    EXPECT_EQ(from_path.segments[j].initial_duration_s, path.segments[j].initial_duration_s);
+    EXPECT_EQ(from_turn.segments[j].initial_duration_s, kPaperSegmentDuration_s);
   }
   EXPECT_LE(2 * from_path.iterations, from_turn.iterations);
 }
@@ -298,7 +300,16 @@ TEST(SolverTest, DefaultStartBeatsTheSteadyTurnOnRandomMissions) {
   int much_costlier = 0, much_cheaper = 0, iterations = 0, turn_iterations = 0;
   for (int trial = 0; trial < 60; ++trial) {
     Mission mission = RandomMission(&rng);
-    const Result<PlanarUav> path = solver.Solve(BuildProblem(mission).value(), {}).value();
+    const Problem<PlanarUav> problem = BuildProblem(mission).value();
+    const Result<PlanarUav> path = solver.Solve(problem, {}).value();
+    for (size_t j = 0; j < problem.segments.size(); ++j) {
+      // The kept attempt's start: the biarc's flight time, or the steady-turn retry's 18 s.
+      const double start_s = path.segments[j].initial_duration_s;
+      const double retry_s =
+          std::clamp(18.0, problem.segments[j].min_duration_s, problem.segments[j].max_duration_s);
+      EXPECT_TRUE(start_s == problem.segments[j].initial_duration_s || start_s == retry_s)
+          << "trial " << trial << " segment " << j << ": " << start_s;
+    }
     mission.initial_segment_duration_s = 18.0;
     Problem<PlanarUav> turn = BuildProblem(mission).value();
     turn.initial_guess = InitialGuess::kSteadyTurn;

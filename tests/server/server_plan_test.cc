@@ -49,6 +49,9 @@ TEST_F(PlanTest, Scenario2ViaRpcEqualsCoreSolve) {
   const double paper_durations_s[] = {15.503, 16.634, 16.659};
   for (int j = 0; j < 3; ++j) {
     EXPECT_NEAR(result->segments(j).duration_s(), core.segments[j].duration_s, 1e-9);
+    // Unset in the request: the biarc's flight time, what the core started from.
+    EXPECT_EQ(result->segments(j).initial_duration_s(), core.segments[j].initial_duration_s);
+    EXPECT_GT(std::abs(result->segments(j).initial_duration_s() - 18.0), 1.0);
     EXPECT_NEAR(result->segments(j).duration_s(), paper_durations_s[j], 1e-3);
     EXPECT_NEAR(result->segments(j).end_defect().heading_rad(), core.segments[j].end_defect[2],
                 1e-12);
