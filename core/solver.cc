@@ -1,4 +1,3 @@
-#include "core/planar_backward.h"
 #include "core/solver_impl.h"
 
 namespace mspddp {

@@ -15,6 +15,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/box_qp.h"
 #include "core/model_hooks.h"
+#include "core/planar_backward.h"  // SegmentBackward<PlanarUav>, before any instantiation
 #include "core/solver.h"
 
 namespace mspddp {
