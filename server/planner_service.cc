@@ -130,6 +130,7 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   // `lock` and finishes; the caller must not touch `this` afterwards.
   void FinishLocked(std::unique_lock<std::mutex>& lock, grpc::Status status);
   void DoFinish(const grpc::Status& status);
+  void LogFinish(const grpc::Status& status) const;
   grpc::Status StoppedStatus() const;
 
   PlannerService* const service_;
@@ -156,9 +157,8 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   pb::PlanEvent* result_event_ = nullptr;  // the worker's, until its PostResult
 
   std::mutex mu_;
-  pb::PlanEvent progress_in_flight_;  // gRPC reads it until OnWriteDone
+  pb::PlanEvent progress_in_flight_;  // gRPC reads it until OnWriteDone (the result until OnDone)
   bool write_in_flight_ = false;
-  bool result_in_flight_ = false;
   bool result_pending_ = false;  // *result_event_ waits for the write in flight
   bool write_failed_ = false;
   bool finish_called_ = false;
@@ -248,7 +248,10 @@ void PlanCall::PostProgress(const IterationInfo& info) {
   // still there. A fresh alarm each time: the last one's callback may still be returning.
   progress_alarm_ = std::make_unique<grpc::Alarm>();
   HappensBefore(&progress_alarm_);  // OnProgressAlarm, on gRPC's executor
-  progress_alarm_->Set(std::chrono::system_clock::now(), [this](bool) { OnProgressAlarm(); });
+  // A deadline already past: gRPC rounds deadlines up to the next millisecond, so "now" waited up
+  // to 1 ms on its timer thread; a past one goes to the executor at once.
+  progress_alarm_->Set(std::chrono::system_clock::time_point(),
+                       [this](bool) { OnProgressAlarm(); });
 }
 
 void PlanCall::OnProgressAlarm() {
@@ -314,8 +317,17 @@ void PlanCall::StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEv
 
 void PlanCall::StartWriteOf(std::unique_lock<std::mutex>& lock, const pb::PlanEvent* event,
                             bool is_result) {
+  if (is_result) {
+    // The result goes out with the trailers in one batch: one write and one completion fewer
+    // than StartWrite then Finish. It has no OnWriteDone; the call is over at OnDone.
+    finish_called_ = true;
+    lock.unlock();
+    LogFinish(grpc::Status::OK);
+    HappensBefore(this);  // OnDone
+    StartWriteAndFinish(event, grpc::WriteOptions(), grpc::Status::OK);
+    return;
+  }
   write_in_flight_ = true;
-  result_in_flight_ = is_result;
   lock.unlock();  // StartWrite may call back inline; *event stays untouched until OnWriteDone
   StartWrite(event);
 }
@@ -328,12 +340,10 @@ void PlanCall::OnWriteDone(bool ok) {
   if (!ok) {
     write_failed_ = true;
     cancel_.store(true);  // nobody is listening: stop the solve
-    if (result_in_flight_ || result_pending_ || pending_finish_) {
+    if (result_pending_ || pending_finish_) {
       finish = pending_finish_.value_or(
           grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading"));
     }
-  } else if (result_in_flight_) {
-    finish = grpc::Status::OK;
   } else if (pending_progress_) {
     pb::PlanEvent next = std::move(*pending_progress_);
     pending_progress_.reset();
@@ -351,13 +361,17 @@ void PlanCall::OnWriteDone(bool ok) {
 }
 
 void PlanCall::DoFinish(const grpc::Status& status) {
+  LogFinish(status);
+  HappensBefore(this);  // OnDone
+  Finish(status);       // `this` may be deleted from here on
+}
+
+void PlanCall::LogFinish(const grpc::Status& status) const {
   spdlog::info(
       "PlanTrajectory request_id={} peer={} waypoints={} status={} iterations={} queue_ms={:.1f} "
       "solve_ms={:.1f}{}{}",
       request_id_, peer_, waypoints_, CodeName(status.error_code()), iterations_, queue_ms_,
       solve_ms_, status.ok() ? "" : " message=", status.error_message());
-  HappensBefore(this);  // OnDone
-  Finish(status);       // `this` may be deleted from here on
 }
 
 }  // namespace
