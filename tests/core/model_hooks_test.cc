@@ -3,10 +3,12 @@
 // and a whole solve through the hooks against one through the defaults.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <tuple>
 #include <type_traits>
+#include <vector>
 
 #include "core/mission.h"
 #include "core/solver_impl.h"
@@ -153,6 +155,74 @@ Problem<PlainPlanarUav> WithoutHooks(const Problem<PlanarUav>& problem) {
   plain.initial_guess = problem.initial_guess;
   plain.initial_controls = problem.initial_controls;
   return plain;
+}
+
+// The backward pass's builds (core/planar_backward.h: the baseline and those with fused
+// multiply-adds) on one segment whose controls reach both turn limits, so that the clamped steps
+// (no feedback) and the free ones both run: the same gains, value and predicted decrease up to
+// rounding.
+TEST(BackwardBuildsTest, EveryBuildThisCpuHasAgreesWithTheBaseline) {
+  using Backward = SegmentBackward<PlanarUav>;
+  constexpr int kSteps = 60;  // the value stays positive definite over them
+  const double speed_m_s = 25.0, limit = DegToRad(20.0) * speed_m_s;
+  std::vector<Control> us(kSteps);
+  std::vector<State> xdots(kSteps);
+  double heading_rad = 0.3;
+  for (int k = 0; k < kSteps; ++k) {
+    us[k][0] = std::clamp(1.5 * limit * std::sin(0.1 * k), -limit, limit);
+    xdots[k] = State(speed_m_s * std::cos(heading_rad), speed_m_s * std::sin(heading_rad),
+                     us[k][0] / speed_m_s);
+    heading_rad += 0.1 * xdots[k][2];
+  }
+  const Backward::Value end = {0.3, -0.2, 1.5,  40.0,  2.0, -1.0, 30.0,
+                               0.5, 25.0, 0.01, -0.02, 0.3, 0.05, 2.0};
+  struct Out {
+    bool ok = false;
+    Backward::Value value;
+    double linear = 0.0, quadratic = 0.0;
+    std::vector<Control> ks = std::vector<Control>(kSteps);
+    std::vector<Eigen::Matrix<double, 1, 3>> Ks = std::vector<Eigen::Matrix<double, 1, 3>>(kSteps);
+    std::vector<Control> K_thetas = std::vector<Control>(kSteps);
+  };
+  const auto run = [&](Backward::Isa isa, bool second_order) {
+    Out out;
+    out.value = end;
+    const Backward::Args args{
+        kSteps,       speed_m_s,     0.1,           1.0 / kSteps,       1.0,
+        1e-6,         -limit,        limit,         second_order,       us.data(),
+        xdots.data(), out.ks.data(), out.Ks.data(), out.K_thetas.data()};
+    out.ok = Backward::RunWith(isa, args, &out.value, &out.linear, &out.quadratic);
+    return out;
+  };
+  const auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9 * (1 + std::abs(b)); };
+  int builds = 0;
+  for (Backward::Isa isa : {Backward::Isa::kAvx2Fma, Backward::Isa::kAvx512Fma}) {
+    if (!Backward::Supports(isa)) continue;
+    ++builds;
+    for (bool second_order : {true, false}) {
+      SCOPED_TRACE(::testing::Message()
+                   << "build " << static_cast<int>(isa) << ", second order " << second_order);
+      const Out base = run(Backward::Isa::kBaseline, second_order);
+      const Out fused = run(isa, second_order);
+      ASSERT_TRUE(base.ok);
+      ASSERT_TRUE(fused.ok);
+      int clamped = 0;
+      for (int k = 0; k < kSteps; ++k) {
+        clamped += base.Ks[k].isZero(0.0);
+        EXPECT_PRED2(near, fused.ks[k][0], base.ks[k][0]) << "step " << k;
+        EXPECT_PRED2(near, fused.K_thetas[k][0], base.K_thetas[k][0]) << "step " << k;
+        for (int i = 0; i < 3; ++i) EXPECT_PRED2(near, fused.Ks[k][i], base.Ks[k][i]) << k;
+      }
+      EXPECT_GT(clamped, 5);
+      EXPECT_LT(clamped, kSteps - 5);
+      const double* f = &fused.value.s0;
+      const double* b = &base.value.s0;
+      for (int i = 0; i < 14; ++i) EXPECT_PRED2(near, f[i], b[i]) << "value entry " << i;
+      EXPECT_PRED2(near, fused.linear, base.linear);
+      EXPECT_PRED2(near, fused.quadratic, base.quadratic);
+    }
+  }
+  if (builds == 0) GTEST_SKIP() << "this CPU has no fused build (no AVX2 with FMA)";
 }
 
 // Scenario 2 solved with the model's hooks (its LinearStep, Rollout and backward pass,
