@@ -7,6 +7,7 @@
 //   allocs_per_solve heap allocations in one solve (warm instance, result storage reused)
 //   allocs_per_iter  heap allocations between the first and the last accepted iteration,
 //                    divided by the iterations in between
+// The *_parallel rows run 1 and 2 threads at once and report solves/s over wall-clock time.
 
 #include <benchmark/benchmark.h>
 
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench/alloc_counter.h"
@@ -100,6 +102,22 @@ void BM_Solve(benchmark::State& state, const Problem<PlanarUav>& problem) {
   state.counters["allocs_per_iter"] = allocations.per_iteration;
 }
 
+// Solves on 1 and on 2 threads at once, each thread with its own instance, as the server's
+// workers do: solves/s (items_per_second, summed over the threads, wall-clock time) is what the
+// cores give a worker pool with nothing else running, the ceiling of the server's 2-worker
+// against 1-worker throughput (docs/load.md).
+void BM_SolveInParallel(benchmark::State& state, const Problem<PlanarUav>& problem) {
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  const SolveOptions options;
+  SolveOrDie(solver, problem, options, &result);
+  for (auto _ : state) {
+    SolveOrDie(solver, problem, options, &result);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 void Register(const std::string& name, const Mission& mission) {
   benchmark::RegisterBenchmark(name.c_str(), BM_Solve, BuildOrDie(mission))
       ->Unit(benchmark::kMicrosecond);
@@ -119,6 +137,15 @@ void RegisterAll() {
   }
   for (int waypoints : {3, 10, 30, 100}) {
     Register("zigzag_waypoints/" + std::to_string(waypoints), ZigzagMission(waypoints, true, 180));
+  }
+  for (const auto& [name, mission] :
+       {std::pair{"scenario2_parallel/mspddp", PaperScenario2(true)},
+        std::pair{"zigzag_parallel/100", ZigzagMission(100, true, 180)}}) {
+    benchmark::RegisterBenchmark(name, BM_SolveInParallel, BuildOrDie(mission))
+        ->Unit(benchmark::kMicrosecond)
+        ->UseRealTime()
+        ->Threads(1)
+        ->Threads(2);
   }
 }
 
