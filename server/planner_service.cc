@@ -8,7 +8,6 @@
 #include "absl/strings/str_cat.h"
 #include "core/mission.h"
 #include "google/protobuf/arena.h"
-#include "grpcpp/alarm.h"
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
@@ -125,9 +124,8 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   // thread as soon as the lock is released.
   void StartWriteOf(std::unique_lock<std::mutex>& lock, const pb::PlanEvent* event, bool is_result);
   void StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event);
-  void OnProgressAlarm();
-  // Marks the call finished and, unless a progress alarm is pending (then it finishes), unlocks
-  // `lock` and finishes; the caller must not touch `this` afterwards.
+  // Marks the call finished, unlocks `lock` and finishes; the caller must not touch `this`
+  // afterwards.
   void FinishLocked(std::unique_lock<std::mutex>& lock, grpc::Status status);
   void DoFinish(const grpc::Status& status);
   void LogFinish(const grpc::Status& status) const;
@@ -163,12 +161,6 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   bool write_failed_ = false;
   bool finish_called_ = false;
   std::optional<pb::PlanEvent> pending_progress_;
-  // A progress write is handed from the worker to gRPC's executor through an alarm that fires at
-  // once, so that serialising and writing it (about 0.05 ms here) is not part of the solve. The
-  // call does not end while one is pending: its callback touches the call.
-  std::unique_ptr<grpc::Alarm> progress_alarm_;
-  bool progress_alarm_armed_ = false;
-  std::optional<grpc::Status> finish_after_alarm_;
   std::optional<grpc::Status> pending_finish_;
 };
 
@@ -240,48 +232,19 @@ void PlanCall::PostProgress(const IterationInfo& info) {
   ToProgress(info, event.mutable_progress());
   std::unique_lock lock(mu_);
   if (write_failed_ || finish_called_) return;
-  pending_progress_ = std::move(event);  // coalesce: the newest replaces an unsent one
-  if (write_in_flight_ || progress_alarm_armed_) return;  // OnWriteDone or the alarm sends it
-  progress_alarm_armed_ = true;
-  lock.unlock();
-  // Only this (the worker's) thread can end the call while no write is in flight, so `this` is
-  // still there. A fresh alarm each time: the last one's callback may still be returning.
-  progress_alarm_ = std::make_unique<grpc::Alarm>();
-  HappensBefore(&progress_alarm_);  // OnProgressAlarm, on gRPC's executor
-  // A deadline already past: gRPC rounds deadlines up to the next millisecond, so "now" waited up
-  // to 1 ms on its timer thread; a past one goes to the executor at once.
-  progress_alarm_->Set(std::chrono::system_clock::time_point(),
-                       [this](bool) { OnProgressAlarm(); });
-}
-
-void PlanCall::OnProgressAlarm() {
-  HappensAfter(&progress_alarm_);
-  std::unique_lock lock(mu_);
-  progress_alarm_armed_ = false;
-  if (finish_after_alarm_) {
-    const grpc::Status status = std::move(*finish_after_alarm_);
-    finish_after_alarm_.reset();
-    lock.unlock();
-    DoFinish(status);
+  if (write_in_flight_) {
+    pending_progress_ = std::move(event);  // coalesce: OnWriteDone sends the newest
     return;
   }
-  if (write_in_flight_ || finish_called_ || write_failed_) return;  // OnWriteDone goes on
-  if (pending_progress_) {
-    pb::PlanEvent next = std::move(*pending_progress_);
-    pending_progress_.reset();
-    StartProgressWrite(lock, std::move(next));
-  } else if (result_pending_) {
-    result_pending_ = false;
-    StartWriteOf(lock, result_event_, true);
-  }
+  // Written from this (the worker's) thread: serialising and sending it costs the solve a few
+  // tens of microseconds, about 1 ms apart at most. Handing it to gRPC's executor (a grpc::Alarm)
+  // kept that off the solve but cost a thread wake-up more: 0.03-0.07 ms more server CPU a
+  // progress event, and a longer wait for the result behind it (bench_load, scenario 2, C = 1).
+  StartProgressWrite(lock, std::move(event));
 }
 
 void PlanCall::FinishLocked(std::unique_lock<std::mutex>& lock, grpc::Status status) {
   finish_called_ = true;
-  if (progress_alarm_armed_) {
-    finish_after_alarm_ = std::move(status);
-    return;
-  }
   lock.unlock();
   DoFinish(status);
 }
@@ -293,8 +256,8 @@ void PlanCall::PostResult() {
     FinishLocked(lock, grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading"));
     return;
   }
-  if (write_in_flight_ || progress_alarm_armed_) {
-    result_pending_ = true;  // after the progress in flight or handed to the alarm
+  if (write_in_flight_) {
+    result_pending_ = true;  // after the progress in flight
     return;
   }
   StartWriteOf(lock, result_event_, true);
