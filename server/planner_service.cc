@@ -119,11 +119,12 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   void PostProgress(const IterationInfo& info);
   void PostResult();
   void FinishWith(grpc::Status status);
-  // Unlocks `lock` and starts the write of `event` (progress_in_flight_ or *result_event_); the
-  // caller must not touch `this` afterwards, since the call may finish (and be deleted) on another
-  // thread as soon as the lock is released.
-  void StartWriteOf(std::unique_lock<std::mutex>& lock, const pb::PlanEvent* event, bool is_result);
+  // Each unlocks `lock` and starts a write: of `event` (kept in progress_in_flight_ until
+  // OnWriteDone), or of *result_event_ together with the OK status. The caller must not touch
+  // `this` afterwards, since the call may finish (and be deleted) on another thread as soon as the
+  // lock is released.
   void StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event);
+  void WriteResultAndFinish(std::unique_lock<std::mutex>& lock);
   // Marks the call finished, unlocks `lock` and finishes; the caller must not touch `this`
   // afterwards.
   void FinishLocked(std::unique_lock<std::mutex>& lock, grpc::Status status);
@@ -152,10 +153,10 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   // one allocation, freed at once with the call (bench_convert: 16 us to build on the heap, 5 us
   // here, for scenario 2).
   google::protobuf::Arena arena_;
-  pb::PlanEvent* result_event_ = nullptr;  // the worker's, until its PostResult
+  pb::PlanEvent* result_event_ = nullptr;  // the worker's until its PostResult, gRPC's until OnDone
 
   std::mutex mu_;
-  pb::PlanEvent progress_in_flight_;  // gRPC reads it until OnWriteDone (the result until OnDone)
+  pb::PlanEvent progress_in_flight_;  // gRPC reads it until OnWriteDone
   bool write_in_flight_ = false;
   bool result_pending_ = false;  // *result_event_ waits for the write in flight
   bool write_failed_ = false;
@@ -260,7 +261,7 @@ void PlanCall::PostResult() {
     result_pending_ = true;  // after the progress in flight
     return;
   }
-  StartWriteOf(lock, result_event_, true);
+  WriteResultAndFinish(lock);
 }
 
 void PlanCall::FinishWith(grpc::Status status) {
@@ -275,24 +276,19 @@ void PlanCall::FinishWith(grpc::Status status) {
 
 void PlanCall::StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event) {
   progress_in_flight_ = std::move(event);
-  StartWriteOf(lock, &progress_in_flight_, false);
+  write_in_flight_ = true;
+  lock.unlock();  // StartWrite may call back inline; the event stays untouched until OnWriteDone
+  StartWrite(&progress_in_flight_);
 }
 
-void PlanCall::StartWriteOf(std::unique_lock<std::mutex>& lock, const pb::PlanEvent* event,
-                            bool is_result) {
-  if (is_result) {
-    // The result goes out with the trailers in one batch: one write and one completion fewer
-    // than StartWrite then Finish. It has no OnWriteDone; the call is over at OnDone.
-    finish_called_ = true;
-    lock.unlock();
-    LogFinish(grpc::Status::OK);
-    HappensBefore(this);  // OnDone
-    StartWriteAndFinish(event, grpc::WriteOptions(), grpc::Status::OK);
-    return;
-  }
-  write_in_flight_ = true;
-  lock.unlock();  // StartWrite may call back inline; *event stays untouched until OnWriteDone
-  StartWrite(event);
+// The result goes out with the trailers in one batch: one write and one completion fewer than
+// StartWrite then Finish. It has no OnWriteDone; the call is over at OnDone.
+void PlanCall::WriteResultAndFinish(std::unique_lock<std::mutex>& lock) {
+  finish_called_ = true;
+  lock.unlock();
+  LogFinish(grpc::Status::OK);
+  HappensBefore(this);  // OnDone
+  StartWriteAndFinish(result_event_, grpc::WriteOptions(), grpc::Status::OK);
 }
 
 void PlanCall::OnWriteDone(bool ok) {
@@ -314,7 +310,7 @@ void PlanCall::OnWriteDone(bool ok) {
     return;
   } else if (result_pending_) {
     result_pending_ = false;
-    StartWriteOf(lock, result_event_, true);
+    WriteResultAndFinish(lock);
     return;
   } else if (pending_finish_) {
     finish = std::move(pending_finish_);
