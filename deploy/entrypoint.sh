@@ -10,5 +10,6 @@ exec /usr/local/bin/mspddp-server \
   --max_waypoints="${MSPDDP_MAX_WAYPOINTS:-1000}" \
   --max_steps="${MSPDDP_MAX_STEPS:-100000}" \
   --grace="${MSPDDP_GRACE_S:-30}" \
+  --drain_linger="${MSPDDP_DRAIN_LINGER_S:-1}" \
   --max_connection_age="${MSPDDP_MAX_CONNECTION_AGE_S:-300}" \
   "$@"

@@ -29,6 +29,9 @@ ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 ABSL_FLAG(std::string, tls_client_ca, "",
           "PEM CA for client certificates: mutual TLS, clients without a valid one are refused");
 ABSL_FLAG(double, grace, 10.0, "seconds in-flight calls get to finish on shutdown");
+ABSL_FLAG(double, drain_linger, 1.0,
+          "seconds a call finishing during the drain holds its status back after its result, so "
+          "that the client reads it before the connection closes (within --grace; 0 to 60)");
 ABSL_FLAG(int, progress_every, 1, "default progress interval in iterations");
 ABSL_FLAG(std::string, instance_id, "", "instance id reported by GetServerInfo; empty = generated");
 ABSL_FLAG(double, max_connection_age, 0,
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
   config.tls_key_file = absl::GetFlag(FLAGS_tls_key);
   config.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
   config.grace_s = absl::GetFlag(FLAGS_grace);
+  config.drain_linger_s = absl::GetFlag(FLAGS_drain_linger);
   config.default_progress_every = absl::GetFlag(FLAGS_progress_every);
   config.instance_id = absl::GetFlag(FLAGS_instance_id);
   config.max_connection_age_s = absl::GetFlag(FLAGS_max_connection_age);

@@ -47,6 +47,9 @@ absl::Status CheckConfig(const ServerConfig& c) {
     return absl::InvalidArgumentError("default_progress_every must be >= 1");
   }
   if (!(c.grace_s >= 0)) return absl::InvalidArgumentError("grace_s must be >= 0");
+  if (!(c.drain_linger_s >= 0 && c.drain_linger_s <= 60)) {
+    return absl::InvalidArgumentError("drain_linger_s must be in [0, 60]");
+  }
   if (!(c.max_connection_age_s >= 0 && c.max_connection_age_s < 2e6)) {
     return absl::InvalidArgumentError("max_connection_age_s must be in [0, 2e6)");
   }
@@ -77,6 +80,8 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   options.limits.max_total_steps = config.max_total_steps;
   options.default_progress_every = config.default_progress_every;
   options.max_request_bytes = config.max_request_bytes;
+  options.drain_linger = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::duration<double>(config.drain_linger_s));
   options.version = MSPDDP_VERSION;
   options.instance_id = self->instance_id_;
   self->service_ = std::make_unique<PlannerService>(options, self->pool_.get());
@@ -135,6 +140,7 @@ void PlannerServer::Shutdown() {
     const auto grace = std::chrono::duration_cast<std::chrono::system_clock::duration>(
         std::chrono::duration<double>(config_.grace_s));
     const auto deadline = std::chrono::system_clock::now() + grace;
+    service_->BeginDrain(deadline);
     // At the deadline the service stops the calls still in flight, which end CANCELLED within an
     // iteration. gRPC's own cancel, 15 s later, is the backstop (e.g. for a client that stopped
     // reading); clients see that one as UNAVAILABLE.

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/mission.h"
 #include "google/protobuf/arena.h"
+#include "grpcpp/alarm.h"
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
@@ -125,6 +126,8 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   // lock is released.
   void StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event);
   void WriteResultAndFinish(std::unique_lock<std::mutex>& lock);
+  // After the result's write during a drain: finishes OK at the service's LingerEnd.
+  void Linger(std::unique_lock<std::mutex>& lock);
   // Marks the call finished, unlocks `lock` and finishes; the caller must not touch `this`
   // afterwards.
   void FinishLocked(std::unique_lock<std::mutex>& lock, grpc::Status status);
@@ -163,6 +166,8 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   bool finish_called_ = false;
   std::optional<pb::PlanEvent> pending_progress_;
   std::optional<grpc::Status> pending_finish_;
+  bool result_lingers_ = false;  // the result was written alone; Linger finishes the call
+  std::unique_ptr<grpc::Alarm> linger_alarm_;  // made by Linger only
 };
 
 void PlanCall::Start(const pb::PlanRequest& request) {
@@ -282,9 +287,17 @@ void PlanCall::StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEv
 }
 
 // The result goes out with the trailers in one batch: one write and one completion fewer than
-// StartWrite then Finish. It has no OnWriteDone; the call is over at OnDone.
+// StartWrite then Finish. It has no OnWriteDone; the call is over at OnDone. During a drain the
+// result goes alone and the status follows after the linger (OnWriteDone, Linger).
 void PlanCall::WriteResultAndFinish(std::unique_lock<std::mutex>& lock) {
   finish_called_ = true;
+  if (service_->draining()) {
+    result_lingers_ = true;  // OnWriteDone goes on
+    write_in_flight_ = true;
+    lock.unlock();
+    StartWrite(result_event_);
+    return;
+  }
   lock.unlock();
   LogFinish(grpc::Status::OK);
   HappensBefore(this);  // OnDone
@@ -295,6 +308,15 @@ void PlanCall::OnWriteDone(bool ok) {
   HappensAfter(&constructed_);
   std::unique_lock lock(mu_);
   write_in_flight_ = false;
+  if (result_lingers_) {
+    if (ok) {
+      Linger(lock);
+    } else {
+      lock.unlock();
+      DoFinish(grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading"));
+    }
+    return;
+  }
   std::optional<grpc::Status> finish;
   if (!ok) {
     write_failed_ = true;
@@ -317,6 +339,18 @@ void PlanCall::OnWriteDone(bool ok) {
   }
   if (!finish || finish_called_) return;
   FinishLocked(lock, std::move(*finish));
+}
+
+void PlanCall::Linger(std::unique_lock<std::mutex>& lock) {
+  lock.unlock();
+  // Nothing else finishes the call now (finish_called_ is set), so `this` lives until the alarm's
+  // callback has called Finish; a client that cancels meanwhile waits out the linger unheard.
+  linger_alarm_ = std::make_unique<grpc::Alarm>();
+  HappensBefore(&linger_alarm_);  // the callback, on gRPC's executor
+  linger_alarm_->Set(service_->LingerEnd(), [this](bool) {
+    HappensAfter(&linger_alarm_);
+    DoFinish(grpc::Status::OK);
+  });
 }
 
 void PlanCall::DoFinish(const grpc::Status& status) {
@@ -344,6 +378,17 @@ PlannerService::~PlannerService() { std::lock_guard lock(calls_mu_); }
 
 std::string PlannerService::NextRequestId() {
   return absl::StrCat(options_.instance_id, "-", next_call_.fetch_add(1));
+}
+
+void PlannerService::BeginDrain(std::chrono::system_clock::time_point grace_deadline) {
+  drain_deadline_ = grace_deadline;
+  draining_.store(true);
+}
+
+std::chrono::system_clock::time_point PlannerService::LingerEnd() const {
+  const auto end = std::chrono::system_clock::now() + options_.drain_linger;
+  // The load orders BeginDrain's write of drain_deadline_ before the read, on this thread too.
+  return draining_.load() ? std::min(end, drain_deadline_) : end;
 }
 
 void PlannerService::CancelAll() {

@@ -5,6 +5,7 @@
 // solver (the newest unsent Progress replaces the older one); the result is always delivered.
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <string>
 #include <unordered_set>
@@ -18,7 +19,8 @@ namespace mspddp::server {
 struct ServiceOptions {
   RequestLimits limits;
   int default_progress_every = 1;
-  int max_request_bytes = 0;  // reported in GetServerInfo; gRPC enforces it
+  int max_request_bytes = 0;                     // reported in GetServerInfo; gRPC enforces it
+  std::chrono::milliseconds drain_linger{1000};  // see ServerConfig::drain_linger_s
   std::string version;
   std::string instance_id;
 };
@@ -44,6 +46,11 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
   // shutdown past its grace; gRPC's own cancellation at that point reaches clients as UNAVAILABLE.
   void CancelAll();
   bool shutting_down() const { return shutting_down_.load(); }
+  // From here on, calls hold their final status back after their result (until LingerEnd).
+  void BeginDrain(std::chrono::system_clock::time_point grace_deadline);
+  bool draining() const { return draining_.load(); }
+  // Now plus drain_linger, at most the grace's end.
+  std::chrono::system_clock::time_point LingerEnd() const;
   // A call's cancel flag, set by CancelAll while registered.
   void Register(std::atomic<bool>* cancel);
   void Unregister(std::atomic<bool>* cancel);
@@ -53,6 +60,8 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
   WorkerPool* const pool_;
   std::atomic<uint64_t> next_call_{1};
   std::atomic<bool> shutting_down_{false};
+  std::chrono::system_clock::time_point drain_deadline_;  // written before draining_ is set
+  std::atomic<bool> draining_{false};
   std::mutex calls_mu_;
   std::unordered_set<std::atomic<bool>*> cancels_;
 };

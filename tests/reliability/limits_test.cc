@@ -137,6 +137,14 @@ TEST(LimitsTest, BadLimitsInTheConfigAreRefused) {
   EXPECT_NE(s.status().message().find("max_request_bytes"), std::string::npos) << s.status();
 }
 
+// A bad drain linger stops the program at start, with a message that names it.
+TEST(LimitsTest, ServerProgramRefusesABadDrainLinger) {
+  const testing_util::ProcessResult run = testing_util::RunProcess(
+      {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:0", "--workers=1", "--drain-linger=-1"}, 60);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE((run.out + run.err).find("drain_linger_s"), std::string::npos) << run.out << run.err;
+}
+
 // The program's flags (dashed names) reach the limits.
 TEST(LimitsTest, ServerProgramFlagsSetTheLimits) {
   const int port = testing_util::FreeLoopbackPort();

@@ -172,10 +172,10 @@ TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
   StreamingCall b(stub.get(), request);
   ASSERT_TRUE(a.WaitForProgress());
   ASSERT_TRUE(b.WaitForProgress());
-  // Shutdown waits for both calls, so read them meanwhile, each on its own thread: their results
-  // are large (18 MB), and once the last call is done gRPC closes the connections, which loses
-  // what a client has not read by then (a client reading one stream after the other lost the
-  // second result: see docs/security.md).
+  // Shutdown waits for both calls; read them meanwhile, each on its own thread. Their results are
+  // large (18 MB): once the last call is done gRPC closes the connections, and before calls held
+  // their status back for the drain's linger, a client that had not read everything by then lost
+  // it ("Connection reset by peer"; about one full ctest run in three on a loaded machine).
   std::thread shutdown([&] { server->Shutdown(); });
   CallOutcome outcomes[2];
   std::thread read_b([&] { outcomes[1] = b.Finish(); });
@@ -187,6 +187,33 @@ TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
     ASSERT_NE(outcome.result(), nullptr);
     EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);
     EXPECT_GT(outcome.result()->iterations(), 0u);
+  }
+}
+
+// A client that reads one stream after the other and takes its time over the first: the second
+// result (18 MB) must survive the drain too.
+TEST(ControlTest, ShutdownKeepsAResultTheClientReadsLater) {
+  ServerConfig config;
+  config.workers = 2;
+  config.grace_s = 120;
+  auto server = StartLoopbackServer(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const pb::PlanRequest request = SlowRequest(20, 50000, 5);
+  StreamingCall a(stub.get(), request);
+  StreamingCall b(stub.get(), request);
+  ASSERT_TRUE(a.WaitForProgress());
+  ASSERT_TRUE(b.WaitForProgress());
+  std::thread shutdown([&] { server->Shutdown(); });
+  CallOutcome outcomes[2];
+  outcomes[0] = a.Finish();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // b's solve ends meanwhile
+  outcomes[1] = b.Finish();
+  shutdown.join();
+  for (const CallOutcome& outcome : outcomes) {
+    ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+    ASSERT_NE(outcome.result(), nullptr);
+    EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);
   }
 }
 

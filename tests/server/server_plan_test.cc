@@ -248,6 +248,13 @@ TEST(PlanServerTest, BadConfigIsRejected) {
   config.workers = 1;
   config.max_steps = 0;
   EXPECT_EQ(PlannerServer::Start(config).status().code(), absl::StatusCode::kInvalidArgument);
+  config.max_steps = 100;
+  for (double linger_s : {-1.0, 61.0, std::nan("")}) {
+    config.drain_linger_s = linger_s;
+    const absl::Status status = PlannerServer::Start(config).status();
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << linger_s;
+    EXPECT_NE(status.message().find("drain_linger_s"), absl::string_view::npos) << status;
+  }
 }
 
 TEST(PlanServerTest, PortInUseIsUnavailable) {
