@@ -111,6 +111,12 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
     HappensAfter(&constructed_);
     HappensAfter(this);  // the Finish in DoFinish
     service_->Unregister(&cancel_);
+    std::unique_lock lock(mu_);
+    if (setting_linger_) {  // Linger deletes the call once its Set has returned
+      done_ = true;
+      return;
+    }
+    lock.unlock();
     delete this;
   }
 
@@ -168,6 +174,8 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   std::optional<grpc::Status> pending_finish_;
   bool result_lingers_ = false;  // the result was written alone; Linger finishes the call
   std::unique_ptr<grpc::Alarm> linger_alarm_;  // made by Linger only
+  bool setting_linger_ = false;                // Linger is in linger_alarm_'s Set
+  bool done_ = false;                          // OnDone came while setting_linger_
 };
 
 void PlanCall::Start(const pb::PlanRequest& request) {
@@ -310,6 +318,7 @@ void PlanCall::OnWriteDone(bool ok) {
   write_in_flight_ = false;
   if (result_lingers_) {
     if (ok) {
+      setting_linger_ = true;
       Linger(lock);
     } else {
       lock.unlock();
@@ -343,14 +352,21 @@ void PlanCall::OnWriteDone(bool ok) {
 
 void PlanCall::Linger(std::unique_lock<std::mutex>& lock) {
   lock.unlock();
-  // Nothing else finishes the call now (finish_called_ is set), so `this` lives until the alarm's
-  // callback has called Finish; a client that cancels meanwhile waits out the linger unheard.
+  // Nothing else finishes the call now (finish_called_ is set): the alarm's callback does. It may
+  // run, and the call reach OnDone, before Set has returned here, so OnDone leaves the delete to
+  // this thread until setting_linger_ is cleared. A client that cancels meanwhile waits out the
+  // linger unheard.
   linger_alarm_ = std::make_unique<grpc::Alarm>();
   HappensBefore(&linger_alarm_);  // the callback, on gRPC's executor
   linger_alarm_->Set(service_->LingerEnd(), [this](bool) {
     HappensAfter(&linger_alarm_);
     DoFinish(grpc::Status::OK);
   });
+  lock.lock();
+  setting_linger_ = false;
+  if (!done_) return;  // ~lock unlocks; OnDone deletes
+  lock.unlock();
+  delete this;
 }
 
 void PlanCall::DoFinish(const grpc::Status& status) {
