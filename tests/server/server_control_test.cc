@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <future>
 #include <thread>
 
@@ -158,29 +159,28 @@ TEST(ControlTest, HealthIsServingThenNotServingOnShutdown) {
   EXPECT_FALSE(after.status.ok());
 }
 
-TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
+// Two calls still solving when Shutdown starts (20 of the 26 iterations they need from 18 s,
+// about 20 ms each), read by `read`, which fills outcomes[0] and [1]: Shutdown waits for both,
+// and both end OK with their result. The results are large (18 MB): once the last call is done
+// gRPC closes the connections, and before calls held their status back for the drain's linger, a
+// client that had not read everything by then lost it ("Connection reset by peer", in 2 of 10
+// full ctest runs on a loaded machine).
+void ExpectTheDrainToDeliverTwoLargeResults(
+    const std::function<void(StreamingCall&, StreamingCall&, CallOutcome*)>& read) {
   ServerConfig config;
   config.workers = 2;
   config.grace_s = 120;
   auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // 20 of the 26 iterations it needs from 18 s, about 20 ms each: still solving when Shutdown
-  // starts after the first one.
   const pb::PlanRequest request = SlowRequest(20, 50000, 5);
   StreamingCall a(stub.get(), request);
   StreamingCall b(stub.get(), request);
   ASSERT_TRUE(a.WaitForProgress());
   ASSERT_TRUE(b.WaitForProgress());
-  // Shutdown waits for both calls; read them meanwhile, each on its own thread. Their results are
-  // large (18 MB): once the last call is done gRPC closes the connections, and before calls held
-  // their status back for the drain's linger, a client that had not read everything by then lost
-  // it ("Connection reset by peer"; about one full ctest run in three on a loaded machine).
   std::thread shutdown([&] { server->Shutdown(); });
   CallOutcome outcomes[2];
-  std::thread read_b([&] { outcomes[1] = b.Finish(); });
-  outcomes[0] = a.Finish();
-  read_b.join();
+  read(a, b, outcomes);
   shutdown.join();
   for (const CallOutcome& outcome : outcomes) {
     ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
@@ -190,31 +190,22 @@ TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
   }
 }
 
-// A client that reads one stream after the other and takes its time over the first: the second
-// result (18 MB) must survive the drain too.
+// A client reading both streams at once, each on its own thread.
+TEST(ControlTest, ShutdownLetsInFlightCallsFinish) {
+  ExpectTheDrainToDeliverTwoLargeResults([](StreamingCall& a, StreamingCall& b, CallOutcome* out) {
+    std::thread read_b([&] { out[1] = b.Finish(); });
+    out[0] = a.Finish();
+    read_b.join();
+  });
+}
+
+// A client that reads one stream after the other and takes its time over the first.
 TEST(ControlTest, ShutdownKeepsAResultTheClientReadsLater) {
-  ServerConfig config;
-  config.workers = 2;
-  config.grace_s = 120;
-  auto server = StartLoopbackServer(config);
-  ASSERT_NE(server, nullptr);
-  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  const pb::PlanRequest request = SlowRequest(20, 50000, 5);
-  StreamingCall a(stub.get(), request);
-  StreamingCall b(stub.get(), request);
-  ASSERT_TRUE(a.WaitForProgress());
-  ASSERT_TRUE(b.WaitForProgress());
-  std::thread shutdown([&] { server->Shutdown(); });
-  CallOutcome outcomes[2];
-  outcomes[0] = a.Finish();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // b's solve ends meanwhile
-  outcomes[1] = b.Finish();
-  shutdown.join();
-  for (const CallOutcome& outcome : outcomes) {
-    ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
-    ASSERT_NE(outcome.result(), nullptr);
-    EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);
-  }
+  ExpectTheDrainToDeliverTwoLargeResults([](StreamingCall& a, StreamingCall& b, CallOutcome* out) {
+    out[0] = a.Finish();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // b's solve ends meanwhile
+    out[1] = b.Finish();
+  });
 }
 
 TEST(ControlTest, ShutdownCancelsCallsStillRunningAfterTheGrace) {
