@@ -318,7 +318,6 @@ void PlanCall::OnWriteDone(bool ok) {
   write_in_flight_ = false;
   if (result_lingers_) {
     if (ok) {
-      setting_linger_ = true;
       Linger(lock);
     } else {
       lock.unlock();
@@ -351,6 +350,7 @@ void PlanCall::OnWriteDone(bool ok) {
 }
 
 void PlanCall::Linger(std::unique_lock<std::mutex>& lock) {
+  setting_linger_ = true;
   lock.unlock();
   // Nothing else finishes the call now (finish_called_ is set): the alarm's callback does. It may
   // run, and the call reach OnDone, before Set has returned here, so OnDone leaves the delete to
