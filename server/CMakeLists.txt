@@ -3,6 +3,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 
 add_library(mspddp_service
+  connection_ages.cc
   convert.cc
   validate.cc
   worker_pool.cc
@@ -14,6 +15,7 @@ target_include_directories(mspddp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_service PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mspddp_service
   PUBLIC mspddp_core mspddp_proto gRPC::grpc++ absl::statusor absl::strings
+  absl::flat_hash_map
   PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::str_format)
 
 add_executable(mspddp-server main.cc)

@@ -30,8 +30,9 @@ ABSL_FLAG(std::string, tls_client_ca, "",
           "PEM CA for client certificates: mutual TLS, clients without a valid one are refused");
 ABSL_FLAG(double, grace, 10.0, "seconds in-flight calls get to finish on shutdown");
 ABSL_FLAG(double, drain_linger, 1.0,
-          "seconds a call finishing during the drain holds its status back after its result, so "
-          "that the client reads it before the connection closes (within --grace; 0 to 60)");
+          "seconds a call finishing during the drain, or on a connection past 90% of "
+          "--max_connection_age, holds its status back after its result, so that the client "
+          "reads it before the connection closes (within --grace; 0 to 60)");
 ABSL_FLAG(int, progress_every, 1, "default progress interval in iterations");
 ABSL_FLAG(std::string, instance_id, "", "instance id reported by GetServerInfo; empty = generated");
 ABSL_FLAG(double, max_connection_age, 0,

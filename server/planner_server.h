@@ -25,10 +25,11 @@ struct ServerConfig {
   int max_request_bytes = 1 << 20;  // larger requests end RESOURCE_EXHAUSTED before parsing
   int default_progress_every = 1;
   double grace_s = 10;  // drain time on shutdown
-  // During a drain, a call holds its final status back this long after its result is written
-  // (within the grace), so that the client has read the result before the call's end lets gRPC
+  // During a drain, and on a connection old enough that max_connection_age may have sent it its
+  // GOAWAY, a call holds its final status back this long after its result is written (in a drain,
+  // within the grace), so that the client has read the result before the call's end lets gRPC
   // close the connection: a close with the client's acknowledgements unread resets it, and the
-  // client loses what it had not read yet (docs/security.md).
+  // client loses what it had not read yet (docs/security.md, server/connection_ages.h).
   double drain_linger_s = 1.0;
   std::string instance_id;  // "" = generated (hostname + random)
   // Close client connections after this age (0 = never) so that clients re-resolve and spread

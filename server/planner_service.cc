@@ -98,6 +98,7 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
     progress_every_ = every > 0 ? static_cast<int>(std::min<uint32_t>(every, 1u << 30))
                                 : std::max(1, service->options().default_progress_every);
     service_->Register(&cancel_);
+    service_->CallStarted(peer_);
     HappensBefore(&constructed_);  // every reaction
     Start(request);
   }
@@ -132,7 +133,7 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   // lock is released.
   void StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event);
   void WriteResultAndFinish(std::unique_lock<std::mutex>& lock);
-  // After the result's write during a drain: finishes OK at the service's LingerEnd.
+  // After the result's write when the status is held back: finishes OK at the service's LingerEnd.
   void Linger(std::unique_lock<std::mutex>& lock);
   // Marks the call finished, unlocks `lock` and finishes; the caller must not touch `this`
   // afterwards.
@@ -295,11 +296,12 @@ void PlanCall::StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEv
 }
 
 // The result goes out with the trailers in one batch: one write and one completion fewer than
-// StartWrite then Finish. It has no OnWriteDone; the call is over at OnDone. During a drain the
-// result goes alone and the status follows after the linger (OnWriteDone, Linger).
+// StartWrite then Finish. It has no OnWriteDone; the call is over at OnDone. When the call's end
+// may close its connection (a drain, an aged connection), the result goes alone and the status
+// follows after the linger (OnWriteDone, Linger).
 void PlanCall::WriteResultAndFinish(std::unique_lock<std::mutex>& lock) {
   finish_called_ = true;
-  if (service_->draining()) {
+  if (service_->HoldsStatusBack(peer_)) {
     result_lingers_ = true;  // OnWriteDone goes on
     write_in_flight_ = true;
     lock.unlock();
@@ -386,7 +388,9 @@ void PlanCall::LogFinish(const grpc::Status& status) const {
 }  // namespace
 
 PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool)
-    : options_(std::move(options)), pool_(pool) {}
+    : options_(std::move(options)),
+      pool_(pool),
+      connection_ages_(options_.max_connection_age_s, options_.max_connection_age_grace_s) {}
 
 // Destroyed only after the gRPC server has shut down, so every call's OnDone (Unregister) is
 // over; taking the lock orders the last Unregister before the set's destruction for TSan too.
@@ -399,6 +403,14 @@ std::string PlannerService::NextRequestId() {
 void PlannerService::BeginDrain(std::chrono::system_clock::time_point grace_deadline) {
   drain_deadline_ = grace_deadline;
   draining_.store(true);
+}
+
+void PlannerService::CallStarted(const std::string& peer) {
+  connection_ages_.Seen(peer, ConnectionAges::Clock::now());
+}
+
+bool PlannerService::HoldsStatusBack(const std::string& peer) const {
+  return draining() || connection_ages_.MayBeClosing(peer, ConnectionAges::Clock::now());
 }
 
 std::chrono::system_clock::time_point PlannerService::LingerEnd() const {

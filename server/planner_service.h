@@ -11,6 +11,7 @@
 #include <unordered_set>
 
 #include "mspddp/planner/v1/planner.grpc.pb.h"
+#include "server/connection_ages.h"
 #include "server/validate.h"
 #include "server/worker_pool.h"
 
@@ -21,6 +22,8 @@ struct ServiceOptions {
   int default_progress_every = 1;
   int max_request_bytes = 0;                     // reported in GetServerInfo; gRPC enforces it
   std::chrono::milliseconds drain_linger{1000};  // see ServerConfig::drain_linger_s
+  double max_connection_age_s = 0;               // as in ServerConfig (0 = never)
+  double max_connection_age_grace_s = 600;
   std::string version;
   std::string instance_id;
 };
@@ -49,6 +52,11 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
   // From here on, calls hold their final status back after their result (until LingerEnd).
   void BeginDrain(std::chrono::system_clock::time_point grace_deadline);
   bool draining() const { return draining_.load(); }
+  // A call from `peer` (a connection) has started.
+  void CallStarted(const std::string& peer);
+  // Whether a call from `peer` that ends now should hold its status back after its result: in a
+  // drain, or when its connection may have been sent max_connection_age's GOAWAY.
+  bool HoldsStatusBack(const std::string& peer) const;
   // Now plus drain_linger, at most the grace's end.
   std::chrono::system_clock::time_point LingerEnd() const;
   // A call's cancel flag, set by CancelAll while registered.
@@ -62,6 +70,7 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
   std::atomic<bool> shutting_down_{false};
   std::chrono::system_clock::time_point drain_deadline_;  // written before draining_ is set
   std::atomic<bool> draining_{false};
+  ConnectionAges connection_ages_;
   std::mutex calls_mu_;
   std::unordered_set<std::atomic<bool>*> cancels_;
 };

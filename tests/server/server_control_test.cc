@@ -235,5 +235,20 @@ TEST(ControlTest, AgedConnectionLetsItsCallFinishAndClientsReconnect) {
   ExpectServed(stub.get());  // the same channel reconnects after the GOAWAY
 }
 
+// Only a connection near its age holds the status back: here a held-back status would wait out
+// a 60 s linger and miss the call's 20 s deadline.
+TEST(ControlTest, YoungConnectionDoesNotHoldItsStatusBack) {
+  ServerConfig config;
+  config.workers = 1;
+  config.max_connection_age_s = 3600;
+  config.drain_linger_s = 60;
+  auto server = StartLoopbackServer(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const CallOutcome outcome = Plan(stub.get(), SlowRequest(3, 5000, 0), std::chrono::seconds(20));
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+}
+
 }  // namespace
 }  // namespace mspddp::server::testing
