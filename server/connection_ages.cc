@@ -41,7 +41,8 @@ size_t ConnectionAges::tracked() const {
 }
 
 void ConnectionAges::PruneLocked(Clock::time_point now) {
-  absl::erase_if(first_seen_, [&](const auto& entry) { return now - entry.second > closed_after_; });
+  absl::erase_if(first_seen_,
+                 [&](const auto& entry) { return now - entry.second > closed_after_; });
   next_prune_ = now + closed_after_ / 4;  // amortised: a scan every quarter of an entry's life
 }
 
