@@ -107,18 +107,24 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   void OnCancel() override {
     HappensAfter(&constructed_);
     cancel_.store(true);
+    // A call holding its status back ends now rather than at the linger's end: the client is
+    // gone, and a shutdown past its grace waits for every call's end.
+    std::unique_lock lock(mu_);
+    if (!linger_alarm_ || done_) return;
+    if (setting_linger_) {
+      cancel_linger_ = true;  // Linger cancels the alarm once its Set has returned
+      return;
+    }
+    CancelLinger(lock);
+    DeleteIfDone(lock);
   }
   void OnDone() override {
     HappensAfter(&constructed_);
     HappensAfter(this);  // the Finish in DoFinish
     service_->Unregister(&cancel_);
     std::unique_lock lock(mu_);
-    if (setting_linger_) {  // Linger deletes the call once its Set has returned
-      done_ = true;
-      return;
-    }
-    lock.unlock();
-    delete this;
+    done_ = true;
+    DeleteIfDone(lock);
   }
 
  private:
@@ -135,6 +141,12 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   void WriteResultAndFinish(std::unique_lock<std::mutex>& lock);
   // After the result's write when the status is held back: finishes OK at the service's LingerEnd.
   void Linger(std::unique_lock<std::mutex>& lock);
+  // Makes the linger's alarm fire now (its callback finishes the call); `lock` held on return.
+  void CancelLinger(std::unique_lock<std::mutex>& lock);
+  // The alarm's callback can finish the call, and OnDone come, while another thread is still in
+  // the alarm's Set or Cancel: OnDone then leaves the delete to the last of them.
+  bool AlarmInUse() const { return setting_linger_ || cancelling_linger_ > 0; }
+  void DeleteIfDone(std::unique_lock<std::mutex>& lock);  // unlocks if it deletes
   // Marks the call finished, unlocks `lock` and finishes; the caller must not touch `this`
   // afterwards.
   void FinishLocked(std::unique_lock<std::mutex>& lock, grpc::Status status);
@@ -176,7 +188,9 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   bool result_lingers_ = false;  // the result was written alone; Linger finishes the call
   std::unique_ptr<grpc::Alarm> linger_alarm_;  // made by Linger only
   bool setting_linger_ = false;                // Linger is in linger_alarm_'s Set
-  bool done_ = false;                          // OnDone came while setting_linger_
+  bool cancel_linger_ = false;                 // OnCancel came meanwhile
+  int cancelling_linger_ = 0;                  // threads in linger_alarm_'s Cancel
+  bool done_ = false;                          // OnDone has come
 };
 
 void PlanCall::Start(const pb::PlanRequest& request) {
@@ -353,20 +367,33 @@ void PlanCall::OnWriteDone(bool ok) {
 
 void PlanCall::Linger(std::unique_lock<std::mutex>& lock) {
   setting_linger_ = true;
-  lock.unlock();
-  // Nothing else finishes the call now (finish_called_ is set): the alarm's callback does. It may
-  // run, and the call reach OnDone, before Set has returned here, so OnDone leaves the delete to
-  // this thread until setting_linger_ is cleared. A client that cancels meanwhile waits out the
-  // linger unheard.
   linger_alarm_ = std::make_unique<grpc::Alarm>();
+  lock.unlock();
+  // Nothing else finishes the call now (finish_called_ is set): the alarm's callback does, at the
+  // linger's end or at once if OnCancel cancels the alarm.
   HappensBefore(&linger_alarm_);  // the callback, on gRPC's executor
-  linger_alarm_->Set(service_->LingerEnd(), [this](bool) {
+  linger_alarm_->Set(service_->LingerEnd(), [this](bool fired) {
     HappensAfter(&linger_alarm_);
-    DoFinish(grpc::Status::OK);
+    DoFinish(fired ? grpc::Status::OK
+                   : grpc::Status(grpc::StatusCode::CANCELLED,
+                                  "cancelled while its status was held back"));
   });
   lock.lock();
   setting_linger_ = false;
-  if (!done_) return;  // ~lock unlocks; OnDone deletes
+  if (cancel_linger_ && !done_) CancelLinger(lock);
+  DeleteIfDone(lock);  // else ~lock unlocks
+}
+
+void PlanCall::CancelLinger(std::unique_lock<std::mutex>& lock) {
+  ++cancelling_linger_;
+  lock.unlock();  // the callback may run on another thread meanwhile, and OnDone come
+  linger_alarm_->Cancel();
+  lock.lock();
+  --cancelling_linger_;
+}
+
+void PlanCall::DeleteIfDone(std::unique_lock<std::mutex>& lock) {
+  if (!done_ || AlarmInUse()) return;
   lock.unlock();
   delete this;
 }

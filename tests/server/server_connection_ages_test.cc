@@ -1,10 +1,10 @@
 // ConnectionAges on a fake clock: which calls hold their status back on an aging connection.
-#include "server/connection_ages.h"
-
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <string>
+
+#include "server/connection_ages.h"
 
 namespace mspddp::server {
 namespace {

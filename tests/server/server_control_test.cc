@@ -235,6 +235,26 @@ TEST(ControlTest, AgedConnectionLetsItsCallFinishAndClientsReconnect) {
   ExpectServed(stub.get());  // the same channel reconnects after the GOAWAY
 }
 
+// A call holding its status back ends when its client cancels, not when the linger ends: a
+// shutdown (here with a 120 s grace) waits for every call's end, and must not wait out 60 s.
+TEST(ControlTest, ACancelEndsAHeldBackStatus) {
+  ServerConfig config;
+  config.workers = 1;
+  config.max_connection_age_s = 0.1;  // the call below ends on an aged connection
+  config.max_connection_age_grace_s = 120;
+  config.drain_linger_s = 60;
+  config.grace_s = 120;
+  auto server = StartLoopbackServer(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  StreamingCall call(stub.get(), SlowRequest(20, 50000, 5));  // well past 0.1 s
+  ASSERT_TRUE(call.WaitForResult());
+  call.Cancel();
+  EXPECT_EQ(call.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  auto shutdown = std::async(std::launch::async, [&] { server->Shutdown(); });
+  EXPECT_EQ(shutdown.wait_for(std::chrono::seconds(30)), std::future_status::ready);
+}
+
 // Only a connection near its age holds the status back: here a held-back status would wait out
 // a 60 s linger and miss the call's 20 s deadline.
 TEST(ControlTest, YoungConnectionDoesNotHoldItsStatusBack) {

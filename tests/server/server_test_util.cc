@@ -86,11 +86,11 @@ StreamingCall::StreamingCall(pb::TrajectoryPlanner::Stub* stub, const pb::PlanRe
   reader_ = stub->PlanTrajectory(&context_, request);
 }
 
-bool StreamingCall::WaitForProgress() {
+bool StreamingCall::ReadUntil(bool (pb::PlanEvent::*has)() const) {
   pb::PlanEvent event;
   while (reader_->Read(&event)) {
     events_.push_back(event);
-    if (event.has_progress()) return true;
+    if ((event.*has)()) return true;
   }
   return false;
 }

@@ -58,13 +58,17 @@ class StreamingCall {
   StreamingCall(pb::TrajectoryPlanner::Stub* stub, const pb::PlanRequest& request,
                 std::chrono::milliseconds timeout = std::chrono::seconds(120));
   // Reads until the first Progress event; false if the stream ended first.
-  bool WaitForProgress();
+  bool WaitForProgress() { return ReadUntil(&pb::PlanEvent::has_progress); }
+  // Reads until the Result event; false if the stream ended first.
+  bool WaitForResult() { return ReadUntil(&pb::PlanEvent::has_result); }
   void Cancel() { context_.TryCancel(); }
   // Reads the rest of the stream and returns the final status.
   CallOutcome Finish();
   const std::vector<pb::PlanEvent>& events() const { return events_; }
 
  private:
+  bool ReadUntil(bool (pb::PlanEvent::*has)() const);
+
   grpc::ClientContext context_;
   std::unique_ptr<grpc::ClientReader<pb::PlanEvent>> reader_;
   std::vector<pb::PlanEvent> events_;
