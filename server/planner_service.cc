@@ -139,7 +139,8 @@ class PlanCall final : public grpc::ServerWriteReactor<pb::PlanEvent> {
   // lock is released.
   void StartProgressWrite(std::unique_lock<std::mutex>& lock, pb::PlanEvent event);
   void WriteResultAndFinish(std::unique_lock<std::mutex>& lock);
-  // After the result's write when the status is held back: finishes OK at the service's LingerEnd.
+  // After the result's write when the status is held back: finishes OK at the service's LingerEnd
+  // (CANCELLED at once if the call is cancelled first).
   void Linger(std::unique_lock<std::mutex>& lock);
   // Makes the linger's alarm fire now (its callback finishes the call); `lock` held on return.
   void CancelLinger(std::unique_lock<std::mutex>& lock);
