@@ -220,12 +220,20 @@ TEST(ControlTest, ShutdownCancelsCallsStillRunningAfterTheGrace) {
   EXPECT_EQ(outcome.result(), nullptr);
 }
 
-TEST(ControlTest, AgedConnectionLetsItsCallFinishAndClientsReconnect) {
+// One worker; connections closed after max_age_s (a 120 s grace); calls on an aged connection
+// hold their status back for linger_s.
+std::unique_ptr<PlannerServer> AgingServer(double max_age_s, double linger_s = 1) {
   ServerConfig config;
   config.workers = 1;
-  config.max_connection_age_s = 0.1;  // far shorter than the call below
+  config.max_connection_age_s = max_age_s;
   config.max_connection_age_grace_s = 120;
-  auto server = StartLoopbackServer(config);
+  config.drain_linger_s = linger_s;
+  config.grace_s = 120;
+  return StartLoopbackServer(config);
+}
+
+TEST(ControlTest, AgedConnectionLetsItsCallFinishAndClientsReconnect) {
+  auto server = AgingServer(/*max_age_s=*/0.1);  // far shorter than the call below
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
   const CallOutcome slow = Plan(stub.get(), SlowRequest(20, 50000, 5));  // about 0.4 s
@@ -238,13 +246,7 @@ TEST(ControlTest, AgedConnectionLetsItsCallFinishAndClientsReconnect) {
 // A call holding its status back ends when its client cancels, not when the linger ends: a
 // shutdown (here with a 120 s grace) waits for every call's end, and must not wait out 60 s.
 TEST(ControlTest, ACancelEndsAHeldBackStatus) {
-  ServerConfig config;
-  config.workers = 1;
-  config.max_connection_age_s = 0.1;  // the call below ends on an aged connection
-  config.max_connection_age_grace_s = 120;
-  config.drain_linger_s = 60;
-  config.grace_s = 120;
-  auto server = StartLoopbackServer(config);
+  auto server = AgingServer(/*max_age_s=*/0.1, /*linger_s=*/60);  // the call ends on an aged one
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
   StreamingCall call(stub.get(), SlowRequest(20, 50000, 5));  // well past 0.1 s
@@ -258,11 +260,7 @@ TEST(ControlTest, ACancelEndsAHeldBackStatus) {
 // Only a connection near its age holds the status back: here a held-back status would wait out
 // a 60 s linger and miss the call's 20 s deadline.
 TEST(ControlTest, YoungConnectionDoesNotHoldItsStatusBack) {
-  ServerConfig config;
-  config.workers = 1;
-  config.max_connection_age_s = 3600;
-  config.drain_linger_s = 60;
-  auto server = StartLoopbackServer(config);
+  auto server = AgingServer(/*max_age_s=*/3600, /*linger_s=*/60);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
   const CallOutcome outcome = Plan(stub.get(), SlowRequest(3, 5000, 0), std::chrono::seconds(20));
