@@ -12,4 +12,5 @@ exec /usr/local/bin/mspddp-server \
   --grace="${MSPDDP_GRACE_S:-30}" \
   --drain_linger="${MSPDDP_DRAIN_LINGER_S:-1}" \
   --max_connection_age="${MSPDDP_MAX_CONNECTION_AGE_S:-300}" \
+  --log_level="${MSPDDP_LOG_LEVEL:-info}" \
   "$@"

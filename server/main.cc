@@ -35,6 +35,8 @@ ABSL_FLAG(double, drain_linger, 1.0,
           "reads it before the connection closes (within --grace; 0 to 60)");
 ABSL_FLAG(int, progress_every, 1, "default progress interval in iterations");
 ABSL_FLAG(std::string, instance_id, "", "instance id reported by GetServerInfo; empty = generated");
+ABSL_FLAG(std::string, log_level, "info",
+          "trace, debug, info (a line per call), warn, error, critical or off");
 ABSL_FLAG(double, max_connection_age, 0,
           "seconds after which a client connection is closed (clients re-resolve); 0 = never");
 ABSL_FLAG(double, max_connection_age_grace, 600,
@@ -94,6 +96,15 @@ int main(int argc, char** argv) {
   config.instance_id = absl::GetFlag(FLAGS_instance_id);
   config.max_connection_age_s = absl::GetFlag(FLAGS_max_connection_age);
   config.max_connection_age_grace_s = absl::GetFlag(FLAGS_max_connection_age_grace);
+  // spdlog's from_str maps any unknown name to "off": check the name first.
+  const std::string log_level = absl::GetFlag(FLAGS_log_level);
+  const auto level = spdlog::level::from_str(log_level);
+  if (level == spdlog::level::off && log_level != "off") {
+    spdlog::error("--log_level must be trace, debug, info, warn, error, critical or off (got '{}')",
+                  log_level);
+    return EXIT_FAILURE;
+  }
+  spdlog::set_level(level);
   if (config.listen_address.empty()) {
     spdlog::error("--listen must not be empty");
     return EXIT_FAILURE;

@@ -175,6 +175,39 @@ TEST(LimitsTest, ServerProgramFlagsSetTheLimits) {
   const CallOutcome served = Plan(stub.get(), Scenario2Request(), std::chrono::seconds(120));
   EXPECT_TRUE(served.status.ok()) << served.status.error_message();
   EXPECT_EQ(testing_util::StopProcess(pid, SIGTERM, 120), 0) << testing_util::ReadFile(log);
+  // At the default log level every call has its line.
+  EXPECT_NE(testing_util::ReadFile(log).find("PlanTrajectory request_id="), std::string::npos);
+}
+
+TEST(LimitsTest, ServerProgramRefusesABadLogLevel) {
+  const testing_util::ProcessResult run = testing_util::RunProcess(
+      {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:0", "--workers=1", "--log-level=loud"}, 60);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE((run.out + run.err).find("--log_level"), std::string::npos) << run.out << run.err;
+}
+
+// At --log-level=warn a served call leaves no line.
+TEST(LimitsTest, ServerProgramAtWarnLogsNoCallLines) {
+  const int port = testing_util::FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  const std::string log = testing_util::UniqueTempPath(".log");
+  const int pid = testing_util::SpawnBackground(
+      {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:" + std::to_string(port), "--workers=1",
+       "--log-level=warn"},
+      log);
+  ASSERT_GT(pid, 0);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
+  bool up = false;
+  for (int i = 0; i < 1000 && !up; ++i) {
+    up = FetchInfo(stub.get()).has_value();
+    if (!up) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(up) << testing_util::ReadFile(log);
+  const CallOutcome served = Plan(stub.get(), Scenario2Request(), std::chrono::seconds(120));
+  EXPECT_TRUE(served.status.ok()) << served.status.error_message();
+  EXPECT_EQ(testing_util::StopProcess(pid, SIGTERM, 120), 0) << testing_util::ReadFile(log);
+  EXPECT_EQ(testing_util::ReadFile(log).find("PlanTrajectory"), std::string::npos)
+      << testing_util::ReadFile(log);
 }
 
 }  // namespace
