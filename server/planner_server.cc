@@ -3,13 +3,13 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <mutex>
 #include <random>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "grpc/grpc.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/security/server_credentials.h"
@@ -143,22 +143,21 @@ void PlannerServer::Shutdown() {
         std::chrono::duration<double>(config_.grace_s));
     const auto deadline = std::chrono::system_clock::now() + grace;
     service_->BeginDrain(deadline);
-    // At the deadline the service stops the calls still in flight, which end CANCELLED within an
-    // iteration. gRPC's own cancel, 15 s later, is the backstop (e.g. for a client that stopped
-    // reading); clients see that one as UNAVAILABLE.
-    std::mutex mu;
-    std::condition_variable drained_cv;
-    bool drained = false;
+    // Once no call has been in flight for kQuiet (longer than a GOAWAY takes to reach a client
+    // that is still sending), the connections left are idle: close them, or gRPC waits for
+    // their clients to hang up, up to its deadline. At the deadline the service stops the calls
+    // still in flight, which end CANCELLED within an iteration. gRPC's own cancel, 15 s later,
+    // is the backstop (e.g. for a client that stopped reading); clients see that as UNAVAILABLE.
+    constexpr auto kQuiet = std::chrono::milliseconds(250);
+    constexpr auto kBackstop = std::chrono::seconds(15);
     std::thread at_deadline([&] {
-      std::unique_lock lock(mu);
-      if (!drained_cv.wait_until(lock, deadline, [&] { return drained; })) service_->CancelAll();
+      if (!service_->WaitForQuiet(kQuiet, deadline)) {
+        service_->CancelAll();
+        service_->WaitForQuiet(kQuiet, deadline + kBackstop);
+      }
+      grpc_server_cancel_all_calls(server_->c_server());  // no PlanTrajectory call is left
     });
-    server_->Shutdown(deadline + std::chrono::seconds(15));
-    {
-      std::lock_guard lock(mu);
-      drained = true;
-    }
-    drained_cv.notify_all();
+    server_->Shutdown(deadline + kBackstop);
     at_deadline.join();
     pool_->Stop();
     spdlog::info("shut down");

@@ -456,11 +456,24 @@ void PlannerService::CancelAll() {
 void PlannerService::Register(std::atomic<bool>* cancel) {
   std::lock_guard lock(calls_mu_);
   cancels_.insert(cancel);
+  ++registrations_;
+  calls_cv_.notify_all();  // no system call unless WaitForQuiet waits
 }
 
 void PlannerService::Unregister(std::atomic<bool>* cancel) {
   std::lock_guard lock(calls_mu_);
   cancels_.erase(cancel);
+  calls_cv_.notify_all();
+}
+
+bool PlannerService::WaitForQuiet(std::chrono::milliseconds quiet,
+                                  std::chrono::system_clock::time_point deadline) {
+  std::unique_lock lock(calls_mu_);
+  while (true) {
+    if (!calls_cv_.wait_until(lock, deadline, [&] { return cancels_.empty(); })) return false;
+    const uint64_t seen = registrations_;
+    if (!calls_cv_.wait_for(lock, quiet, [&] { return registrations_ != seen; })) return true;
+  }
 }
 
 grpc::ServerWriteReactor<pb::PlanEvent>* PlannerService::PlanTrajectory(

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <mutex>
 #include <string>
 #include <unordered_set>
@@ -62,6 +63,10 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
   // A call's cancel flag, set by CancelAll while registered.
   void Register(std::atomic<bool>* cancel);
   void Unregister(std::atomic<bool>* cancel);
+  // True once no PlanTrajectory call has been registered for `quiet` on end (each has reached
+  // OnDone, none came); false if calls are still in flight at `deadline`.
+  bool WaitForQuiet(std::chrono::milliseconds quiet,
+                    std::chrono::system_clock::time_point deadline);
 
  private:
   const ServiceOptions options_;
@@ -72,7 +77,9 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
   std::atomic<bool> draining_{false};
   ConnectionAges connection_ages_;
   std::mutex calls_mu_;
+  std::condition_variable calls_cv_;  // a call registered or unregistered
   std::unordered_set<std::atomic<bool>*> cancels_;
+  uint64_t registrations_ = 0;
 };
 
 }  // namespace mspddp::server

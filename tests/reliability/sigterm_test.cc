@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <functional>
 #include <thread>
 #include <vector>
@@ -20,10 +21,25 @@ using server::testing::CallOutcome;
 using server::testing::LoopbackChannel;
 using server::testing::StreamingCall;
 
+// This process's channels are polled only while a call is active (no 5 s backup poll), as in a
+// client busy elsewhere: an idle connection then never answers the server's GOAWAY.
+[[maybe_unused]] const bool kNoBackupPoll =
+    setenv("GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS", "0", /*overwrite=*/1) == 0;
+
 struct Cleanup {
   std::function<void()> run;
   ~Cleanup() { run(); }
 };
+
+// The server's log says it listens (bounded: 1000 looks, 20 ms apart). Tests connect only then:
+// without the backup poll a failed first connection is not retried while no call is active.
+bool WaitListening(const std::string& log) {
+  for (int i = 0; i < 1000; ++i) {
+    if (testing_util::ReadFile(log).find("listening on") != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
 
 // The server answers GetServerInfo (bounded: 1000 tries, 20 ms apart).
 bool WaitReachable(pb::TrajectoryPlanner::Stub* stub) {
@@ -45,6 +61,7 @@ TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
        "--max-queue=1", "--grace=1"},
       log);
   ASSERT_GT(pid, 0);
+  ASSERT_TRUE(WaitListening(log)) << testing_util::ReadFile(log);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
   ASSERT_TRUE(WaitReachable(stub.get())) << testing_util::ReadFile(log);
 
@@ -109,6 +126,27 @@ TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
     }
   }
   EXPECT_NE(testing_util::ReadFile(log).find("shut down"), std::string::npos);
+}
+
+// A client that keeps its connection open but makes no call does not hold a SIGTERM up: once
+// every call has ended, the server closes the idle connections rather than waiting for their
+// clients to answer its GOAWAY. This one never does; gRPC gives up on it after 20 s (measured
+// without the close), against 0.3 s with it, well within the 10 s allowed.
+TEST(SigtermTest, IdleConnectionsDoNotHoldTheDrainUp) {
+  const int port = testing_util::FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  const std::string log = testing_util::UniqueTempPath(".log");
+  const int pid = testing_util::SpawnBackground(
+      {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:" + std::to_string(port), "--workers=1",
+       "--grace=60"},
+      log);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(WaitListening(log)) << testing_util::ReadFile(log);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
+  const CallOutcome served = server::testing::Plan(stub.get(), server::testing::Scenario2Request());
+  EXPECT_TRUE(served.status.ok()) << served.status.error_message();
+  EXPECT_EQ(testing_util::StopProcess(pid, SIGTERM, /*timeout_s=*/10), 0)
+      << testing_util::ReadFile(log);
 }
 
 }  // namespace
