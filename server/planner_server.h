@@ -55,7 +55,8 @@ class PlannerServer {
   const std::string& instance_id() const { return instance_id_; }
   std::shared_ptr<grpc::Channel> InProcessChannel();  // a channel to this server without a socket
   // NOT_SERVING, stop accepting, let in-flight calls finish within grace_s (then cancel them),
-  // then stop. Idempotent; safe from any thread but a gRPC callback.
+  // close the connections left idle, then stop. Idempotent; safe from any thread but a gRPC
+  // callback.
   void Shutdown();
   void Wait();
   ~PlannerServer();  // shuts down if still running
