@@ -156,12 +156,7 @@ TEST(LimitsTest, ServerProgramFlagsSetTheLimits) {
       log);
   ASSERT_GT(pid, 0);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
-  bool up = false;
-  for (int i = 0; i < 1000 && !up; ++i) {
-    up = FetchInfo(stub.get()).has_value();
-    if (!up) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ASSERT_TRUE(up) << testing_util::ReadFile(log);
+  ASSERT_TRUE(WaitReachable(stub.get())) << testing_util::ReadFile(log);
   pb::PlanRequest steps = Scenario2Request();
   steps.mutable_options()->set_steps_per_segment(334);  // 1002 in total
   const CallOutcome too_many_steps = Plan(stub.get(), steps, std::chrono::seconds(60));
@@ -197,12 +192,7 @@ TEST(LimitsTest, ServerProgramAtWarnLogsNoCallLines) {
       log);
   ASSERT_GT(pid, 0);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
-  bool up = false;
-  for (int i = 0; i < 1000 && !up; ++i) {
-    up = FetchInfo(stub.get()).has_value();
-    if (!up) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ASSERT_TRUE(up) << testing_util::ReadFile(log);
+  ASSERT_TRUE(WaitReachable(stub.get())) << testing_util::ReadFile(log);
   const CallOutcome served = Plan(stub.get(), Scenario2Request(), std::chrono::seconds(120));
   EXPECT_TRUE(served.status.ok()) << served.status.error_message();
   EXPECT_EQ(testing_util::StopProcess(pid, SIGTERM, 120), 0) << testing_util::ReadFile(log);

@@ -82,6 +82,14 @@ std::optional<pb::ServerInfo> FetchInfo(pb::TrajectoryPlanner::Stub* stub) {
   return info;
 }
 
+bool WaitReachable(pb::TrajectoryPlanner::Stub* stub, int tries) {
+  for (int i = 0; i < tries; ++i) {
+    if (FetchInfo(stub).has_value()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
 bool WaitIdle(pb::TrajectoryPlanner::Stub* stub, int tries) {
   for (int i = 0; i < tries; ++i) {
     const std::optional<pb::ServerInfo> info = FetchInfo(stub);

@@ -21,6 +21,8 @@ int64_t ResidentBytes();
 // GetServerInfo with a 10 s deadline; nullopt when the call fails.
 std::optional<pb::ServerInfo> FetchInfo(pb::TrajectoryPlanner::Stub* stub);
 
+// Polls (at most `tries` times, 20 ms apart) until GetServerInfo answers; false if never.
+bool WaitReachable(pb::TrajectoryPlanner::Stub* stub, int tries = 1000);
 // Polls (at most `tries` times, 20 ms apart) until no call runs or waits; false if never.
 bool WaitIdle(pb::TrajectoryPlanner::Stub* stub, int tries = 3000);
 // Polls until at least `running` calls are being solved; false if never.

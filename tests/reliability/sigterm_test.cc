@@ -41,15 +41,6 @@ bool WaitListening(const std::string& log) {
   return false;
 }
 
-// The server answers GetServerInfo (bounded: 1000 tries, 20 ms apart).
-bool WaitReachable(pb::TrajectoryPlanner::Stub* stub) {
-  for (int i = 0; i < 1000; ++i) {
-    if (FetchInfo(stub).has_value()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
-}
-
 TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
   const int port = testing_util::FreeLoopbackPort();
   ASSERT_GT(port, 0);
