@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/initial_guess.h"
 
 namespace mspddp::peer {
 namespace {
@@ -93,10 +95,6 @@ absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
   return PlanarUavTranscription(problem);
 }
 
-State PlanarUavTranscription::SegmentStart(int segment) const {
-  return segment == 0 ? problem_.start : problem_.segments[segment - 1].target;
-}
-
 void PlanarUavTranscription::BuildPatterns() {
   auto add = [](SparsityPattern& p, int row, int col) {
     p.rows.push_back(row);
@@ -145,7 +143,7 @@ void PlanarUavTranscription::VariableBounds(double* lower, double* upper) const 
   std::fill(upper, upper + num_variables_, 1e19);
   for (int j = 0; j < num_segments(); ++j) {
     const Segment<PlanarUav>& segment = problem_.segments[j];
-    const State start = SegmentStart(j);
+    const State start = SegmentStart(problem_, j);
     if (j == 0 || !Continuous()) {  // pinned at its start; free shooting state otherwise
       for (int i = 0; i < 3; ++i) {
         lower[StateIndex(j, 0) + i] = upper[StateIndex(j, 0) + i] = start[i];
@@ -165,32 +163,22 @@ void PlanarUavTranscription::VariableBounds(double* lower, double* upper) const 
   }
 }
 
+// The same first iterate as core's solver (core/initial_guess.h), rolled out by plain Euler steps.
 void PlanarUavTranscription::InitialPoint(double* x) const {
+  InitialIterate<PlanarUav> initial;
+  MakeInitialIterate(problem_, GuessSpec{problem_.initial_guess, {}, std::nullopt}, &initial);
   int global_step = 0;
   for (int j = 0; j < num_segments(); ++j) {
     const Segment<PlanarUav>& segment = problem_.segments[j];
-    const double dt_s = segment.initial_duration_s / segment.steps;
-    x[DurationIndex(j)] = segment.initial_duration_s;
-    State state = SegmentStart(j);
-    const PlanarUav::PathGuess path(problem_.model, SegmentStart(j), segment.target,
-                                    segment.initial_duration_s, /*loops=*/0);
+    const double dt_s = initial.durations_s[j] / segment.steps;
+    x[DurationIndex(j)] = initial.durations_s[j];
+    State state = SegmentStart(problem_, j);
     for (int k = 0; k <= segment.steps; ++k) {
       for (int i = 0; i < 3; ++i) x[StateIndex(j, k) + i] = state[i];
       if (k == segment.steps) break;
-      // The same first iterate as core's solver (InitialIterate in core/solver_impl.h).
-      PlanarUav::Control u = PlanarUav::Control::Zero();
-      if (!problem_.initial_controls.empty()) {
-        u = problem_.initial_controls[global_step];
-      } else if (problem_.initial_guess == InitialGuess::kPath) {
-        u = path.At((k + 0.5) / segment.steps);
-      } else if (problem_.initial_guess == InitialGuess::kSteadyTurn) {
-        u = problem_.model.SteadyTurnControl(SegmentStart(j), segment.target,
-                                             segment.initial_duration_s, /*loops=*/0);
-      }
-      u = u.cwiseMax(problem_.control_min).cwiseMin(problem_.control_max);
+      const PlanarUav::Control& u = initial.controls[global_step++];
       x[ControlIndex(j, k)] = u[0];
       state += dt_s * problem_.model.Derivative(state, u);
-      ++global_step;
     }
   }
 }

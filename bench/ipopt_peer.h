@@ -71,7 +71,6 @@ class PlanarUavTranscription {
   int Steps(int segment) const { return problem_.segments[segment].steps; }
   bool Continuous() const { return problem_.shooting == ShootingMode::kContinuous; }
   int LinkRow(int segment) const { return link_offset_ + 3 * (segment - 1); }
-  PlanarUav::State SegmentStart(int segment) const;
   void BuildPatterns();
 
   Problem<PlanarUav> problem_;

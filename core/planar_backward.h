@@ -1,7 +1,7 @@
 #pragma once
 
 // The backward pass over one segment (eqs. 12-17) for the planar UAV, with its structure written
-// out: the generic step of SolverWorkspace::BackwardSegment (core/solver_impl.h) for 3 states and
+// out: the generic steps of ddp::BackwardSegment (core/ddp/backward_pass.h) for 3 states and
 // 1 control, F_x non-zero only in its heading column and F_u only in its heading row, and no
 // running state cost. The position's x and y entries travel as pairs in 2-lane vectors (GCC/Clang
 // vector extensions: SSE2 on x86-64, NEON on ARM), so that the value function stays in
@@ -11,10 +11,11 @@
 
 #include <algorithm>
 #include <cstring>
-#include <limits>
 
+#include "core/ddp/value.h"
 #include "core/model_hooks.h"
 #include "core/planar_uav.h"
+#include "core/problem.h"
 
 // GCC and Clang compile a function for other instructions than the file's (target attribute)
 // and tell at run time which ones the CPU has.
@@ -52,8 +53,56 @@ struct SegmentBackward<PlanarUav> {
     PlanarUav::Control* K_thetas;     // out: feedback on the duration
   };
 
-  // From the value at the segment's end to the value at its start, adding to the predicted
-  // merit change. False when a step's control Hessian (plus regularisation) is not positive.
+  // The solver's entry (ddp::BackwardSegment): from the value at the segment's end to the value
+  // at its start, adding to the predicted merit change. False when a step's control Hessian (plus
+  // regularisation) is not positive.
+  static bool Run(const Problem<PlanarUav>& problem, const ddp::SegmentPass<PlanarUav>& pass,
+                  ddp::ValueExpansion<PlanarUav>* value, ddp::ExpectedDecrease* expected) {
+    const Args args{pass.steps,
+                    problem.model.speed_m_s,
+                    pass.dt_s,
+                    pass.inv_steps,
+                    problem.control_weight[0],
+                    pass.regularization,
+                    problem.control_min[0],
+                    problem.control_max[0],
+                    pass.second_order,
+                    pass.us,
+                    pass.xdots,
+                    pass.ks,
+                    pass.Ks,
+                    pass.K_thetas};
+    Value packed = Pack(*value);
+    if (!Run(args, &packed, &expected->linear, &expected->quadratic)) return false;
+    Unpack(packed, value);
+    return true;
+  }
+
+  static Value Pack(const ddp::ValueExpansion<PlanarUav>& v) {
+    return Value{.s0 = v.s[0],
+                 .s1 = v.s[1],
+                 .s2 = v.s[2],
+                 .S00 = v.S(0, 0),
+                 .S01 = v.S(0, 1),
+                 .S02 = v.S(0, 2),
+                 .S11 = v.S(1, 1),
+                 .S12 = v.S(1, 2),
+                 .S22 = v.S(2, 2),
+                 .M0 = v.M[0],
+                 .M1 = v.M[1],
+                 .M2 = v.M[2],
+                 .g = v.g,
+                 .G = v.G};
+  }
+  static void Unpack(const Value& p, ddp::ValueExpansion<PlanarUav>* v) {
+    v->s << p.s0, p.s1, p.s2;
+    v->S << p.S00, p.S01, p.S02, p.S01, p.S11, p.S12, p.S02, p.S12, p.S22;
+    v->M << p.M0, p.M1, p.M2;
+    v->g = p.g;
+    v->G = p.G;
+  }
+
+  // The same on the loop's own arguments.
   static bool Run(const Args& args, Value* value, double* expected_linear,
                   double* expected_quadratic) {
     static const Isa isa = BestIsa();
@@ -204,10 +253,7 @@ inline bool SegmentBackward<PlanarUav>::LoopBody(const Args& args, Value* value,
     // clamped (H_F^-1 = 0). Whether it is, is read off before the division, so that the next
     // step's chain (S22 -> H -> 1/H -> S22) does not wait on the clamp.
     const double H = luu_rho + b2 * S22;  // Quu + rho, in two operations from S22
-    if (!(H > 0.0)) {
-      value->g = std::numeric_limits<double>::quiet_NaN();
-      return false;
-    }
+    if (!(H > 0.0)) return false;
     const double lo = u_min - u, hi = u_max - u;
     const bool clamped = -Qu < lo * H || -Qu > hi * H;  // -Qu / H outside [lo, hi]
     const double inv_h = 1.0 / H;

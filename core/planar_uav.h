@@ -11,18 +11,9 @@ namespace mspddp {
 // The paper's planar UAV (eq. 20): state (x_m, y_m, heading_rad), control the lateral
 // acceleration a_y, constant speed V:  x' = V cos(psi), y' = V sin(psi), psi' = a_y / V.
 //
-// A model provides, for the solver (see core/solver_impl.h):
-//   Derivative(x, u)                          xdot = F(x, u)
-//   Jacobians(x, u, xdot, &F_x, &F_u)         given the xdot already computed for (x, u)
-//   AddHessianContraction(x, u, xdot, lambda, &H_xx, &H_xu, &H_uu)
-//                                              adds sum_i lambda_i * d2F_i, for full (second-order)
-//                                              DDP
-//   Difference(a, b)                          a - b on the state manifold (angles wrapped)
-//   SteadyTurnControl(from, to, duration_s, loops)  a constant control for the initial guess
-// and, optionally, faster forms of what the solver otherwise builds from these:
-//   LinearStep                                the linearised Euler step (core/model_hooks.h)
-//   Rollout                                   a forward-Euler rollout (core/model_hooks.h)
-//   PathGuess                                 the first iterate's controls (core/model_hooks.h)
+// A VehicleModel (core/vehicle_model.h), with the optional faster forms of what the solver
+// otherwise builds from its members: LinearStep, Rollout, PathGuess (core/model_hooks.h) and a
+// whole segment's backward pass (core/planar_backward.h, included below).
 struct PlanarUav {
   static constexpr int kStateDim = 3;
   static constexpr int kControlDim = 1;
@@ -215,3 +206,6 @@ struct PlanarUav {
 };
 
 }  // namespace mspddp
+
+// The backward-pass specialisation must be seen wherever PlanarUav's solver is instantiated.
+#include "core/planar_backward.h"  // IWYU pragma: export

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 
@@ -11,6 +12,7 @@
 #include "core/planar_uav.h"
 #include "core/problem.h"
 #include "core/result.h"
+#include "core/vehicle_model.h"
 
 namespace mspddp {
 
@@ -74,13 +76,14 @@ struct SolveOptions {
   std::optional<std::chrono::steady_clock::time_point> deadline;
 };
 
-template <class Model>
-class SolverWorkspace;
+template <VehicleModel Model>
+class MultiStart;
 
-// An MSPDDP solver instance. It owns a workspace sized on first use and reused, so that solving
-// many problems on one instance allocates nothing once the largest size has been seen. Not
+// An MSPDDP solver instance: checks the problem, then solves it with the retries of
+// core/multi_start.h. It owns a workspace sized on first use and reused, so that solving many
+// problems on one instance allocates nothing once the largest size has been seen. Not
 // thread-safe: give each thread its own instance.
-template <class Model>
+template <VehicleModel Model>
 class Solver {
  public:
   Solver();
@@ -95,7 +98,7 @@ class Solver {
   absl::StatusOr<Result<Model>> Solve(const Problem<Model>& problem, const SolveOptions& options);
 
  private:
-  std::unique_ptr<SolverWorkspace<Model>> workspace_;
+  std::unique_ptr<MultiStart<Model>> impl_;
 };
 
 extern template class Solver<PlanarUav>;
