@@ -3,8 +3,8 @@
 // A biarc: two circular arcs joined tangentially that take a planar pose (position and heading)
 // exactly to another. It starts the solver near the optimum: a segment flown along its biarc
 // already meets its waypoint in position and heading, so that the first iterate's defects are
-// (nearly) zero and its flight time is close to the optimal one (measured on scenario 2: 6
-// iterations instead of 18 from the paper's zero-control, 18 s guess, the same optimum).
+// (nearly) zero and its flight time is close to the optimal one: far fewer iterations to the same
+// optimum than from the paper's zero-control, 18 s guess (docs/performance.md).
 //
 // Construction: the "equal tangent lengths" biarc. With unit tangents t0, t1 at p0, p1, the two
 // arcs' tangent lines meet at q0 = p0 + d t0 and q1 = p1 - d t1, the joint is their midpoint,

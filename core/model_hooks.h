@@ -1,6 +1,6 @@
 #pragma once
 
-// What the solver needs of a model beyond its basic functions (see core/planar_uav.h), with
+// What the solver needs of a model beyond its basic functions (core/vehicle_model.h), with
 // defaults built from those; a model may provide faster versions of its own. The solver stays
 // generic: it reaches a model only through these.
 

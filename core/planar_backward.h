@@ -111,8 +111,8 @@ struct SegmentBackward<PlanarUav> {
 
   // The builds of the loop: the baseline (x86-64's SSE2) and, on x86-64 CPUs that have them, the
   // same code compiled with fused multiply-adds and three-operand instructions, with 16 or
-  // (AVX-512) 32 vector registers: about 4 % and 8 % faster solves (fewer instructions, fewer
-  // spills).
+  // (AVX-512) 32 vector registers: fewer instructions and fewer spills (the gain is in
+  // docs/performance.md).
   enum class Isa { kBaseline, kAvx2Fma, kAvx512Fma };
   static bool Supports(Isa isa) {
     switch (isa) {

@@ -16,6 +16,7 @@ const char* SolveStatusName(SolveStatus status) {
   return "unknown";
 }
 
+static_assert(VehicleModel<PlanarUav>);
 template class Solver<PlanarUav>;
 template absl::Status ValidateProblem(const Problem<PlanarUav>&);
 

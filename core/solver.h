@@ -32,8 +32,8 @@ struct IterationInfo {
 enum class DynamicsCurvature {
   // Full DDP in the pinned mode; Gauss-Newton in the continuous mode, where all segments form one
   // coupled block: an indefinite step anywhere fails the whole full-DDP pass, and the fallback's
-  // raised regularisation then stalls it (measured: a 10-waypoint zigzag at the 200-iteration
-  // limit, 59 iterations with Gauss-Newton; scenario 2 in 39 instead of 18, same optimum).
+  // raised regularisation then stalls it (a 10-waypoint zigzag reaches the iteration limit with
+  // full DDP and converges with Gauss-Newton; docs/performance.md).
   kAuto,
   kSecondOrder,  // full DDP: eq. 15 plus the dynamics' Hessians contracted with the value gradient
   kGaussNewton,  // iLQR: eq. 15 as the paper prints it
@@ -50,12 +50,12 @@ struct SolveOptions {
   double max_regularization = 1e9;
   double regularization_factor = 10.0;  // raised on a failed factorisation or a rejected step
   // Step size shrink per rejected trial. Table 1's damping coefficient is 0.9; 0.5 reaches the
-  // same optima in fewer iterations on the paper's scenarios (measured), so it is the default.
+  // same optima in fewer iterations on the paper's scenarios, so it is the default.
   double line_search_factor = 0.5;
   int max_line_search_trials = 10;  // then the regularisation is raised instead
   // A step is accepted when the merit decreases (eq. 19) by at least this fraction of the
   // decrease the backward pass predicts (Armijo). 0 is the paper's bare condition; 0.1 avoids
-  // long steps into poor local optima (measured: 100 waypoints in 32 iterations instead of 53).
+  // long steps into poor local optima (fewer iterations on the 100-waypoint zigzag).
   double sufficient_decrease = 0.1;
   // The regularisation is lowered only after a step at least this long (crocoddyl's rule), so
   // that it does not oscillate between a rejected and an accepted iteration.

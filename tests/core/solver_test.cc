@@ -293,7 +293,7 @@ Mission RandomMission(std::mt19937* rng) {
 
 // The default start (biarc, then steady-turn retries where it misses) against the steady turn over
 // 18 s, on random missions. Measured on 900 such missions: 1.5 times costlier in 13, 1.5 times
-// cheaper in 256, in 35 % fewer iterations (core/solver_impl.h, Solve); here a seeded 60.
+// cheaper in 256, in 35 % fewer iterations (core/multi_start.h); here a seeded 60.
 TEST(SolverTest, DefaultStartBeatsTheSteadyTurnOnRandomMissions) {
   std::mt19937 rng(11);
   Solver<PlanarUav> solver;
