@@ -1,14 +1,13 @@
 # Benchmarks (Google Benchmark) and the Ipopt peer solver; see docs/performance.md and
-# scripts/bench.sh. The Ipopt parts are built only when pkg-config finds Ipopt.
-find_package(PkgConfig)
-if(PkgConfig_FOUND)
-  pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
-endif()
-find_package(benchmark)
+# scripts/bench.sh. The Ipopt parts are built only when pkg-config finds Ipopt (the top
+# CMakeLists.txt looks it up).
 
-# Reproducible missions for the scaling benchmarks.
+# Reproducible missions for the scaling benchmarks, the Ipopt peer and tests/core: always defined.
 add_library(mspddp_bench_missions missions.cc)
 target_link_libraries(mspddp_bench_missions PUBLIC mspddp_core)
+if(NOT MSPDDP_BUILD_BENCH)
+  return()
+endif()
 
 if(IPOPT_FOUND)
   message(STATUS "Ipopt ${IPOPT_VERSION} found: building the Ipopt peer")

@@ -12,7 +12,6 @@ target_link_libraries(mspddp_client_lib PUBLIC
   mspddp_proto absl::status absl::statusor absl::strings absl::str_format)
 
 # spdlog only to quiet the embedded service's log.
-find_package(spdlog REQUIRED)
 add_executable(mspddp-client main.cc)
 target_link_libraries(mspddp-client PRIVATE mspddp_client_lib mspddp_service spdlog::spdlog)
 install(TARGETS mspddp-client RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,22 +1,5 @@
 # mspddp_proto: generated C++ messages and gRPC stubs for the wire contract, plus the vendored
 # google.rpc (error details) and grpc.health.v1 (test clients) protos.
-find_package(Protobuf REQUIRED)
-find_package(gRPC CONFIG REQUIRED)
-# Make gRPC's targets visible to server/, client/ and tests/ (all of the export set, or a later
-# find_package(gRPC) elsewhere fails on a partly defined set).
-foreach(target address_sorting gpr grpc grpc_unsecure grpc++ grpc++_alts grpc++_error_details
-               grpc++_reflection grpc++_unsecure grpc_plugin_support grpcpp_channelz upb
-               grpc_cpp_plugin grpc_php_plugin grpc_python_plugin grpc_ruby_plugin)
-  if(TARGET gRPC::${target})
-    set_target_properties(gRPC::${target} PROPERTIES IMPORTED_GLOBAL TRUE)
-  endif()
-endforeach()
-foreach(target protobuf::libprotobuf protobuf::protoc)
-  if(TARGET ${target})
-    set_target_properties(${target} PROPERTIES IMPORTED_GLOBAL TRUE)
-  endif()
-endforeach()
-
 set(MSPDDP_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${MSPDDP_PROTO_OUT})
 

@@ -1,6 +1,4 @@
 # mspddp_service: the thin gRPC adapter over mspddp_core; mspddp-server: its binary.
-find_package(gRPC CONFIG REQUIRED)
-find_package(spdlog REQUIRED)
 
 add_library(mspddp_service
   connection_ages.cc

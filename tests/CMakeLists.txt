@@ -1,4 +1,3 @@
-find_package(GTest REQUIRED)
 include(GoogleTest)
 # Each area's tests live in their own folder; areas are added as they appear.
 set(areas core peer)

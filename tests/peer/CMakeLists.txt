@@ -1,11 +1,6 @@
 # Ipopt peer tests: its derivatives, and its optimum against core's solver on the same problems.
-# bench/ defines mspddp_ipopt_peer when pkg-config finds Ipopt; the same check is made here
-# because tests/ is configured before bench/.
-find_package(PkgConfig)
-if(PkgConfig_FOUND)
-  pkg_check_modules(PEER_IPOPT QUIET ipopt)
-endif()
-if(NOT PEER_IPOPT_FOUND OR NOT MSPDDP_BUILD_BENCH)
+# bench/ (configured before tests/) defines mspddp_ipopt_peer when pkg-config finds Ipopt.
+if(NOT TARGET mspddp_ipopt_peer)
   message(STATUS "tests/peer: not built (needs Ipopt and MSPDDP_BUILD_BENCH)")
   return()
 endif()
