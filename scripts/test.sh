@@ -43,7 +43,7 @@ if want normal; then
 fi
 
 # Sanitized builds: RelWithDebInfo, clang-14. Tests divide the steps of their deliberately slow
-# solves by kSanitizerSlowdown (tests/server/server_test_util.h), so they last as long as in the
+# solves by kSanitizerSlowdown (tests/support/server_util.h), so they last as long as in the
 # normal build.
 sanitized_build() {  # dir, sanitizer, targets...
   local dir=$1 sanitizer=$2

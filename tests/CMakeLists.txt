@@ -1,7 +1,9 @@
 include(GoogleTest)
-# Each area's tests live in their own folder; areas are added as they appear.
+# Each area's tests live in their own folder; areas are added as they appear. support/ holds the
+# helpers that several areas' tests link (it needs the service).
 set(areas core peer)
 if(MSPDDP_BUILD_SERVICE)
+  list(PREPEND areas support)
   list(APPEND areas server client deploy reliability)
 endif()
 foreach(area ${areas})

@@ -1,8 +1,9 @@
 # Client tests: run the built mspddp-client binary against the embedded service, an in-test
 # PlannerServer on a loopback port, and the mspddp-server program.
-add_executable(client_cli_test client_cli_test.cc client_test_util.cc)
+add_executable(client_cli_test client_cli_test.cc)
 target_include_directories(client_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(client_cli_test PRIVATE mspddp_service mspddp_proto absl::strings GTest::gtest_main)
+target_link_libraries(client_cli_test PRIVATE mspddp_test_process mspddp_service mspddp_proto
+                      absl::strings GTest::gtest_main)
 target_compile_definitions(client_cli_test PRIVATE
   MSPDDP_CLIENT_BIN="$<TARGET_FILE:mspddp-client>"
   MSPDDP_SERVER_BIN="$<TARGET_FILE:mspddp-server>"

@@ -13,7 +13,7 @@
 #include "gtest/gtest.h"
 #include "mspddp/planner/v1/planner.pb.h"
 #include "server/planner_server.h"
-#include "tests/client/client_test_util.h"
+#include "tests/support/process_util.h"
 
 namespace mspddp {
 namespace {

@@ -1,10 +1,9 @@
 # Reliability and security tests (issue 6): overload, cancel storms, stalled readers, SIGTERM on the
 # real binary, solver edge cases through the service, TLS/mTLS, request limits. Loopback only.
-add_library(reliability_util STATIC reliability_util.cc
-            ${PROJECT_SOURCE_DIR}/tests/client/client_test_util.cc)
+add_library(reliability_util STATIC reliability_util.cc)
 target_include_directories(reliability_util PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(reliability_util PUBLIC server_test_util mspddp_proto GTest::gtest
-                      absl::strings)
+target_link_libraries(reliability_util PUBLIC mspddp_test_server mspddp_test_process mspddp_proto
+                      GTest::gtest absl::strings)
 
 set(programs
   MSPDDP_SERVER_BIN="$<TARGET_FILE:mspddp-server>"

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "tests/reliability/reliability_util.h"
-#include "tests/server/server_test_util.h"
+#include "tests/support/server_util.h"
 
 namespace mspddp::reliability {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "server/worker_pool.h"
 #include "tests/reliability/reliability_util.h"
-#include "tests/server/server_test_util.h"
+#include "tests/support/server_util.h"
 
 namespace mspddp::reliability {
 namespace {

@@ -13,7 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
-#include "tests/server/server_test_util.h"
+#include "tests/support/server_util.h"
 
 namespace mspddp::reliability {
 namespace {

@@ -10,9 +10,9 @@
 #include <thread>
 #include <vector>
 
-#include "tests/client/client_test_util.h"
 #include "tests/reliability/reliability_util.h"
-#include "tests/server/server_test_util.h"
+#include "tests/support/process_util.h"
+#include "tests/support/server_util.h"
 
 namespace mspddp::reliability {
 namespace {

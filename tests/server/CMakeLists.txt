@@ -1,12 +1,8 @@
 # Server tests: end-to-end over a real loopback channel (127.0.0.1, port 0), plus a Python client.
-add_library(server_test_util STATIC server_test_util.cc)
-target_include_directories(server_test_util PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(server_test_util PUBLIC mspddp_service mspddp_proto gRPC::grpc++)
-
 foreach(test server_plan_test server_control_test server_validate_test
     server_connection_ages_test)
   add_executable(${test} ${test}.cc)
-  target_link_libraries(${test} PRIVATE server_test_util GTest::gtest_main)
+  target_link_libraries(${test} PRIVATE mspddp_test_server GTest::gtest_main)
   gtest_discover_tests(${test} TEST_PREFIX "server." DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300)
 endforeach()

@@ -6,7 +6,7 @@
 
 #include "core/mission.h"
 #include "core/solver.h"
-#include "tests/server/server_test_util.h"
+#include "tests/support/server_util.h"
 
 namespace mspddp::server::testing {
 namespace {

@@ -14,7 +14,7 @@
 #include "server/convert.h"
 #include "server/validate.h"
 #include "server/worker_pool.h"
-#include "tests/server/server_test_util.h"
+#include "tests/support/server_util.h"
 
 namespace mspddp::server::testing {
 namespace {

@@ -1,4 +1,4 @@
-#include "tests/client/client_test_util.h"
+#include "tests/support/process_util.h"
 
 #include <arpa/inet.h>
 #include <fcntl.h>

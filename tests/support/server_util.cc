@@ -1,4 +1,4 @@
-#include "tests/server/server_test_util.h"
+#include "tests/support/server_util.h"
 
 #include <algorithm>
 #include <thread>

@@ -1,6 +1,7 @@
-// Runs programs for the client tests: spawn with stdout/stderr captured to files, bounded wait.
-#ifndef MSPDDP_TESTS_CLIENT_CLIENT_TEST_UTIL_H_
-#define MSPDDP_TESTS_CLIENT_CLIENT_TEST_UTIL_H_
+#pragma once
+
+// Runs programs for the client and reliability tests: spawn with stdout/stderr captured to files,
+// bounded wait.
 
 #include <string>
 #include <vector>
@@ -30,5 +31,3 @@ std::string UniqueTempPath(const std::string& suffix);
 std::vector<std::string> Lines(const std::string& text);
 
 }  // namespace mspddp::testing_util
-
-#endif  // MSPDDP_TESTS_CLIENT_CLIENT_TEST_UTIL_H_
