@@ -1,7 +1,7 @@
 include(GoogleTest)
 # Each area's tests live in their own folder; areas are added as they appear. support/ holds the
-# helpers that several areas' tests link (it needs the service).
-set(areas core peer)
+# helpers that several areas' tests link (it needs the service), layering/ checks the includes.
+set(areas core peer layering)
 if(MSPDDP_BUILD_SERVICE)
   list(PREPEND areas support)
   list(APPEND areas server client deploy reliability)
