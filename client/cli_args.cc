@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -80,7 +81,7 @@ absl::StatusOr<ProgressMode> ParseProgressMode(const std::string& text) {
 // Splits "--name=value" / "--name value"; advances *i past a consumed value.
 absl::StatusOr<std::string> TakeValue(const std::vector<std::string>& args, size_t* i,
                                       const std::string& flag,
-                                      absl::optional<std::string> inline_v) {
+                                      std::optional<std::string> inline_v) {
   if (inline_v.has_value()) return *inline_v;
   if (*i + 1 >= args.size()) return absl::InvalidArgumentError(flag + ": missing value");
   return args[++*i];
@@ -88,7 +89,7 @@ absl::StatusOr<std::string> TakeValue(const std::vector<std::string>& args, size
 
 absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs* out) {
   std::string flag = args[*i];
-  absl::optional<std::string> inline_value;
+  std::optional<std::string> inline_value;
   if (const size_t eq = flag.find('='); eq != std::string::npos) {
     inline_value = flag.substr(eq + 1);
     flag = flag.substr(0, eq);

@@ -1,15 +1,15 @@
+#pragma once
+
 // Command-line parsing for mspddp-client (hand-written: subcommands, --name value and --name=value,
 // and one override flag per SolverOptions field derived from the proto, so new fields get a flag).
-#ifndef MSPDDP_CLIENT_CLI_ARGS_H_
-#define MSPDDP_CLIENT_CLI_ARGS_H_
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "absl/types/optional.h"
 #include "client/tls.h"
 #include "mspddp/planner/v1/planner.pb.h"
 
@@ -25,13 +25,13 @@ struct CliArgs {
   std::string output_path;
   std::string csv_path;
   std::string svg_path;
-  absl::optional<double> deadline_s;
+  std::optional<double> deadline_s;
   bool compare_paper = false;
   ProgressMode progress = ProgressMode::kAuto;
-  absl::optional<std::string> algorithm;  // mspddp | msddp
-  absl::optional<uint32_t> progress_every;
-  absl::optional<uint32_t> trajectory_stride;  // PlanRequest.trajectory_stride
-  absl::optional<std::string> request_id;
+  std::optional<std::string> algorithm;  // mspddp | msddp
+  std::optional<uint32_t> progress_every;
+  std::optional<uint32_t> trajectory_stride;  // PlanRequest.trajectory_stride
+  std::optional<std::string> request_id;
   std::string health_service;
   ClientTls tls;  // --tls-ca, --tls-cert, --tls-key, --tls-server-name
   // SolverOptions field name -> text value, applied by ApplyOverrides.
@@ -47,5 +47,3 @@ absl::Status ApplyOverrides(const CliArgs& args, planner::v1::PlanRequest* reque
 std::string UsageText();
 
 }  // namespace mspddp::client
-
-#endif  // MSPDDP_CLIENT_CLI_ARGS_H_

@@ -1,7 +1,7 @@
+#pragma once
+
 // Reading missions and writing what the client shows or saves: progress lines, the result as
 // protobuf JSON, the trajectory as CSV, a summary, and the comparison with the paper's Table 4.
-#ifndef MSPDDP_CLIENT_OUTPUT_H_
-#define MSPDDP_CLIENT_OUTPUT_H_
 
 #include <string>
 #include <vector>
@@ -38,5 +38,3 @@ struct LabeledResult {
 std::string PaperComparison(const std::vector<LabeledResult>& runs);
 
 }  // namespace mspddp::client
-
-#endif  // MSPDDP_CLIENT_OUTPUT_H_

@@ -1,6 +1,7 @@
 #include "client/rpc.h"
 
 #include <chrono>
+#include <optional>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -95,7 +96,7 @@ std::string DescribeRpcError(const grpc::Status& status) {
 }
 
 absl::StatusOr<PlanRun> RunPlan(const std::shared_ptr<grpc::Channel>& channel,
-                                const PlanRequest& request, absl::optional<double> deadline_s,
+                                const PlanRequest& request, std::optional<double> deadline_s,
                                 const ProgressCallback& on_progress) {
   auto stub = TrajectoryPlanner::NewStub(channel);
   grpc::ClientContext context;

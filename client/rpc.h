@@ -1,17 +1,17 @@
+#pragma once
+
 // The client's gRPC calls: PlanTrajectory (streamed), GetServerInfo and grpc.health.v1 Check, with
 // failures turned into one readable line (field violations from the google.rpc.BadRequest detail).
-#ifndef MSPDDP_CLIENT_RPC_H_
-#define MSPDDP_CLIENT_RPC_H_
 
 #include <grpcpp/grpcpp.h>
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "absl/types/optional.h"
 #include "client/tls.h"
 #include "mspddp/planner/v1/planner.pb.h"
 
@@ -34,7 +34,7 @@ using ProgressCallback = std::function<void(const planner::v1::Progress&)>;
 // Streams one plan. An RPC failure is returned with the gRPC code and a one-line message.
 absl::StatusOr<PlanRun> RunPlan(const std::shared_ptr<grpc::Channel>& channel,
                                 const planner::v1::PlanRequest& request,
-                                absl::optional<double> deadline_s,
+                                std::optional<double> deadline_s,
                                 const ProgressCallback& on_progress);
 
 absl::StatusOr<planner::v1::ServerInfo> FetchServerInfo(
@@ -48,5 +48,3 @@ absl::StatusOr<std::string> CheckHealth(const std::shared_ptr<grpc::Channel>& ch
 std::string DescribeRpcError(const grpc::Status& status);
 
 }  // namespace mspddp::client
-
-#endif  // MSPDDP_CLIENT_RPC_H_

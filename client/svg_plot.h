@@ -1,7 +1,7 @@
+#pragma once
+
 // A hand-written SVG plot in the style of the paper's Fig. 2/3: (a) the path with waypoints and
 // headings, (b) heading over time, (c) each segment's duration over the iterations.
-#ifndef MSPDDP_CLIENT_SVG_PLOT_H_
-#define MSPDDP_CLIENT_SVG_PLOT_H_
 
 #include <string>
 #include <vector>
@@ -20,5 +20,3 @@ std::string RenderSvg(const planner::v1::PlanRequest& request,
                       const std::vector<PlotSeries>& series);
 
 }  // namespace mspddp::client
-
-#endif  // MSPDDP_CLIENT_SVG_PLOT_H_

@@ -1,7 +1,7 @@
+#pragma once
+
 // Channel credentials for mspddp-client: plaintext, or TLS checked against a CA (the system's
 // roots when none is given), optionally with a client certificate for servers that require one.
-#ifndef MSPDDP_CLIENT_TLS_H_
-#define MSPDDP_CLIENT_TLS_H_
 
 #include <grpcpp/grpcpp.h>
 
@@ -29,5 +29,3 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials
 void ApplyTlsChannelArgs(const ClientTls& tls, grpc::ChannelArguments* args);
 
 }  // namespace mspddp::client
-
-#endif  // MSPDDP_CLIENT_TLS_H_
