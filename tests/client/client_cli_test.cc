@@ -321,8 +321,8 @@ TEST_F(ClientCliTest, EmbeddedResultLargerThanFourMebibytesIsReceived) {
 }
 
 TEST_F(ClientCliTest, ShortDeadlineIsReported) {
-  // 300 000 steps take far longer than 50 ms (scenario 2 itself now solves in 0.4 ms, too close
-  // to any deadline short enough to test).
+  // 300 000 steps take far longer than 50 ms (scenario 2 itself solves too fast for any
+  // deadline short enough to test).
   const ProcessResult r =
       Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
               "--steps-per-segment=100000", "--deadline", "0.05"});

@@ -232,8 +232,8 @@ TEST(SolverTest, ContinuousModeConvergesOnAZigzagSurvey) {
 }
 
 // The default start flies each segment along its biarc for the biarc's flight time: on scenario 2
-// it reaches the optimum found from the paper's start (zero controls, 18 s) in a third of the
-// iterations (measured 6 against 18 from a steady turn over 18 s).
+// it reaches the optimum found from the paper's start (zero controls, 18 s) in at most half the
+// iterations of a steady turn over 18 s.
 TEST(SolverTest, PathStartReachesTheSameOptimumInFewerIterations) {
   Solver<PlanarUav> solver;
   const Problem<PlanarUav> path = Scenario2(true);
@@ -292,8 +292,8 @@ Mission RandomMission(std::mt19937* rng) {
 }
 
 // The default start (biarc, then steady-turn retries where it misses) against the steady turn over
-// 18 s, on random missions. Measured on 900 such missions: 1.5 times costlier in 13, 1.5 times
-// cheaper in 256, in 35 % fewer iterations (core/solver_impl.h, Solve); here a seeded 60.
+// 18 s, on random missions: over many of them it is rarely costlier, far more often cheaper, in
+// fewer iterations (core/solver_impl.h, Solve); here a seeded 60.
 TEST(SolverTest, DefaultStartBeatsTheSteadyTurnOnRandomMissions) {
   std::mt19937 rng(11);
   Solver<PlanarUav> solver;

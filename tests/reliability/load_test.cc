@@ -63,8 +63,8 @@ TEST(LoadTest, TenTimesCapacityOverflowIsRefusedAtOnceAndAdmittedCallsGetResults
   auto server = Server(kWorkers, kQueue);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // 300 iterations of 30 000 steps (0.4 s here): no admitted call ends while the overflow is
-  // sent, which takes milliseconds.
+  // 300 iterations of 30 000 steps, far longer than sending the overflow takes: no admitted call
+  // ends meanwhile.
   const pb::PlanRequest admitted_request = FarWaypointRequest(/*steps=*/10000, /*max_iter=*/300);
   WarmUp(stub.get(), kWorkers, FarWaypointRequest(10000, 2));
   const int64_t rss_before = ResidentBytes();
@@ -156,8 +156,8 @@ TEST(LoadTest, ThousandCallsCancelledMidSolveLeaveEveryWorkerIdle) {
   auto server = Server(kWorkers, 64);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // Small (three segments of 300 steps) but hundreds of iterations (about 80 ms here): the
-  // cancel, sent after the first progress event, lands mid-solve.
+  // Small (three segments of 300 steps) but hundreds of iterations: the cancel, sent after the
+  // first progress event, lands mid-solve.
   const pb::PlanRequest request = FarWaypointRequest(/*steps=*/300);
   WarmUp(stub.get(), kWorkers, FarWaypointRequest(300, 5));
   const int64_t rss_before = ResidentBytes();

@@ -33,8 +33,8 @@ bool WaitRunning(pb::TrajectoryPlanner::Stub* stub, uint32_t running, int tries 
 bool AllFinite(const google::protobuf::Message& message, std::string* bad_field);
 
 // Scenario 2 with its second waypoint 1.4e6 m away, out of reach (1 m/s, at most 38 s per
-// segment): the solve takes hundreds of iterations (measured: about 700-1100, the more steps the
-// fewer) and runs to max_iterations when that is lower. Long-running but bounded. Steps are
+// segment): the solve takes hundreds of iterations (the more steps the fewer) and runs to
+// max_iterations when that is lower. Long-running but bounded. Steps are
 // server::testing::ScaledSteps(steps_per_segment).
 pb::PlanRequest FarWaypointRequest(uint32_t steps_per_segment, uint32_t max_iterations = 100000);
 

@@ -46,7 +46,7 @@ TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
   ASSERT_GT(port, 0);
   const std::string log = testing_util::UniqueTempPath(".log");
   // Three workers and one queue slot: two calls that need far longer than the grace, one that
-  // converges well within it (tens of ms here), and a fourth long one queued behind them.
+  // converges well within it, and a fourth long one queued behind them.
   const int pid = testing_util::SpawnBackground(
       {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:" + std::to_string(port), "--workers=3",
        "--max-queue=1", "--grace=1"},
@@ -56,8 +56,8 @@ TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(port));
   ASSERT_TRUE(WaitReachable(stub.get())) << testing_util::ReadFile(log);
 
-  // Some 300 iterations of 270 000 steps: 3.5 s here (1.3 s at 90 000 steps, too near the grace
-  // once the solver got faster), past the grace of 1 s.
+  // Some 300 iterations of 270 000 steps (three segments of 90 000), far past the grace of 1 s
+  // (a third of the steps came too near it once the solver got faster).
   const pb::PlanRequest long_solve = FarWaypointRequest(/*steps=*/90000);
   pb::PlanRequest converging = server::testing::Scenario2Request();
   converging.set_progress_every(1);
@@ -121,8 +121,8 @@ TEST(SigtermTest, CallsInFlightEndWithResultOrCancelledAndTheServerExitsZero) {
 
 // A client that keeps its connection open but makes no call does not hold a SIGTERM up: once
 // every call has ended, the server closes the idle connections rather than waiting for their
-// clients to answer its GOAWAY. This one never does; gRPC gives up on it after 20 s (measured
-// without the close), against 0.3 s with it, well within the 10 s allowed.
+// clients to answer its GOAWAY. This one never does; without the close gRPC would wait for it
+// until its own timeout, past the 10 s allowed.
 TEST(SigtermTest, IdleConnectionsDoNotHoldTheDrainUp) {
   const int port = testing_util::FreeLoopbackPort();
   ASSERT_GT(port, 0);

@@ -159,12 +159,12 @@ TEST(ControlTest, HealthIsServingThenNotServingOnShutdown) {
   EXPECT_FALSE(after.status.ok());
 }
 
-// Two calls still solving when Shutdown starts (20 of the 26 iterations they need from 18 s,
-// about 20 ms each), read by `read`, which fills outcomes[0] and [1]: Shutdown waits for both,
-// and both end OK with their result. The results are large (18 MB): once the last call is done
-// gRPC closes the connections, and before calls held their status back for the drain's linger, a
-// client that had not read everything by then lost it ("Connection reset by peer", in 2 of 10
-// full ctest runs on a loaded machine).
+// Two calls still solving when Shutdown starts (stopped at 20 iterations, before they converge
+// from 18 s), read by `read`, which fills outcomes[0] and [1]: Shutdown waits for both, and both
+// end OK with their result. The results are large (18 MB): once the last call is done gRPC
+// closes the connections, and before calls held their status back for the drain's linger, a
+// client that had not read everything by then lost it ("Connection reset by peer", now and then
+// in full ctest runs on a loaded machine).
 void ExpectTheDrainToDeliverTwoLargeResults(
     const std::function<void(StreamingCall&, StreamingCall&, CallOutcome*)>& read) {
   ServerConfig config;
@@ -236,7 +236,7 @@ TEST(ControlTest, AgedConnectionLetsItsCallFinishAndClientsReconnect) {
   auto server = AgingServer(/*max_age_s=*/0.1);  // far shorter than the call below
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  const CallOutcome slow = Plan(stub.get(), SlowRequest(20, 50000, 5));  // about 0.4 s
+  const CallOutcome slow = Plan(stub.get(), SlowRequest(20, 50000, 5));  // many times max_age
   ASSERT_TRUE(slow.status.ok()) << slow.status.error_message();
   ASSERT_NE(slow.result(), nullptr);
   EXPECT_EQ(slow.result()->status(), pb::PLAN_STATUS_MAX_ITERATIONS);

@@ -26,10 +26,10 @@ std::shared_ptr<grpc::Channel> LoopbackChannel(int port);
 // The paper's scenario 2 (REPRODUCTION.md), written the way a client would.
 pb::PlanRequest Scenario2Request();
 
-// ASan slows the solver 10-20x (TSan much less: MSPDDP_SANITIZED is set to the factor by the
-// top CMakeLists.txt). Tests that size a solve to keep a worker busy divide its steps by this, so
-// that a sanitized solve lasts about as long as a plain one while each iteration (hence the
-// reaction to a cancel or a deadline) stays short.
+// ASan slows the solver many times over (TSan much less: MSPDDP_SANITIZED is set to the factor
+// by the top CMakeLists.txt). Tests that size a solve to keep a worker busy divide its steps by
+// this, so that a sanitized solve lasts about as long as a plain one while each iteration (hence
+// the reaction to a cancel or a deadline) stays short.
 #ifdef MSPDDP_SANITIZED
 inline constexpr uint32_t kSanitizerSlowdown = MSPDDP_SANITIZED;
 #else
@@ -38,8 +38,8 @@ inline constexpr uint32_t kSanitizerSlowdown = 1;
 uint32_t ScaledSteps(uint32_t steps_per_segment);  // divided by kSanitizerSlowdown, at least 1
 
 // Scenario 2 made slow but bounded: more waypoints and many steps per segment (by default 13
-// segments of 50000 steps, ScaledSteps: about 0.2 s per iteration here, some 30 iterations to
-// converge).
+// segments of 50000 steps, ScaledSteps: each iteration long enough for a test to act between
+// them, and tens of iterations to converge).
 pb::PlanRequest SlowRequest(uint32_t max_iterations = 1000, uint32_t steps_per_segment = 50000,
                             int extra_waypoints = 10);
 
