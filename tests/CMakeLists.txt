@@ -1,8 +1,9 @@
-find_package(GTest REQUIRED)
 include(GoogleTest)
-# Each area's tests live in their own folder; areas are added as they appear.
-set(areas core peer)
+# Each area's tests live in their own folder; areas are added as they appear. support/ holds the
+# helpers that several areas' tests link (it needs the service), layering/ checks the includes.
+set(areas core peer layering)
 if(MSPDDP_BUILD_SERVICE)
+  list(PREPEND areas support)
   list(APPEND areas server client deploy reliability)
 endif()
 foreach(area ${areas})

@@ -13,7 +13,7 @@
 #include "gtest/gtest.h"
 #include "mspddp/planner/v1/planner.pb.h"
 #include "server/planner_server.h"
-#include "tests/client/client_test_util.h"
+#include "tests/support/process_util.h"
 
 namespace mspddp {
 namespace {
@@ -321,8 +321,8 @@ TEST_F(ClientCliTest, EmbeddedResultLargerThanFourMebibytesIsReceived) {
 }
 
 TEST_F(ClientCliTest, ShortDeadlineIsReported) {
-  // 300 000 steps take far longer than 50 ms (scenario 2 itself now solves in 0.4 ms, too close
-  // to any deadline short enough to test).
+  // 300 000 steps take far longer than 50 ms (scenario 2 itself solves too fast for any
+  // deadline short enough to test).
   const ProcessResult r =
       Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
               "--steps-per-segment=100000", "--deadline", "0.05"});
