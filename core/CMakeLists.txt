@@ -1,5 +1,6 @@
 add_library(mspddp_core
   mission.cc
+  validation.cc
   solver.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -16,9 +16,9 @@ struct Pose2D {
   double heading_deg = 0.0;
 };
 
-// Magnitudes beyond any mission, refused by BuildProblem (and by the service's validation, which
-// names the field): finite is not enough, since e.g. a speed of 1e284 m/s or coordinates of
-// 1e221 m overflow the cost to infinity (both found by fuzzing).
+// Magnitudes beyond any mission, refused by MissionViolations (core/validation.h): finite is not
+// enough, since e.g. a speed of 1e284 m/s or coordinates of 1e221 m overflow the cost to infinity
+// (both found by fuzzing).
 inline constexpr double kMaxCoordinate_m = 1e8;  // 2.5 times round the Earth
 inline constexpr double kMaxHeading_deg = 1e6;
 inline constexpr double kMinSpeed_m_s = 1e-3;  // a turn rate is a_y / V: slower ones overflow
@@ -53,7 +53,12 @@ struct Mission {
   bool hard_waypoints = false;
 };
 
-// InvalidArgument naming the field (e.g. "waypoints[2].x_m") when a number is out of range.
+// The initial duration every segment starts from when one applies to all: the given one, or for
+// MSDDP the paper's fixed kPaperSegmentDuration_s. Unset: each segment's own (its biarc's).
+std::optional<double> InitialSegmentDuration(const Mission& mission);
+
+// InvalidArgument listing MissionViolations (core/validation.h), each named by its field (e.g.
+// "waypoints[2].x_m"), when the mission breaks a rule.
 absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission);
 
 // Builds and solves the mission on `solver`: InvalidArgument as BuildProblem, else the result.
