@@ -10,58 +10,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/validation.h"
 
 namespace mspddp::peer {
 namespace {
 
 using State = PlanarUav::State;
-
-bool IsFinite(const State& v) { return v.allFinite(); }
-
-absl::Status CheckSegment(const Segment<PlanarUav>& segment, int index) {
-  const std::string field = absl::StrCat("segments[", index, "]");
-  if (segment.steps < 1) return absl::InvalidArgumentError(absl::StrCat(field, ".steps < 1"));
-  if (!IsFinite(segment.target)) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".target is not finite"));
-  }
-  if (!IsFinite(segment.endpoint_weight) || (segment.endpoint_weight.array() < 0).any()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".endpoint_weight must be >= 0"));
-  }
-  if (!(segment.initial_duration_s > 0) || !std::isfinite(segment.initial_duration_s)) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".initial_duration_s must be > 0"));
-  }
-  if (segment.duration_free &&
-      !(segment.min_duration_s > 0 && segment.min_duration_s <= segment.initial_duration_s &&
-        segment.initial_duration_s <= segment.max_duration_s)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        field, ".min_duration_s <= initial_duration_s <= max_duration_s does not hold"));
-  }
-  return absl::OkStatus();
-}
-
-absl::Status CheckProblem(const Problem<PlanarUav>& problem) {
-  if (!(problem.model.speed_m_s > 0) || !std::isfinite(problem.model.speed_m_s)) {
-    return absl::InvalidArgumentError("model.speed_m_s must be > 0");
-  }
-  if (problem.segments.empty()) return absl::InvalidArgumentError("segments is empty");
-  if (!IsFinite(problem.start)) return absl::InvalidArgumentError("start is not finite");
-  if (!(problem.control_min[0] <= problem.control_max[0])) {
-    return absl::InvalidArgumentError("control_min must be <= control_max");
-  }
-  if (!(problem.control_weight[0] >= 0) || !(problem.state_weight.array() >= 0).all()) {
-    return absl::InvalidArgumentError("control_weight and state_weight must be >= 0");
-  }
-  for (int j = 0; j < static_cast<int>(problem.segments.size()); ++j) {
-    if (absl::Status status = CheckSegment(problem.segments[j], j); !status.ok()) return status;
-  }
-  if (!problem.initial_controls.empty() &&
-      static_cast<int>(problem.initial_controls.size()) != problem.TotalSteps()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("initial_controls has ", problem.initial_controls.size(),
-                     " entries, expected 0 or ", problem.TotalSteps()));
-  }
-  return absl::OkStatus();
-}
 
 // Ipopt treats |bound| >= 1e19 as absent.
 double IpoptBound(double value) { return std::clamp(value, -1e19, 1e19); }
@@ -89,7 +43,10 @@ PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem
 
 absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
     const Problem<PlanarUav>& problem) {
-  if (absl::Status status = CheckProblem(problem); !status.ok()) return status;
+  // The core's rules: the peer refuses exactly what they refuse.
+  if (absl::Status status = ViolationsStatus("problem", ProblemViolations(problem)); !status.ok()) {
+    return status;
+  }
   return PlanarUavTranscription(problem);
 }
 

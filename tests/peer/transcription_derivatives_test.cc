@@ -12,6 +12,9 @@
 
 #include "bench/ipopt_peer.h"
 #include "core/angles.h"
+#include "core/mission.h"
+#include "core/solver.h"
+#include "core/validation.h"
 
 namespace mspddp::peer {
 namespace {
@@ -254,6 +257,34 @@ TEST(PeerTranscription, RejectsBadProblemsNamingTheField) {
     EXPECT_NE(nlp.status().message().find(c.field), std::string::npos) << nlp.status();
     EXPECT_FALSE(SolveWithIpopt(problem, IpoptPeerOptions()).ok()) << c.field;
   }
+}
+
+// The peer's rules are the core's (core/validation.h): what the core's solver refuses, the peer
+// refuses too (it used to accept a control weight of 0 and any positive speed), all at once.
+TEST(PeerTranscription, RefusesWhatTheCoreRefuses) {
+  Problem<PlanarUav> problem = SmallProblem();
+  problem.control_weight << 0.0;
+  auto nlp = PlanarUavTranscription::Create(problem);
+  ASSERT_FALSE(nlp.ok());
+  EXPECT_EQ(nlp.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(nlp.status().message().find("control_weight"), std::string::npos) << nlp.status();
+  EXPECT_EQ(nlp.status(), ViolationsStatus("problem", ProblemViolations(problem)));
+  Solver<PlanarUav> solver;
+  EXPECT_EQ(solver.Solve(problem, SolveOptions()).status().code(),
+            absl::StatusCode::kInvalidArgument);
+
+  problem = SmallProblem();
+  problem.model.speed_m_s = kMinSpeed_m_s / 10;  // the turn rate a_y / V would overflow
+  EXPECT_NE(PlanarUavTranscription::Create(problem).status().message().find("model.speed_m_s"),
+            std::string::npos);
+
+  problem = SmallProblem();
+  problem.control_weight << 0.0;
+  problem.segments[1].steps = 0;
+  const absl::Status both = PlanarUavTranscription::Create(problem).status();
+  EXPECT_NE(both.message().find("control_weight"), std::string::npos) << both;
+  EXPECT_NE(both.message().find("segments[1].steps"), std::string::npos) << both;
+  EXPECT_TRUE(PlanarUavTranscription::Create(SmallProblem()).ok());
 }
 
 TEST(PeerTranscription, RejectsBadOptions) {
