@@ -1,7 +1,11 @@
 #include "server/convert.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "core/angles.h"
 
 namespace mspddp::server {
@@ -9,15 +13,20 @@ namespace {
 
 Pose2D ToPose(const pb::Pose2D& pose) { return {pose.x_m(), pose.y_m(), pose.heading_deg()}; }
 
+// "Unset (or zero) fields mean the paper's values": a zero is never taken literally.
 void ApplyVehicle(const pb::Vehicle& vehicle, Mission* mission) {
-  mission->speed_m_s = vehicle.speed_m_s();
-  mission->max_lateral_accel_deg_s2 = vehicle.max_lateral_accel_deg_s2();
+  if (vehicle.speed_m_s() != 0) mission->speed_m_s = vehicle.speed_m_s();
+  if (vehicle.max_lateral_accel_deg_s2() != 0) {
+    mission->max_lateral_accel_deg_s2 = vehicle.max_lateral_accel_deg_s2();
+  }
 }
 
 void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
   mission->free_durations = options.algorithm() != pb::ALGORITHM_MSDDP;
   if (options.has_steps_per_segment()) {
-    mission->steps_per_segment = static_cast<int>(options.steps_per_segment());
+    // Beyond INT_MAX it is over any server's limit anyway; the cast must not make it negative.
+    mission->steps_per_segment = static_cast<int>(
+        std::min<uint32_t>(options.steps_per_segment(), std::numeric_limits<int>::max()));
   }
   if (options.has_initial_segment_duration_s()) {
     mission->initial_segment_duration_s = options.initial_segment_duration_s();
@@ -46,6 +55,22 @@ Mission ToMission(const pb::PlanRequest& request) {
   if (request.has_vehicle()) ApplyVehicle(request.vehicle(), &mission);
   ApplyOptions(request.options(), &mission);
   return mission;
+}
+
+std::string ToRequestField(const std::string& mission_field) {
+  if (absl::StartsWith(mission_field, "waypoints[")) {
+    const size_t dot = mission_field.find("].");
+    if (dot == std::string::npos) return mission_field;
+    return absl::StrCat(mission_field.substr(0, dot + 2), "pose.", mission_field.substr(dot + 2));
+  }
+  // The Mission's vehicle and solver fields carry the names of Vehicle's and SolverOptions'.
+  if (pb::Vehicle::descriptor()->FindFieldByName(mission_field) != nullptr) {
+    return "vehicle." + mission_field;
+  }
+  if (pb::SolverOptions::descriptor()->FindFieldByName(mission_field) != nullptr) {
+    return "options." + mission_field;
+  }
+  return mission_field;  // start.*, goal.*
 }
 
 SolveOptions ToSolveOptions(const pb::SolverOptions& options) {

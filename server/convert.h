@@ -2,6 +2,8 @@
 
 // The one place where the wire types (mspddp.planner.v1) meet the core's types. No solver logic.
 
+#include <string>
+
 #include "absl/status/status.h"
 #include "core/mission.h"
 #include "core/planar_uav.h"
@@ -13,8 +15,14 @@ namespace mspddp::server {
 
 namespace pb = ::mspddp::planner::v1;
 
-// A request already accepted by ValidateRequest; unset vehicle and options give the paper's values.
+// Unset fields (and the Vehicle's zero ones, proto3 cannot tell them apart) keep Mission{}'s
+// defaults, as the proto says. Any request converts; MissionViolations judges the result.
 Mission ToMission(const pb::PlanRequest& request);
+
+// The request's path of a field that MissionViolations names in the Mission:
+// "waypoints[2].x_m" -> "waypoints[2].pose.x_m", "speed_m_s" -> "vehicle.speed_m_s",
+// "min_segment_duration_s" -> "options.min_segment_duration_s"; start and goal paths stay.
+std::string ToRequestField(const std::string& mission_field);
 
 // Only the stopping rule comes from the request; callbacks, cancel and deadline are the caller's.
 SolveOptions ToSolveOptions(const pb::SolverOptions& options);

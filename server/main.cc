@@ -15,31 +15,46 @@
 #include "server/planner_server.h"
 #include "spdlog/spdlog.h"
 
-ABSL_FLAG(std::string, listen, "0.0.0.0:50051", "address to listen on (host:port; port 0 = any)");
-ABSL_FLAG(int, workers, 0, "solver threads; 0 = number of cores");
-ABSL_FLAG(int, max_queue, 64, "calls waiting for a worker before RESOURCE_EXHAUSTED");
-ABSL_FLAG(int, max_waypoints, 1000, "largest number of waypoints accepted");
-ABSL_FLAG(int, max_steps, 100000, "largest steps_per_segment accepted");
-ABSL_FLAG(int, max_total_steps, 2000000,
+namespace {
+
+// The flags' defaults are ServerConfig's.
+const mspddp::server::ServerConfig& Defaults() {
+  static const mspddp::server::ServerConfig defaults;
+  return defaults;
+}
+
+}  // namespace
+
+ABSL_FLAG(std::string, listen, Defaults().listen_address,
+          "address to listen on (host:port; port 0 = any)");
+ABSL_FLAG(int, workers, Defaults().workers, "solver threads; 0 = number of cores");
+ABSL_FLAG(int, max_queue, Defaults().max_queue,
+          "calls waiting for a worker before RESOURCE_EXHAUSTED");
+ABSL_FLAG(int, max_waypoints, Defaults().limits.max_waypoints,
+          "largest number of waypoints accepted");
+ABSL_FLAG(int, max_steps, Defaults().limits.max_steps_per_segment,
+          "largest steps_per_segment accepted");
+ABSL_FLAG(int, max_total_steps, Defaults().limits.max_total_steps,
           "largest steps_per_segment x segments accepted (bounds one solve's memory)");
-ABSL_FLAG(int, max_request_bytes, 1 << 20,
+ABSL_FLAG(int, max_request_bytes, Defaults().max_request_bytes,
           "largest request message accepted; larger ones end RESOURCE_EXHAUSTED unread");
 ABSL_FLAG(std::string, tls_cert, "", "PEM server certificate chain; enables TLS (with --tls-key)");
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 ABSL_FLAG(std::string, tls_client_ca, "",
           "PEM CA for client certificates: mutual TLS, clients without a valid one are refused");
-ABSL_FLAG(double, grace, 10.0, "seconds in-flight calls get to finish on shutdown");
-ABSL_FLAG(double, drain_linger, 1.0,
+ABSL_FLAG(double, grace, Defaults().grace_s, "seconds in-flight calls get to finish on shutdown");
+ABSL_FLAG(double, drain_linger, Defaults().drain_linger_s,
           "seconds a call finishing during the drain, or on a connection past 90% of "
           "--max_connection_age, holds its status back after its result, so that the client "
           "reads it before the connection closes (within --grace; 0 to 60)");
-ABSL_FLAG(int, progress_every, 1, "default progress interval in iterations");
+ABSL_FLAG(int, progress_every, Defaults().default_progress_every,
+          "default progress interval in iterations");
 ABSL_FLAG(std::string, instance_id, "", "instance id reported by GetServerInfo; empty = generated");
 ABSL_FLAG(std::string, log_level, "info",
           "trace, debug, info (a line per call), warn, error, critical or off");
-ABSL_FLAG(double, max_connection_age, 0,
+ABSL_FLAG(double, max_connection_age, Defaults().max_connection_age_s,
           "seconds after which a client connection is closed (clients re-resolve); 0 = never");
-ABSL_FLAG(double, max_connection_age_grace, 600,
+ABSL_FLAG(double, max_connection_age_grace, Defaults().max_connection_age_grace_s,
           "seconds calls in flight on an aged connection get to finish");
 
 namespace {
@@ -83,9 +98,9 @@ int main(int argc, char** argv) {
   config.listen_address = absl::GetFlag(FLAGS_listen);
   config.workers = absl::GetFlag(FLAGS_workers);
   config.max_queue = absl::GetFlag(FLAGS_max_queue);
-  config.max_waypoints = absl::GetFlag(FLAGS_max_waypoints);
-  config.max_steps = absl::GetFlag(FLAGS_max_steps);
-  config.max_total_steps = absl::GetFlag(FLAGS_max_total_steps);
+  config.limits.max_waypoints = absl::GetFlag(FLAGS_max_waypoints);
+  config.limits.max_steps_per_segment = absl::GetFlag(FLAGS_max_steps);
+  config.limits.max_total_steps = absl::GetFlag(FLAGS_max_total_steps);
   config.max_request_bytes = absl::GetFlag(FLAGS_max_request_bytes);
   config.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
   config.tls_key_file = absl::GetFlag(FLAGS_tls_key);

@@ -36,9 +36,7 @@ std::string GeneratedInstanceId() {
 absl::Status CheckConfig(const ServerConfig& c) {
   if (c.workers < 0) return absl::InvalidArgumentError("workers must be >= 0");
   if (c.max_queue < 0) return absl::InvalidArgumentError("max_queue must be >= 0");
-  if (c.max_waypoints < 0) return absl::InvalidArgumentError("max_waypoints must be >= 0");
-  if (c.max_steps < 1) return absl::InvalidArgumentError("max_steps must be >= 1");
-  if (c.max_total_steps < 1) return absl::InvalidArgumentError("max_total_steps must be >= 1");
+  if (absl::Status limits = ValidateLimits(c.limits); !limits.ok()) return limits;
   // gRPC needs some room for the request's framing; 0 or less would refuse every call.
   if (c.max_request_bytes < 1024) {
     return absl::InvalidArgumentError("max_request_bytes must be >= 1024");
@@ -75,9 +73,7 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   self->pool_ = std::make_unique<WorkerPool>(workers, config.max_queue);
 
   ServiceOptions options;
-  options.limits.max_waypoints = config.max_waypoints;
-  options.limits.max_steps_per_segment = config.max_steps;
-  options.limits.max_total_steps = config.max_total_steps;
+  options.limits = config.limits;
   options.default_progress_every = config.default_progress_every;
   options.max_request_bytes = config.max_request_bytes;
   options.drain_linger = std::chrono::duration_cast<std::chrono::milliseconds>(

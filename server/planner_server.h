@@ -10,6 +10,7 @@
 #include "absl/status/statusor.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/server.h"
+#include "server/validate.h"
 
 namespace mspddp::server {
 
@@ -17,11 +18,10 @@ struct ServerConfig {
   std::string listen_address = "0.0.0.0:50051";  // "" = in-process only (no port)
   int workers = 0;                               // 0 = hardware_concurrency
   int max_queue = 64;
-  int max_waypoints = 1000;
-  int max_steps = 100000;  // per segment
-  // steps_per_segment x segments: bounds one solve's memory (about 0.3 KiB per step, measured:
-  // docs/security.md), whatever the split between waypoints and steps.
-  int max_total_steps = 2000000;
+  // What one request may ask (mspddp-server's --max_waypoints, --max_steps, --max_total_steps).
+  // max_total_steps, steps_per_segment x segments, bounds one solve's memory (docs/security.md)
+  // whatever the split between waypoints and steps.
+  RequestLimits limits;
   int max_request_bytes = 1 << 20;  // larger requests end RESOURCE_EXHAUSTED before parsing
   int default_progress_every = 1;
   double grace_s = 10;  // drain time on shutdown

@@ -26,7 +26,7 @@ std::unique_ptr<server::PlannerServer> Server(int max_request_bytes, int max_tot
   ServerConfig config;
   config.workers = 1;
   config.max_request_bytes = max_request_bytes;
-  config.max_total_steps = max_total_steps;
+  config.limits.max_total_steps = max_total_steps;
   return server::testing::StartLoopbackServer(config);
 }
 
@@ -126,11 +126,11 @@ TEST(LimitsTest, AbsurdCoordinatesAndHeadingsAreRefusedNamingTheField) {
 TEST(LimitsTest, BadLimitsInTheConfigAreRefused) {
   ServerConfig config;
   config.listen_address = "127.0.0.1:0";
-  config.max_total_steps = 0;
+  config.limits.max_total_steps = 0;
   absl::StatusOr<std::unique_ptr<server::PlannerServer>> s = server::PlannerServer::Start(config);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.status().message().find("max_total_steps"), std::string::npos) << s.status();
-  config.max_total_steps = 1000;
+  config.limits.max_total_steps = 1000;
   config.max_request_bytes = 10;
   s = server::PlannerServer::Start(config);
   ASSERT_FALSE(s.ok());

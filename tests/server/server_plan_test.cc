@@ -246,9 +246,9 @@ TEST(PlanServerTest, BadConfigIsRejected) {
   auto server = PlannerServer::Start(config);
   EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument);
   config.workers = 1;
-  config.max_steps = 0;
+  config.limits.max_steps_per_segment = 0;
   EXPECT_EQ(PlannerServer::Start(config).status().code(), absl::StatusCode::kInvalidArgument);
-  config.max_steps = 100;
+  config.limits.max_steps_per_segment = 100;
   for (double linger_s : {-1.0, 61.0, std::nan("")}) {
     config.drain_linger_s = linger_s;
     const absl::Status status = PlannerServer::Start(config).status();

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/mission.h"
+#include "core/validation.h"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "grpcpp/support/error_details.h"
@@ -48,9 +49,6 @@ const BadCase kBadCases[] = {
        r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30);
      },
      "vehicle.speed_m_s"},
-    {"zero_speed",
-     [](pb::PlanRequest* r) { r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30); },
-     "vehicle.speed_m_s"},
     // Found by fuzz_plan_request: 1.3e284 m/s is finite but overflows the cost.
     {"absurd_speed",
      [](pb::PlanRequest* r) {
@@ -82,7 +80,11 @@ const BadCase kBadCases[] = {
     {"absurd_max_duration",
      [](pb::PlanRequest* r) { r->mutable_options()->set_max_segment_duration_s(1e300); },
      "options.max_segment_duration_s"},
-    {"zero_lateral_accel", [](pb::PlanRequest* r) { r->mutable_vehicle()->set_speed_m_s(1); },
+    {"negative_lateral_accel",
+     [](pb::PlanRequest* r) {
+       r->mutable_vehicle()->set_speed_m_s(1);
+       r->mutable_vehicle()->set_max_lateral_accel_deg_s2(-30);
+     },
      "vehicle.max_lateral_accel_deg_s2"},
     {"nan_speed",
      [](pb::PlanRequest* r) {
@@ -115,6 +117,22 @@ const BadCase kBadCases[] = {
     {"min_above_default_max",
      [](pb::PlanRequest* r) { r->mutable_options()->set_min_segment_duration_s(40); },
      "options.min_segment_duration_s"},
+    // Wrong by itself, so named by itself: not "min_segment_duration_s exceeds max".
+    {"negative_max_duration",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_max_segment_duration_s(-2); },
+     "options.max_segment_duration_s"},
+    {"negative_max_duration_with_min",
+     [](pb::PlanRequest* r) {
+       r->mutable_options()->set_min_segment_duration_s(20);
+       r->mutable_options()->set_max_segment_duration_s(-2);
+     },
+     "options.max_segment_duration_s"},
+    {"negative_initial_duration",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_initial_segment_duration_s(-3); },
+     "options.initial_segment_duration_s"},
+    {"nan_control_weight",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_control_weight(kNaN); },
+     "options.control_weight"},
     {"zero_min_duration",
      [](pb::PlanRequest* r) { r->mutable_options()->set_min_segment_duration_s(0); },
      "options.min_segment_duration_s"},
@@ -201,6 +219,93 @@ TEST_P(BadRequestTest, GivesInvalidArgumentNamingTheField) {
 
 INSTANTIATE_TEST_SUITE_P(Table, BadRequestTest, ::testing::ValuesIn(kBadCases),
                          [](const auto& info) { return std::string(info.param.name); });
+
+// proto3 cannot tell a zero from an unset Vehicle field: both mean the default (1 m/s,
+// 30 deg/s^2), as the proto says, and plan exactly what the explicit defaults plan.
+TEST_F(BadRequestTest, UnsetOrZeroVehicleFieldsGetTheDefaults) {
+  ASSERT_NE(server_, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server_->port()));
+  const auto plan = [&](const pb::PlanRequest& request) {
+    const CallOutcome outcome = Plan(stub.get(), request, std::chrono::seconds(60));
+    EXPECT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+    EXPECT_NE(outcome.result(), nullptr);
+    return outcome.result() != nullptr ? *outcome.result() : pb::PlanResult();
+  };
+  const auto same = [](const pb::PlanResult& a, const pb::PlanResult& b) {
+    EXPECT_EQ(a.status(), pb::PLAN_STATUS_CONVERGED);
+    EXPECT_EQ(a.iterations(), b.iterations());
+    EXPECT_EQ(a.cost(), b.cost());
+    ASSERT_EQ(a.segments_size(), b.segments_size());
+    for (int j = 0; j < a.segments_size(); ++j) {
+      EXPECT_EQ(a.segments(j).duration_s(), b.segments(j).duration_s()) << j;
+    }
+  };
+  pb::PlanRequest speed_only = Scenario2Request();
+  speed_only.mutable_vehicle()->set_speed_m_s(2);  // no acceleration limit: the default
+  pb::PlanRequest explicit_limit = speed_only;
+  explicit_limit.mutable_vehicle()->set_max_lateral_accel_deg_s2(
+      Mission{}.max_lateral_accel_deg_s2);
+  same(plan(speed_only), plan(explicit_limit));
+
+  pb::PlanRequest accel_only = Scenario2Request();
+  accel_only.mutable_vehicle()->set_max_lateral_accel_deg_s2(45);  // no speed: the default
+  pb::PlanRequest explicit_speed = accel_only;
+  explicit_speed.mutable_vehicle()->set_speed_m_s(Mission{}.speed_m_s);
+  same(plan(accel_only), plan(explicit_speed));
+
+  pb::PlanRequest empty_vehicle = Scenario2Request();
+  empty_vehicle.mutable_vehicle();  // present, both zero
+  pb::PlanRequest no_vehicle = Scenario2Request();
+  no_vehicle.clear_vehicle();
+  same(plan(empty_vehicle), plan(no_vehicle));
+}
+
+TEST(ConvertTest, ZeroVehicleFieldsKeepTheMissionDefaults) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_vehicle()->set_speed_m_s(2);
+  request.mutable_vehicle()->set_max_lateral_accel_deg_s2(0);
+  Mission mission = ToMission(request);
+  EXPECT_EQ(mission.speed_m_s, 2);
+  EXPECT_EQ(mission.max_lateral_accel_deg_s2, Mission{}.max_lateral_accel_deg_s2);
+  request.mutable_vehicle()->set_speed_m_s(-0.0);
+  request.mutable_vehicle()->set_max_lateral_accel_deg_s2(12);
+  mission = ToMission(request);
+  EXPECT_EQ(mission.speed_m_s, Mission{}.speed_m_s);
+  EXPECT_EQ(mission.max_lateral_accel_deg_s2, 12);
+  EXPECT_EQ(ValidateRequest(request, RequestLimits()).field_violations_size(), 0);
+}
+
+// Every Mission field the core can name has a request path, and the server reports it there.
+TEST(ConvertTest, MissionFieldsMapToTheRequestsPaths) {
+  EXPECT_EQ(ToRequestField("start.x_m"), "start.x_m");
+  EXPECT_EQ(ToRequestField("goal.heading_deg"), "goal.heading_deg");
+  EXPECT_EQ(ToRequestField("waypoints[12].y_m"), "waypoints[12].pose.y_m");
+  EXPECT_EQ(ToRequestField("speed_m_s"), "vehicle.speed_m_s");
+  EXPECT_EQ(ToRequestField("max_lateral_accel_deg_s2"), "vehicle.max_lateral_accel_deg_s2");
+  for (const char* field :
+       {"steps_per_segment", "initial_segment_duration_s", "min_segment_duration_s",
+        "max_segment_duration_s", "waypoint_weight", "control_weight"}) {
+    EXPECT_EQ(ToRequestField(field), std::string("options.") + field);
+  }
+}
+
+// The server's violations are the core's, renamed: same count, same descriptions.
+TEST(ValidateTest, MissionRulesAreTheCores) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_start()->set_x_m(kNaN);
+  request.mutable_vehicle()->set_speed_m_s(-1);
+  request.mutable_options()->set_max_segment_duration_s(-2);
+  request.mutable_options()->set_control_weight(0);
+  const std::vector<FieldViolation> core = MissionViolations(ToMission(request));
+  const google::rpc::BadRequest bad = ValidateRequest(request, RequestLimits());
+  ASSERT_EQ(core.size(), 4u);
+  ASSERT_EQ(bad.field_violations_size(), 4) << bad.DebugString();
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(bad.field_violations(i).field(), ToRequestField(core[i].field));
+    EXPECT_EQ(bad.field_violations(i).description(), core[i].description);
+  }
+  EXPECT_EQ(bad.field_violations(2).field(), "options.max_segment_duration_s");
+}
 
 TEST(ValidateTest, ListsEveryViolation) {
   pb::PlanRequest request = Scenario2Request();
