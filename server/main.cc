@@ -17,44 +17,40 @@
 
 namespace {
 
-// The flags' defaults are ServerConfig's.
-const mspddp::server::ServerConfig& Defaults() {
-  static const mspddp::server::ServerConfig defaults;
-  return defaults;
-}
+// The flags' defaults are ServerConfig's (defined before the flags: initialised first).
+const mspddp::server::ServerConfig kDefault;
+const mspddp::server::RequestLimits& kLimit = kDefault.limits;
 
 }  // namespace
 
-ABSL_FLAG(std::string, listen, Defaults().listen_address,
+ABSL_FLAG(std::string, listen, kDefault.listen_address,
           "address to listen on (host:port; port 0 = any)");
-ABSL_FLAG(int, workers, Defaults().workers, "solver threads; 0 = number of cores");
-ABSL_FLAG(int, max_queue, Defaults().max_queue,
+ABSL_FLAG(int, workers, kDefault.workers, "solver threads; 0 = number of cores");
+ABSL_FLAG(int, max_queue, kDefault.max_queue,
           "calls waiting for a worker before RESOURCE_EXHAUSTED");
-ABSL_FLAG(int, max_waypoints, Defaults().limits.max_waypoints,
-          "largest number of waypoints accepted");
-ABSL_FLAG(int, max_steps, Defaults().limits.max_steps_per_segment,
-          "largest steps_per_segment accepted");
-ABSL_FLAG(int, max_total_steps, Defaults().limits.max_total_steps,
+ABSL_FLAG(int, max_waypoints, kLimit.max_waypoints, "largest number of waypoints accepted");
+ABSL_FLAG(int, max_steps, kLimit.max_steps_per_segment, "largest steps_per_segment accepted");
+ABSL_FLAG(int, max_total_steps, kLimit.max_total_steps,
           "largest steps_per_segment x segments accepted (bounds one solve's memory)");
-ABSL_FLAG(int, max_request_bytes, Defaults().max_request_bytes,
+ABSL_FLAG(int, max_request_bytes, kDefault.max_request_bytes,
           "largest request message accepted; larger ones end RESOURCE_EXHAUSTED unread");
 ABSL_FLAG(std::string, tls_cert, "", "PEM server certificate chain; enables TLS (with --tls-key)");
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 ABSL_FLAG(std::string, tls_client_ca, "",
           "PEM CA for client certificates: mutual TLS, clients without a valid one are refused");
-ABSL_FLAG(double, grace, Defaults().grace_s, "seconds in-flight calls get to finish on shutdown");
-ABSL_FLAG(double, drain_linger, Defaults().drain_linger_s,
+ABSL_FLAG(double, grace, kDefault.grace_s, "seconds in-flight calls get to finish on shutdown");
+ABSL_FLAG(double, drain_linger, kDefault.drain_linger_s,
           "seconds a call finishing during the drain, or on a connection past 90% of "
           "--max_connection_age, holds its status back after its result, so that the client "
           "reads it before the connection closes (within --grace; 0 to 60)");
-ABSL_FLAG(int, progress_every, Defaults().default_progress_every,
+ABSL_FLAG(int, progress_every, kDefault.default_progress_every,
           "default progress interval in iterations");
 ABSL_FLAG(std::string, instance_id, "", "instance id reported by GetServerInfo; empty = generated");
 ABSL_FLAG(std::string, log_level, "info",
           "trace, debug, info (a line per call), warn, error, critical or off");
-ABSL_FLAG(double, max_connection_age, Defaults().max_connection_age_s,
+ABSL_FLAG(double, max_connection_age, kDefault.max_connection_age_s,
           "seconds after which a client connection is closed (clients re-resolve); 0 = never");
-ABSL_FLAG(double, max_connection_age_grace, Defaults().max_connection_age_grace_s,
+ABSL_FLAG(double, max_connection_age_grace, kDefault.max_connection_age_grace_s,
           "seconds calls in flight on an aged connection get to finish");
 
 namespace {
