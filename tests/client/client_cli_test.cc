@@ -150,6 +150,16 @@ TEST_F(ClientCliTest, InvalidMissionIsRejectedByTheEmbeddedServiceToo) {
   EXPECT_NE(r.err.find("waypoints[1].pose.x_m"), std::string::npos) << r.err;
 }
 
+// The embedded service applies the core's rules (core/validation.h) like a remote one: a bound
+// that is wrong by itself is named by itself, not as the pair's order.
+TEST_F(ClientCliTest, EmbeddedModeNamesAWrongBoundByItself) {
+  const ProcessResult r = Client({"plan", "--embedded", "--mission",
+                                  Mission("scenario2_mspddp.json"), "--max-segment-duration-s=-2"});
+  EXPECT_EQ(r.exit_code, 3) << Describe(r);
+  EXPECT_NE(r.err.find("options.max_segment_duration_s"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("min_segment_duration_s"), std::string::npos) << r.err;
+}
+
 TEST_F(ClientCliTest, MalformedMissionFileIsNamedWithTheBadField) {
   const std::string path = TestData("malformed_mission.json");
   const ProcessResult r = Client({"plan", "--server", Target(), "--mission", path});
