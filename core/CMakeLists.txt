@@ -1,6 +1,7 @@
 add_library(mspddp_core
   mission.cc
   validation.cc
+  field_violation.cc
   solver.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})

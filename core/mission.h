@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/limits.h"
 #include "core/planar_uav.h"
 #include "core/problem.h"
 #include "core/solver.h"
@@ -16,17 +17,6 @@ struct Pose2D {
   double heading_deg = 0.0;
 };
 
-// Magnitudes beyond any mission, refused by MissionViolations (core/validation.h): finite is not
-// enough, since e.g. a speed of 1e284 m/s or coordinates of 1e221 m overflow the cost to infinity
-// (both found by fuzzing).
-inline constexpr double kMaxCoordinate_m = 1e8;  // 2.5 times round the Earth
-inline constexpr double kMaxHeading_deg = 1e6;
-inline constexpr double kMinSpeed_m_s = 1e-3;  // a turn rate is a_y / V: slower ones overflow
-inline constexpr double kMaxSpeed_m_s = 1e4;
-inline constexpr double kMaxLateralAccel_deg_s2 = 1e6;
-inline constexpr double kMaxSegmentDuration_s = 1e6;  // 11.6 days
-inline constexpr double kMaxWeight = 1e12;            // waypoint and control weights
-inline constexpr double kMinControlWeight = 1e-12;
 inline constexpr double kPaperSegmentDuration_s = 18.0;  // the paper's initial (MSDDP: fixed)
 
 // A waypoint mission in the user's terms; defaults are the paper's Tables 1-3. BuildProblem turns

@@ -1,11 +1,6 @@
 #pragma once
 
-#include <cmath>
-#include <string>
 #include <vector>
-
-#include "absl/status/status.h"
-#include "absl/strings/str_cat.h"
 
 namespace mspddp {
 
@@ -77,48 +72,6 @@ struct Problem {
 template <class Model>
 typename Model::State SegmentStart(const Problem<Model>& problem, int j) {
   return j == 0 ? problem.start : problem.segments[j - 1].target;
-}
-
-// Checks the problem's numbers; the message names the offending field.
-template <class Model>
-absl::Status ValidateProblem(const Problem<Model>& problem) {
-  const auto finite = [](const auto& v) { return v.allFinite(); };
-  if (problem.segments.empty()) return absl::InvalidArgumentError("segments: at least one needed");
-  if (!finite(problem.start)) return absl::InvalidArgumentError("start: not finite");
-  if (!finite(problem.control_weight) || (problem.control_weight.array() <= 0.0).any()) {
-    return absl::InvalidArgumentError("control_weight: must be finite and positive");
-  }
-  if (!finite(problem.state_weight) || (problem.state_weight.array() < 0.0).any()) {
-    return absl::InvalidArgumentError("state_weight: must be finite and non-negative");
-  }
-  if (problem.control_min.hasNaN() || problem.control_max.hasNaN() ||
-      (problem.control_min.array() > problem.control_max.array()).any()) {
-    return absl::InvalidArgumentError("control_min/control_max: need control_min <= control_max");
-  }
-  for (size_t j = 0; j < problem.segments.size(); ++j) {
-    const Segment<Model>& segment = problem.segments[j];
-    const std::string field = absl::StrCat("segments[", j, "].");
-    if (segment.steps < 1) return absl::InvalidArgumentError(field + "steps: must be >= 1");
-    if (!finite(segment.target)) return absl::InvalidArgumentError(field + "target: not finite");
-    if (!finite(segment.endpoint_weight) || (segment.endpoint_weight.array() < 0.0).any()) {
-      return absl::InvalidArgumentError(field + "endpoint_weight: must be finite and >= 0");
-    }
-    if (!std::isfinite(segment.min_duration_s) || !(segment.min_duration_s > 0.0)) {
-      return absl::InvalidArgumentError(field + "min_duration_s: must be finite and positive");
-    }
-    if (!std::isfinite(segment.max_duration_s) || segment.max_duration_s < segment.min_duration_s) {
-      return absl::InvalidArgumentError(field + "max_duration_s: must be >= min_duration_s");
-    }
-    if (!(segment.initial_duration_s >= segment.min_duration_s &&
-          segment.initial_duration_s <= segment.max_duration_s)) {
-      return absl::InvalidArgumentError(field + "initial_duration_s: must lie within the bounds");
-    }
-  }
-  if (!problem.initial_controls.empty() &&
-      static_cast<int>(problem.initial_controls.size()) != problem.TotalSteps()) {
-    return absl::InvalidArgumentError("initial_controls: need one per step, or none");
-  }
-  return absl::OkStatus();
 }
 
 }  // namespace mspddp

@@ -18,6 +18,5 @@ const char* SolveStatusName(SolveStatus status) {
 
 static_assert(VehicleModel<PlanarUav>);
 template class Solver<PlanarUav>;
-template absl::Status ValidateProblem(const Problem<PlanarUav>&);
 
 }  // namespace mspddp

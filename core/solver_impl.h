@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "core/multi_start.h"
+#include "core/problem_rules.h"
 #include "core/solver.h"
 
 namespace mspddp {
@@ -25,12 +26,8 @@ template <VehicleModel Model>
 absl::Status Solver<Model>::Solve(const Problem<Model>& problem, const SolveOptions& options,
                                   Result<Model>* result) {
   if (absl::Status valid = ValidateProblem(problem); !valid.ok()) return valid;
-  if (options.max_iterations < 0 || !(options.tolerance > 0.0) || !(options.merit_weight >= 0.0) ||
-      !(options.line_search_factor > 0.0 && options.line_search_factor < 1.0) ||
-      !(options.retry_duration_s > 0.0) || !std::isfinite(options.retry_duration_s)) {
-    return absl::InvalidArgumentError(
-        "options: need max_iterations >= 0, tolerance > 0, merit_weight >= 0, "
-        "0 < line_search_factor < 1, retry_duration_s finite and > 0");
+  if (absl::Status valid = ViolationsStatus("options", OptionsViolations(options)); !valid.ok()) {
+    return valid;
   }
   impl_->Solve(problem, options, result);
   return absl::OkStatus();
