@@ -1,19 +1,14 @@
+#include <iterator>
+
 #include "core/solver_impl.h"
 
 namespace mspddp {
 
 const char* SolveStatusName(SolveStatus status) {
-  switch (status) {
-    case SolveStatus::kConverged:
-      return "converged";
-    case SolveStatus::kMaxIterations:
-      return "iteration limit";
-    case SolveStatus::kStopped:
-      return "stopped";
-    case SolveStatus::kFailed:
-      return "failed";
-  }
-  return "unknown";
+  // Indexed by SolveStatus (core/result.h), in its order.
+  static constexpr const char* kNames[] = {"converged", "iteration limit", "stopped", "failed"};
+  const auto index = static_cast<size_t>(status);
+  return index < std::size(kNames) ? kNames[index] : "unknown";
 }
 
 static_assert(VehicleModel<PlanarUav>);

@@ -14,14 +14,15 @@ namespace mspddp::ddp {
 // One iterate: every state, control and duration, plus the costs it was evaluated at.
 template <class Model>
 struct Iterate {
-  using State = typename Model::State;
-  using Control = typename Model::Control;
-  std::vector<State> xs;     // segment j's states at [state_offset[j], state_offset[j] + N_j]
-  std::vector<Control> us;   // segment j's controls at [control_offset[j], ... + N_j)
-  std::vector<State> xdots;  // F(x_k, u_k), kept for the derivatives
+  // Segment j's states at [state_offset[j], state_offset[j] + N_j], its controls at
+  // [control_offset[j], ... + N_j), and F(x_k, u_k) for the derivatives.
+  std::vector<typename Model::State> xs;
+  std::vector<typename Model::Control> us;
+  std::vector<typename Model::State> xdots;
   std::vector<double> durations_s;
-  std::vector<State> end_defects;  // x_{j,N} - target_j
-  std::vector<State> gaps;         // x_{j-1,N} - s_j at each shooting node (continuous mode)
+  std::vector<typename Model::State> end_defects;  // x_{j,N} - target_j
+  // x_{j-1,N} - s_j at each shooting node (continuous mode)
+  std::vector<typename Model::State> gaps;
   std::vector<double> segment_costs;
   double cost = 0.0;
   double merit = 0.0;

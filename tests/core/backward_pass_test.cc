@@ -102,6 +102,24 @@ Matrix Hessian(const QExpansion<PlanarUav>& q) {
   return h;
 }
 
+// StepBack's outputs for one step.
+struct StepBackOut {
+  absl::Status status;
+  Control k;
+  SegmentPass<PlanarUav>::Gain K;
+  Control K_theta;
+  Value value;
+  ExpectedDecrease expected;
+};
+
+StepBackOut RunStepBack(const StepCase& c, const QExpansion<PlanarUav>& q, double rho) {
+  BoxQp<1> qp;
+  StepBackOut out;
+  out.status = StepBack(c.problem, q, c.u, rho, &qp, &out.k, &out.K, &out.K_theta, &out.value,
+                        &out.expected);
+  return out;
+}
+
 Vector FiniteGradient(const StepCase& c) {
   const double h = 1e-6;
   Vector g;
@@ -161,14 +179,9 @@ TEST(BackwardPassTest, StepBackMinimisesQOverTheControl) {
     const StepCase c = RandomCase(seed);
     const QExpansion<PlanarUav> q = Expand<PlanarUav::LinearStep>(c, true);
     ASSERT_GT(q.Quu(0, 0), 0.0);
-    BoxQp<1> qp;
-    Control k;
-    SegmentPass<PlanarUav>::Gain K;
-    Control K_theta;
-    Value value;
-    ExpectedDecrease expected;
-    ASSERT_TRUE(
-        StepBack(c.problem, q, c.u, /*rho=*/0.0, &qp, &k, &K, &K_theta, &value, &expected).ok());
+    const StepBackOut out = RunStepBack(c, q, /*rho=*/0.0);
+    ASSERT_TRUE(out.status.ok());
+    const Value& value = out.value;
     const Matrix H = Hessian(q);
     const Vector g = Gradient(q);
     // Reorder to (dx, dtheta | du) and eliminate du.
@@ -183,7 +196,7 @@ TEST(BackwardPassTest, StepBackMinimisesQOverTheControl) {
     const double quu = H(3, 3), qu = g[3];
     const Eigen::Matrix<double, 4, 4> schur = A - B * B.transpose() / quu;
     const Eigen::Matrix<double, 4, 1> grad = a - B * qu / quu;
-    EXPECT_NEAR(k[0], -qu / quu, 1e-12);
+    EXPECT_NEAR(out.k[0], -qu / quu, 1e-12);
     for (int r = 0; r < 3; ++r) {
       EXPECT_NEAR(value.s[r], grad[r], 1e-9 * (1 + std::abs(grad[r])));
       EXPECT_NEAR(value.M[r], schur(3, r), 1e-9 * (1 + std::abs(schur(3, r))));
@@ -193,7 +206,7 @@ TEST(BackwardPassTest, StepBackMinimisesQOverTheControl) {
     }
     EXPECT_NEAR(value.g, grad[3], 1e-9 * (1 + std::abs(grad[3])));
     EXPECT_NEAR(value.G, schur(3, 3), 1e-9 * (1 + std::abs(schur(3, 3))));
-    EXPECT_NEAR(expected.linear + expected.quadratic, -0.5 * qu * qu / quu, 1e-12);
+    EXPECT_NEAR(out.expected.linear + out.expected.quadratic, -0.5 * qu * qu / quu, 1e-12);
   }
 }
 
@@ -202,16 +215,9 @@ TEST(BackwardPassTest, StepBackReportsAnIndefiniteControlHessian) {
   const StepCase c = RandomCase(3);
   QExpansion<PlanarUav> q = Expand<PlanarUav::LinearStep>(c, true);
   q.Quu(0, 0) = -1.0;
-  BoxQp<1> qp;
-  Control k;
-  SegmentPass<PlanarUav>::Gain K;
-  Control K_theta;
-  Value value;
-  ExpectedDecrease expected;
-  const absl::Status status =
-      StepBack(c.problem, q, c.u, /*rho=*/0.5, &qp, &k, &K, &K_theta, &value, &expected);
-  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(expected.linear, 0.0);
+  const StepBackOut out = RunStepBack(c, q, /*rho=*/0.5);
+  EXPECT_EQ(out.status.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(out.expected.linear, 0.0);
 }
 
 }  // namespace
