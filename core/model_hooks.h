@@ -119,37 +119,30 @@ struct SegmentBackward {
   static constexpr bool kAvailable = false;
 };
 
-// Model::LinearStep where the model has one, DenseLinearStep<Model> otherwise.
-template <class Model>
-struct LinearStepOf {
-  using type = DenseLinearStep<Model>;
+// Own<Model> where the model has it, Default otherwise.
+template <template <class> class Own, class Default, class Model>
+struct PickHook {
+  using type = Default;
+};
+template <template <class> class Own, class Default, class Model>
+requires requires { typename Own<Model>; }
+struct PickHook<Own, Default, Model> {
+  using type = Own<Model>;
 };
 template <class Model>
-requires requires { typename Model::LinearStep; }
-struct LinearStepOf<Model> {
-  using type = typename Model::LinearStep;
-};
+using OwnLinearStep = typename Model::LinearStep;
+template <class Model>
+using OwnRollout = typename Model::Rollout;
+template <class Model>
+using OwnPathGuess = typename Model::PathGuess;
 
-// Model::Rollout where the model has one, EulerRollout<Model> otherwise.
+// The model's own LinearStep, Rollout and PathGuess where it has them, the generic ones above
+// otherwise (as ::type).
 template <class Model>
-struct RolloutOf {
-  using type = EulerRollout<Model>;
-};
+using LinearStepOf = PickHook<OwnLinearStep, DenseLinearStep<Model>, Model>;
 template <class Model>
-requires requires { typename Model::Rollout; }
-struct RolloutOf<Model> {
-  using type = typename Model::Rollout;
-};
-
-// Model::PathGuess where the model has one, SteadyTurnGuess<Model> otherwise.
+using RolloutOf = PickHook<OwnRollout, EulerRollout<Model>, Model>;
 template <class Model>
-struct PathGuessOf {
-  using type = SteadyTurnGuess<Model>;
-};
-template <class Model>
-requires requires { typename Model::PathGuess; }
-struct PathGuessOf<Model> {
-  using type = typename Model::PathGuess;
-};
+using PathGuessOf = PickHook<OwnPathGuess, SteadyTurnGuess<Model>, Model>;
 
 }  // namespace mspddp
