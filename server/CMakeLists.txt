@@ -3,10 +3,14 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 
 add_library(mspddp_service
+  call_registry.cc
+  close_connections.cc
   connection_ages.cc
   convert.cc
   validate.cc
   worker_pool.cc
+  drain_policy.cc
+  plan_call.cc
   planner_service.cc
   planner_server.cc
   tls.cc

@@ -9,11 +9,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "grpc/grpc.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
+#include "server/close_connections.h"
+#include "server/drain_policy.h"
 #include "server/planner_service.h"
 #include "server/tls.h"
 #include "server/worker_pool.h"
@@ -142,23 +143,15 @@ void PlannerServer::Shutdown() {
     const auto grace = std::chrono::duration_cast<std::chrono::system_clock::duration>(
         std::chrono::duration<double>(config_.grace_s));
     const auto deadline = std::chrono::system_clock::now() + grace;
-    service_->BeginDrain(deadline);
-    // Once no call has been in flight for kQuiet (longer than a GOAWAY takes to reach a client
-    // that is still sending), the connections left are idle: close them, or gRPC waits for
-    // their clients to hang up, up to its deadline. At the deadline the service stops the calls
-    // still in flight, which end CANCELLED within an iteration. gRPC's own cancel, 15 s later,
-    // is the backstop (e.g. for a client that stopped reading); clients see that as UNAVAILABLE.
-    constexpr auto kQuiet = std::chrono::milliseconds(250);
-    constexpr auto kBackstop = std::chrono::seconds(15);
-    std::thread at_deadline([&] {
-      if (!service_->WaitForQuiet(kQuiet, deadline)) {
-        service_->CancelAll();
-        service_->WaitForQuiet(kQuiet, deadline + kBackstop);
-      }
-      grpc_server_cancel_all_calls(server_->c_server());  // no PlanTrajectory call is left
+    service_->drain().BeginDrain(deadline);
+    // The drain policy says when the connections left are idle; gRPC's own cancel at the
+    // backstop ends whatever is left then.
+    std::thread close_idle([&] {
+      service_->drain().WaitUntilIdle(service_->calls());
+      CloseAllConnections(*server_);
     });
-    server_->Shutdown(deadline + kBackstop);
-    at_deadline.join();
+    server_->Shutdown(deadline + DrainPolicy::kBackstop);
+    close_idle.join();
     pool_->Stop();
     spdlog::info("shut down");
   });

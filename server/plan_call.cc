@@ -1,0 +1,274 @@
+#include "server/plan_call.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "server/call_registry.h"
+#include "server/drain_policy.h"
+#include "server/planner_service.h"
+#include "server/tsan_annotations.h"
+#include "server/validate.h"
+#include "server/worker_pool.h"
+#include "spdlog/spdlog.h"
+
+namespace mspddp::server {
+namespace {
+
+namespace pb = ::mspddp::planner::v1;
+using Clock = PlanCall::Clock;
+constexpr auto kMinProgressInterval = std::chrono::milliseconds(1);  // see PostProgress
+
+double MsSince(Clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
+
+const char* CodeName(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::OK:
+      return "OK";
+    case grpc::StatusCode::CANCELLED:
+      return "CANCELLED";
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return "INVALID_ARGUMENT";
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return "DEADLINE_EXCEEDED";
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return "RESOURCE_EXHAUSTED";
+    case grpc::StatusCode::UNAVAILABLE:
+      return "UNAVAILABLE";
+    case grpc::StatusCode::INTERNAL:
+      return "INTERNAL";
+    default:
+      return "OTHER";
+  }
+}
+
+// The client's deadline on the solver's clock; none when the client gave none.
+std::optional<Clock::time_point> SteadyDeadline(std::chrono::system_clock::time_point deadline) {
+  const auto left = deadline - std::chrono::system_clock::now();
+  if (left > std::chrono::hours(24 * 365)) return std::nullopt;  // gRPC's "infinite"
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(left);
+}
+
+grpc::Status ReaderGone() {
+  return grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading");
+}
+
+}  // namespace
+
+PlanCall::PlanCall(const Services& services, grpc::CallbackServerContext* context,
+                   const pb::PlanRequest& request, std::string request_id)
+    : services_(services),
+      peer_(context->peer()),
+      request_id_(std::move(request_id)),
+      waypoints_(request.waypoints_size()),
+      deadline_(SteadyDeadline(context->deadline())),
+      outbox_(ReaderGone()) {
+  const uint32_t every = request.progress_every();
+  progress_every_ = every > 0 ? static_cast<int>(std::min<uint32_t>(every, 1u << 30))
+                              : std::max(1, services_.options->default_progress_every);
+  services_.registry->Register(&cancel_);
+  services_.drain->CallStarted(peer_);
+  Start(request);
+  HappensBefore(&constructed_);  // every reaction: gRPC runs none before the constructor returns
+}
+
+void PlanCall::Start(const pb::PlanRequest& request) {
+  const google::rpc::BadRequest bad = ValidateRequest(request, services_.options->limits);
+  if (bad.field_violations_size() > 0) {
+    FinishWith(InvalidArgumentStatus(bad));
+    return;
+  }
+  mission_ = ToMission(request);
+  solve_options_ = ToSolveOptions(request.options());
+  trajectory_output_ = ToTrajectoryOutput(request);
+  WorkerPool* pool = services_.pool;
+  if (!pool->TrySubmit([this](WorkerContext& worker) { Run(worker); })) {
+    FinishWith(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                            absl::StrCat("solver queue is full (", pool->max_queue(), " waiting, ",
+                                         pool->workers(), " workers); retry later")));
+  }
+}
+
+void PlanCall::Run(WorkerContext& worker) {
+  queue_ms_ = MsSince(accepted_);
+  if (cancel_.load()) {
+    FinishWith(StoppedStatus());
+    return;
+  }
+  SolveOptions options = solve_options_;
+  options.cancel = &cancel_;
+  options.deadline = deadline_;
+  options.on_iteration = [this](const IterationInfo& info) {
+    if (info.iteration % progress_every_ == 0) PostProgress(info);
+  };
+  const absl::Status solved = SolveMission(mission_, options, &worker.solver, &worker.result);
+  if (!solved.ok()) {
+    FinishWith(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::string(solved.message())));
+    return;
+  }
+  iterations_ = worker.result.iterations;
+  solve_ms_ = worker.result.solve_time_ms;
+  if (worker.result.status == SolveStatus::kStopped) {
+    FinishWith(StoppedStatus());
+    return;
+  }
+  result_event_ = google::protobuf::Arena::CreateMessage<PlanEvent>(&arena_);
+  pb::PlanResult* result = result_event_->mutable_result();
+  ToPlanResult(worker.result, trajectory_output_, result);
+  result->set_queue_time_ms(queue_ms_);
+  result->set_request_id(request_id_);
+  PostResult();
+}
+
+grpc::Status PlanCall::StoppedStatus() const {
+  if (services_.registry->shutting_down()) {
+    return grpc::Status(grpc::StatusCode::CANCELLED, "the server is shutting down");
+  }
+  if (deadline_ && Clock::now() >= *deadline_) {
+    return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed during the solve");
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled by the client");
+}
+
+void PlanCall::PostProgress(const IterationInfo& info) {
+  // Sampled in time as well: a write costs the solver thread tens of microseconds, as much as a
+  // few iterations of a small plan, and nobody watches progress faster than this.
+  const Clock::time_point now = Clock::now();
+  if (now - last_progress_ < kMinProgressInterval) return;
+  last_progress_ = now;
+  PlanEvent event;
+  ToProgress(info, event.mutable_progress());
+  std::unique_lock lock(mu_);
+  // Written from this (the worker's) thread: serialising and sending it costs the solve a little,
+  // about 1 ms apart at most. Handing it to gRPC's executor (a grpc::Alarm) kept that off the
+  // solve but cost a thread wake-up more per event, and a longer wait for the result behind it.
+  Send(lock, outbox_.PostProgress(std::move(event)));
+}
+
+void PlanCall::PostResult() {
+  std::unique_lock lock(mu_);
+  phase_ = Phase::kSending;
+  Send(lock, outbox_.PostResult());
+}
+
+void PlanCall::FinishWith(grpc::Status status) {
+  std::unique_lock lock(mu_);
+  phase_ = Phase::kSending;
+  Send(lock, outbox_.PostStatus(std::move(status)));
+}
+
+void PlanCall::OnWriteDone(bool ok) {
+  HappensAfter(&constructed_);
+  std::unique_lock lock(mu_);
+  if (!ok) cancel_.store(true);  // nobody is listening: stop the solve
+  Send(lock, outbox_.WriteDone(ok));
+  HappensBefore(this);  // OnDone: gRPC runs it after this reaction has returned
+}
+
+// The result normally goes out with the trailers in one batch: one write and one completion fewer
+// than StartWrite then Finish; it has no OnWriteDone, the call is over at OnDone. When the call's
+// end may close its connection (a drain, an aged connection), the result goes alone and the status
+// follows after the linger (OnWriteDone, Linger).
+void PlanCall::Send(std::unique_lock<std::mutex>& lock, CallOutbox::Step step) {
+  switch (step.send) {
+    case CallOutbox::Send::kNothing:
+      lock.unlock();
+      return;
+    case CallOutbox::Send::kProgress: {
+      const PlanEvent* event = &outbox_.progress();  // untouched until OnWriteDone
+      lock.unlock();                                 // StartWrite may call back inline
+      StartWrite(event);
+      return;
+    }
+    case CallOutbox::Send::kResult:
+      if (services_.drain->HoldsStatusBack(peer_)) {
+        lock.unlock();
+        StartWrite(result_event_);  // OnWriteDone: kResultWritten
+        return;
+      }
+      phase_ = Phase::kFinished;
+      lock.unlock();
+      LogFinish(grpc::Status::OK);
+      HappensBefore(this);  // OnDone
+      StartWriteAndFinish(result_event_, grpc::WriteOptions(), grpc::Status::OK);
+      return;
+    case CallOutbox::Send::kResultWritten:
+      Linger(lock);
+      return;
+    case CallOutbox::Send::kStatus:
+      phase_ = Phase::kFinished;
+      lock.unlock();
+      DoFinish(*step.status);
+      return;
+  }
+}
+
+// Runs in OnWriteDone. The alarm's Set and Cancel must not overlap (gRPC's Alarm allows neither),
+// so an OnCancel that comes during Set leaves the Cancel to this function.
+void PlanCall::Linger(std::unique_lock<std::mutex>& lock) {
+  phase_ = Phase::kSettingLinger;
+  linger_alarm_ = std::make_unique<grpc::Alarm>();
+  lock.unlock();
+  // The callback may run, and finish the call, before Set returns; OnDone still waits for this
+  // reaction, so the alarm lives on.
+  HappensBefore(&linger_alarm_);  // the callback, on gRPC's executor
+  linger_alarm_->Set(services_.drain->LingerEnd(), [this](bool fired) {
+    HappensAfter(&linger_alarm_);
+    EndLinger(fired);
+  });
+  lock.lock();
+  const bool set_first = phase_ == Phase::kSettingLinger;  // else the callback has come already
+  if (set_first) phase_ = Phase::kLingering;
+  const bool cancel = set_first && cancel_linger_;
+  lock.unlock();
+  if (cancel) linger_alarm_->Cancel();  // the callback runs, with fired = false
+}
+
+void PlanCall::EndLinger(bool fired) {
+  {
+    std::lock_guard lock(mu_);
+    phase_ = Phase::kFinished;
+  }
+  DoFinish(fired ? grpc::Status::OK
+                 : grpc::Status(grpc::StatusCode::CANCELLED,
+                                "cancelled while its status was held back"));
+}
+
+void PlanCall::OnCancel() {
+  HappensAfter(&constructed_);
+  cancel_.store(true);
+  // A call holding its status back ends now rather than at the linger's end: the client is gone,
+  // and a shutdown past its grace waits for every call's end.
+  std::unique_lock lock(mu_);
+  const bool lingering = phase_ == Phase::kLingering;
+  if (phase_ == Phase::kSettingLinger) cancel_linger_ = true;  // Linger cancels after its Set
+  lock.unlock();
+  // The callback may run meanwhile and finish the call: OnDone still waits for this reaction.
+  if (lingering) linger_alarm_->Cancel();
+  HappensBefore(this);  // OnDone: gRPC runs it after this reaction has returned
+}
+
+void PlanCall::OnDone() {
+  HappensAfter(&constructed_);
+  HappensAfter(this);  // every Finish and every other reaction
+  services_.registry->Unregister(&cancel_);
+  delete this;
+}
+
+void PlanCall::DoFinish(const grpc::Status& status) {
+  LogFinish(status);
+  HappensBefore(this);  // OnDone
+  Finish(status);       // `this` may be deleted from here on, unless in a reaction
+}
+
+void PlanCall::LogFinish(const grpc::Status& status) const {
+  spdlog::info(
+      "PlanTrajectory request_id={} peer={} waypoints={} status={} iterations={} queue_ms={:.1f} "
+      "solve_ms={:.1f}{}{}",
+      request_id_, peer_, waypoints_, CodeName(status.error_code()), iterations_, queue_ms_,
+      solve_ms_, status.ok() ? "" : " message=", status.error_message());
+}
+
+}  // namespace mspddp::server
