@@ -4,7 +4,8 @@ target_include_directories(server_test_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_test_util PUBLIC mspddp_service mspddp_proto gRPC::grpc++)
 
 foreach(test server_plan_test server_control_test server_validate_test
-    server_connection_ages_test server_outbox_test)
+    server_connection_ages_test server_outbox_test server_call_registry_test
+    server_drain_policy_test)
   add_executable(${test} ${test}.cc)
   target_link_libraries(${test} PRIVATE server_test_util GTest::gtest_main)
   gtest_discover_tests(${test} TEST_PREFIX "server." DISCOVERY_TIMEOUT 60
