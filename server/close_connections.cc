@@ -12,10 +12,10 @@ namespace mspddp::server {
 //
 // What it relies on: grpc::Server::c_server() (public, marked experimental) is the core server
 // that this one wraps; the server's Shutdown has begun (the C API allows the call only then: the
-// drain makes it at least DrainPolicy::kQuiet after starting Shutdown on another thread, and core
-// takes the server's lock for it). The calls it ends are gRPC's own (health watches, reflection):
-// the caller makes sure that no PlanTrajectory call is left, whose client would see UNAVAILABLE
-// instead of its result.
+// drain's thread starts just before Shutdown and waits DrainPolicy::kQuiet at least; core takes
+// the server's lock for the call, so Shutdown may be under way on another thread). The calls it
+// ends are gRPC's own (health watches, reflection): the caller makes sure that no PlanTrajectory
+// call is left, whose client would see UNAVAILABLE instead of its result.
 void CloseAllConnections(grpc::Server& server) { grpc_server_cancel_all_calls(server.c_server()); }
 
 }  // namespace mspddp::server

@@ -49,8 +49,9 @@ class Outbox {
   Step WriteDone(bool ok) {
     const Writing was = writing_;
     writing_ = Writing::kNone;
-    if (was == Writing::kResult)
+    if (was == Writing::kResult) {
       return ok ? Step{Send::kResultWritten, std::nullopt} : FinalStatus(reader_gone_);
+    }
     if (!ok) {
       failed_ = true;
       next_progress_.reset();

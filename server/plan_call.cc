@@ -133,8 +133,8 @@ grpc::Status PlanCall::StoppedStatus() const {
 }
 
 void PlanCall::PostProgress(const IterationInfo& info) {
-  // Sampled in time as well: a write costs the solver thread tens of microseconds, as much as a
-  // few iterations of a small plan, and nobody watches progress faster than this.
+  // Sampled in time as well: a write costs the solver thread as much as a few iterations of a
+  // small plan (docs/load.md), and nobody watches progress faster than this.
   const Clock::time_point now = Clock::now();
   if (now - last_progress_ < kMinProgressInterval) return;
   last_progress_ = now;
