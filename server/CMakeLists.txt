@@ -1,10 +1,14 @@
 # mspddp_service: the thin gRPC adapter over mspddp_core; mspddp-server: its binary.
 
 add_library(mspddp_service
+  call_registry.cc
+  close_connections.cc
   connection_ages.cc
   convert.cc
   validate.cc
   worker_pool.cc
+  drain_policy.cc
+  plan_call.cc
   planner_service.cc
   planner_server.cc
   tls.cc
