@@ -12,6 +12,12 @@ using TestOutbox = Outbox<int, std::string>;
 using Send = TestOutbox::Send;
 constexpr char kReaderGone[] = "the client stopped reading";
 
+// The step ends the call with `status`.
+void ExpectStatus(const TestOutbox::Step& step, const std::string& status) {
+  EXPECT_EQ(step.send, Send::kStatus);
+  EXPECT_EQ(step.status, status);
+}
+
 TEST(OutboxTest, ProgressIsWrittenAtOnceWhenNothingIsInFlight) {
   TestOutbox outbox(kReaderGone);
   EXPECT_EQ(outbox.PostProgress(1).send, Send::kProgress);
@@ -46,13 +52,15 @@ TEST(OutboxTest, TheResultGoesAfterThePendingProgress) {
   EXPECT_TRUE(outbox.final_sent());
 }
 
-TEST(OutboxTest, AStatusGoesAfterThePendingProgress) {
-  TestOutbox outbox(kReaderGone);
-  ASSERT_EQ(outbox.PostProgress(1).send, Send::kProgress);
-  EXPECT_EQ(outbox.PostStatus("deadline").send, Send::kNothing);
-  const TestOutbox::Step step = outbox.WriteDone(true);
-  EXPECT_EQ(step.send, Send::kStatus);
-  EXPECT_EQ(step.status, "deadline");
+// Whether the progress write ahead of it succeeds or fails, a waiting status ends the call as it
+// is (a failed write does not replace it with the reader-gone status).
+TEST(OutboxTest, AStatusGoesAfterThePendingProgressWhateverTheWrite) {
+  for (bool write_ok : {true, false}) {
+    TestOutbox outbox(kReaderGone);
+    ASSERT_EQ(outbox.PostProgress(1).send, Send::kProgress);
+    EXPECT_EQ(outbox.PostStatus("deadline").send, Send::kNothing);
+    ExpectStatus(outbox.WriteDone(write_ok), "deadline");
+  }
 }
 
 TEST(OutboxTest, TheResultGoesAtOnceWhenNothingIsInFlight) {
@@ -89,9 +97,7 @@ TEST(OutboxTest, AResultWrittenAloneReportsWhenItIsOut) {
 
   TestOutbox lost(kReaderGone);
   ASSERT_EQ(lost.PostResult().send, Send::kResult);
-  const TestOutbox::Step step = lost.WriteDone(false);
-  EXPECT_EQ(step.send, Send::kStatus);
-  EXPECT_EQ(step.status, kReaderGone);
+  ExpectStatus(lost.WriteDone(false), kReaderGone);
 }
 
 TEST(OutboxTest, AFailedWriteDropsPendingProgressAndEndsAWaitingResult) {
@@ -99,19 +105,8 @@ TEST(OutboxTest, AFailedWriteDropsPendingProgressAndEndsAWaitingResult) {
   ASSERT_EQ(outbox.PostProgress(1).send, Send::kProgress);
   ASSERT_EQ(outbox.PostProgress(2).send, Send::kNothing);
   ASSERT_EQ(outbox.PostResult().send, Send::kNothing);
-  const TestOutbox::Step step = outbox.WriteDone(false);
-  EXPECT_EQ(step.send, Send::kStatus);
-  EXPECT_EQ(step.status, kReaderGone);
+  ExpectStatus(outbox.WriteDone(false), kReaderGone);
   EXPECT_TRUE(outbox.final_sent());
-}
-
-TEST(OutboxTest, AFailedWriteEndsAWaitingStatusWithThatStatus) {
-  TestOutbox outbox(kReaderGone);
-  ASSERT_EQ(outbox.PostProgress(1).send, Send::kProgress);
-  ASSERT_EQ(outbox.PostStatus("cancelled").send, Send::kNothing);
-  const TestOutbox::Step step = outbox.WriteDone(false);
-  EXPECT_EQ(step.send, Send::kStatus);
-  EXPECT_EQ(step.status, "cancelled");
 }
 
 TEST(OutboxTest, AfterAFailedWriteProgressIsDroppedAndTheFinalItemEndsTheCallAtOnce) {
