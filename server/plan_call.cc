@@ -67,7 +67,7 @@ PlanCall::PlanCall(const Services& services, grpc::CallbackServerContext* contex
       outbox_(ReaderGone()) {
   const uint32_t every = request.progress_every();
   progress_every_ = every > 0 ? static_cast<int>(std::min<uint32_t>(every, 1u << 30))
-                              : std::max(1, services_.options->default_progress_every);
+                              : std::max(1, services_.options->config.default_progress_every);
   services_.registry->Register(&cancel_);
   services_.drain->CallStarted(peer_);
   Start(request);
@@ -75,7 +75,7 @@ PlanCall::PlanCall(const Services& services, grpc::CallbackServerContext* contex
 }
 
 void PlanCall::Start(const pb::PlanRequest& request) {
-  const google::rpc::BadRequest bad = ValidateRequest(request, services_.options->limits);
+  const google::rpc::BadRequest bad = ValidateRequest(request, services_.options->config.limits);
   if (bad.field_violations_size() > 0) {
     FinishWith(InvalidArgumentStatus(bad));
     return;

@@ -73,16 +73,8 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   self->pool_ = std::make_unique<WorkerPool>(workers, config.max_queue);
 
-  ServiceOptions options;
-  options.limits = config.limits;
-  options.default_progress_every = config.default_progress_every;
-  options.max_request_bytes = config.max_request_bytes;
-  options.drain_linger = std::chrono::duration_cast<std::chrono::milliseconds>(
-      std::chrono::duration<double>(config.drain_linger_s));
-  options.max_connection_age_s = config.max_connection_age_s;
-  options.max_connection_age_grace_s = config.max_connection_age_grace_s;
-  options.version = MSPDDP_VERSION;
-  options.instance_id = self->instance_id_;
+  ServiceOptions options{config, MSPDDP_VERSION};
+  options.config.instance_id = self->instance_id_;
   self->service_ = std::make_unique<PlannerService>(options, self->pool_.get());
 
   grpc::EnableDefaultHealthCheckService(true);

@@ -10,38 +10,9 @@
 #include "absl/status/statusor.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/server.h"
-#include "server/validate.h"
+#include "server/server_config.h"
 
 namespace mspddp::server {
-
-struct ServerConfig {
-  std::string listen_address = "0.0.0.0:50051";  // "" = in-process only (no port)
-  int workers = 0;                               // 0 = hardware_concurrency
-  int max_queue = 64;
-  // What one request may ask (mspddp-server's --max_waypoints, --max_steps, --max_total_steps).
-  // max_total_steps, steps_per_segment x segments, bounds one solve's memory (docs/security.md)
-  // whatever the split between waypoints and steps.
-  RequestLimits limits;
-  int max_request_bytes = 1 << 20;  // larger requests end RESOURCE_EXHAUSTED before parsing
-  int default_progress_every = 1;
-  double grace_s = 10;  // drain time on shutdown
-  // During a drain, and on a connection old enough that max_connection_age may have sent it its
-  // GOAWAY, a call holds its final status back this long after its result is written (in a drain,
-  // within the grace), so that the client has read the result before the call's end lets gRPC
-  // close the connection: a close with the client's acknowledgements unread resets it, and the
-  // client loses what it had not read yet (docs/security.md, server/connection_ages.h).
-  double drain_linger_s = 1.0;
-  std::string instance_id;  // "" = generated (hostname + random)
-  // Close client connections after this age (0 = never) so that clients re-resolve and spread
-  // over replicas; calls in flight get max_connection_age_grace_s more to finish.
-  double max_connection_age_s = 0;
-  double max_connection_age_grace_s = 600;
-  // PEM files; all empty = plaintext (loopback and trusted networks only, see docs/security.md).
-  // A client CA makes it mutual TLS: clients without a certificate it signed are refused.
-  std::string tls_cert_file;
-  std::string tls_key_file;
-  std::string tls_client_ca_file;
-};
 
 class PlannerService;
 class WorkerPool;

@@ -16,11 +16,12 @@ namespace pb = ::mspddp::planner::v1;
 PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool)
     : options_(std::move(options)),
       pool_(pool),
-      drain_(options_.drain_linger, options_.max_connection_age_s,
-             options_.max_connection_age_grace_s) {}
+      drain_(std::chrono::duration_cast<std::chrono::milliseconds>(
+                 std::chrono::duration<double>(options_.config.drain_linger_s)),
+             options_.config.max_connection_age_s, options_.config.max_connection_age_grace_s) {}
 
 std::string PlannerService::NextRequestId() {
-  return absl::StrCat(options_.instance_id, "-", next_call_.fetch_add(1));
+  return absl::StrCat(options_.config.instance_id, "-", next_call_.fetch_add(1));
 }
 
 grpc::ServerWriteReactor<pb::PlanEvent>* PlannerService::PlanTrajectory(
@@ -37,14 +38,14 @@ grpc::ServerUnaryReactor* PlannerService::GetServerInfo(grpc::CallbackServerCont
   info->set_version(options_.version);
   info->add_algorithms(pb::ALGORITHM_MSPDDP);
   info->add_algorithms(pb::ALGORITHM_MSDDP);
-  info->mutable_limits()->set_max_waypoints(options_.limits.max_waypoints);
-  info->mutable_limits()->set_max_steps_per_segment(options_.limits.max_steps_per_segment);
+  info->mutable_limits()->set_max_waypoints(options_.config.limits.max_waypoints);
+  info->mutable_limits()->set_max_steps_per_segment(options_.config.limits.max_steps_per_segment);
   info->mutable_limits()->set_max_queue(pool_->max_queue());
-  info->mutable_limits()->set_max_total_steps(options_.limits.max_total_steps);
-  info->mutable_limits()->set_max_request_bytes(options_.max_request_bytes);
+  info->mutable_limits()->set_max_total_steps(options_.config.limits.max_total_steps);
+  info->mutable_limits()->set_max_request_bytes(options_.config.max_request_bytes);
   info->set_workers(pool_->workers());
-  info->set_instance_id(options_.instance_id);
-  info->set_default_progress_every(options_.default_progress_every);
+  info->set_instance_id(options_.config.instance_id);
+  info->set_default_progress_every(options_.config.default_progress_every);
   info->set_queued_calls(pool_->queued());
   info->set_running_calls(pool_->running());
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();

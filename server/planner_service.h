@@ -12,20 +12,16 @@
 #include "mspddp/planner/v1/planner.grpc.pb.h"
 #include "server/call_registry.h"
 #include "server/drain_policy.h"
+#include "server/server_config.h"
 #include "server/validate.h"
 #include "server/worker_pool.h"
 
 namespace mspddp::server {
 
+// What the service runs with: the server's config (its instance_id filled in) and the version.
 struct ServiceOptions {
-  RequestLimits limits;
-  int default_progress_every = 1;
-  int max_request_bytes = 0;                     // reported in GetServerInfo; gRPC enforces it
-  std::chrono::milliseconds drain_linger{1000};  // see ServerConfig::drain_linger_s
-  double max_connection_age_s = 0;               // as in ServerConfig (0 = never)
-  double max_connection_age_grace_s = 600;
+  ServerConfig config;
   std::string version;
-  std::string instance_id;
 };
 
 class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::CallbackService {
