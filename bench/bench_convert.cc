@@ -18,11 +18,16 @@ namespace {
 
 namespace pb = ::mspddp::planner::v1;
 
+const Mission& Scenario2Mission() {
+  static const Mission mission = PaperScenario2(true);
+  return mission;
+}
+
 const Result<PlanarUav>& Scenario2Result() {
   static const Result<PlanarUav> result = [] {
     Solver<PlanarUav> solver;
     Result<PlanarUav> solved;
-    if (!SolveMission(PaperScenario2(true), SolveOptions{}, &solver, &solved).ok()) std::abort();
+    if (!SolveMission(Scenario2Mission(), SolveOptions{}, &solver, &solved).ok()) std::abort();
     return solved;
   }();
   return result;
@@ -31,7 +36,7 @@ const Result<PlanarUav>& Scenario2Result() {
 void BM_BuildResultHeap(benchmark::State& state) {
   for (auto _ : state) {
     pb::PlanEvent event;
-    server::ToPlanResult(Scenario2Result(), {}, event.mutable_result());
+    server::ToPlanResult(Scenario2Mission(), Scenario2Result(), {}, event.mutable_result());
     benchmark::DoNotOptimize(event);
   }
 }
@@ -41,7 +46,7 @@ void BM_BuildResultArena(benchmark::State& state) {
   for (auto _ : state) {
     google::protobuf::Arena arena;
     auto* event = google::protobuf::Arena::CreateMessage<pb::PlanEvent>(&arena);
-    server::ToPlanResult(Scenario2Result(), {}, event->mutable_result());
+    server::ToPlanResult(Scenario2Mission(), Scenario2Result(), {}, event->mutable_result());
     benchmark::DoNotOptimize(event);
   }
 }
@@ -49,7 +54,7 @@ BENCHMARK(BM_BuildResultArena);
 
 void BM_SerializeResult(benchmark::State& state) {
   pb::PlanEvent event;
-  server::ToPlanResult(Scenario2Result(), {}, event.mutable_result());
+  server::ToPlanResult(Scenario2Mission(), Scenario2Result(), {}, event.mutable_result());
   std::string wire;
   for (auto _ : state) {
     wire.clear();
@@ -62,7 +67,7 @@ BENCHMARK(BM_SerializeResult);
 
 void BM_ParseResultHeap(benchmark::State& state) {
   pb::PlanEvent event;
-  server::ToPlanResult(Scenario2Result(), {}, event.mutable_result());
+  server::ToPlanResult(Scenario2Mission(), Scenario2Result(), {}, event.mutable_result());
   const std::string wire = event.SerializeAsString();
   for (auto _ : state) {
     pb::PlanEvent parsed;

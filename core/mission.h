@@ -19,6 +19,15 @@ struct Pose2D {
 
 inline constexpr double kPaperSegmentDuration_s = 18.0;  // the paper's initial (MSDDP: fixed)
 
+// When a plan counts as meeting a waypoint or the goal (core/verdict.h), unless the mission says.
+// 1 m: tighter than autopilots' default acceptance radii (ArduPilot's WPNAV_RADIUS 2 m, PX4's
+// NAV_ACC_RAD 10 m), so a met plan is one they would accept, yet ~1000 times the paper's scenario 2
+// defects (~1e-3 m), so a converged paper plan is met while a miss by metres is not. 5 deg: ~15
+// times the paper's largest heading defect (MSDDP's 0.0114 rad = 0.65 deg), small enough that
+// the path does not visibly kink where the next leg starts at the waypoint's heading.
+inline constexpr double kDefaultWaypointTolerance_m = 1.0;
+inline constexpr double kDefaultHeadingTolerance_deg = 5.0;
+
 // A waypoint mission in the user's terms; defaults are the paper's Tables 1-3. BuildProblem turns
 // it into the solver's Problem (one segment per waypoint plus one to the goal).
 struct Mission {
@@ -41,6 +50,10 @@ struct Mission {
   // Waypoints as hard constraints (defect 0, by augmented Lagrangian) instead of penalised; the
   // goal stays penalised.
   bool hard_waypoints = false;
+  // A waypoint (or the goal) is met when the end of the segment flown to it lies within
+  // waypoint_tolerance_m of its position and within heading_tolerance_deg of its heading.
+  double waypoint_tolerance_m = kDefaultWaypointTolerance_m;
+  double heading_tolerance_deg = kDefaultHeadingTolerance_deg;
 };
 
 // The initial duration every segment starts from when one applies to all: the given one, or for

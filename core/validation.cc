@@ -61,6 +61,10 @@ std::vector<FieldViolation> MissionViolations(const Mission& mission) {
   CheckDurations(mission, &c);
   c.NonNegative("waypoint_weight", mission.waypoint_weight, kMaxWeight);
   c.Positive("control_weight", mission.control_weight, kMaxWeight, kMinControlWeight);
+  c.Positive("waypoint_tolerance_m", mission.waypoint_tolerance_m,
+             std::numeric_limits<double>::infinity(), 0, "m");
+  c.Positive("heading_tolerance_deg", mission.heading_tolerance_deg,
+             std::numeric_limits<double>::infinity(), 0, "deg");
   return violations;
 }
 

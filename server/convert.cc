@@ -3,10 +3,14 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/verdict.h"
 
 namespace mspddp::server {
 namespace {
@@ -41,6 +45,12 @@ void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
   if (options.has_control_weight()) mission->control_weight = options.control_weight();
   mission->hard_waypoints = options.hard_waypoints();
   if (options.continuous_path()) mission->shooting = ShootingMode::kContinuous;
+  if (options.has_waypoint_tolerance_m()) {
+    mission->waypoint_tolerance_m = options.waypoint_tolerance_m();
+  }
+  if (options.has_heading_tolerance_deg()) {
+    mission->heading_tolerance_deg = options.heading_tolerance_deg();
+  }
 }
 
 }  // namespace
@@ -112,8 +122,8 @@ TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request) {
   return output;
 }
 
-void ToPlanResult(const Result<PlanarUav>& result, const TrajectoryOutput& output,
-                  pb::PlanResult* out) {
+void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
+                  const TrajectoryOutput& output, pb::PlanResult* out) {
   out->set_status(ToPlanStatus(result.status));
   out->set_iterations(static_cast<uint32_t>(result.iterations));
   out->set_cost(result.cost);
@@ -121,6 +131,22 @@ void ToPlanResult(const Result<PlanarUav>& result, const TrajectoryOutput& outpu
   out->set_max_defect(result.max_defect);
   out->set_solve_time_ms(result.solve_time_ms);
   out->set_message(result.message);
+  const std::vector<EndTolerance> tolerances = EndTolerances(mission);
+  const std::vector<EndVerdict> verdicts = JudgeEnds(result, tolerances);
+  for (const EndVerdict& v : verdicts) {
+    pb::WaypointResult* w = out->add_waypoint_results();
+    w->set_met(v.met);
+    w->set_miss_distance_m(v.miss_distance_m);
+    w->set_heading_error_deg(v.heading_error_deg);
+    w->set_arrival_time_s(v.arrival_time_s);
+  }
+  if (std::optional<std::string> miss = FirstMiss(verdicts, tolerances)) {
+    // Only a converged solve becomes WAYPOINTS_MISSED: it is the answer, and it misses. The
+    // others keep their status, which says the solve itself did not finish; their message
+    // still says what is missed.
+    if (result.status == SolveStatus::kConverged) out->set_status(pb::PLAN_STATUS_WAYPOINTS_MISSED);
+    out->set_message(result.message.empty() ? *miss : absl::StrCat(result.message, "; ", *miss));
+  }
   for (const auto& segment : result.segments) {
     pb::Segment* s = out->add_segments();
     s->set_duration_s(segment.duration_s);

@@ -39,7 +39,11 @@ struct TrajectoryOutput {
 TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request);
 
 // Headings go out in degrees in TrajectoryPoint and in radians in Defect, as the proto says.
-void ToPlanResult(const Result<PlanarUav>& result, const TrajectoryOutput& output,
-                  pb::PlanResult* out);
+// waypoint_results judge `result` against `mission` (core/verdict.h). The status, in order: a
+// stopped or failed solve FAILED, the iteration limit MAX_ITERATIONS (both keep their status
+// whatever the verdicts: the solve did not finish), a converged one WAYPOINTS_MISSED when a
+// waypoint or the goal is missed (the message names the first), else CONVERGED.
+void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
+                  const TrajectoryOutput& output, pb::PlanResult* out);
 
 }  // namespace mspddp::server

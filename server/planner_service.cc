@@ -236,7 +236,7 @@ void PlanCall::Run(WorkerContext& worker) {
   }
   result_event_ = google::protobuf::Arena::CreateMessage<pb::PlanEvent>(&arena_);
   pb::PlanResult* result = result_event_->mutable_result();
-  ToPlanResult(worker.result, trajectory_output_, result);
+  ToPlanResult(mission_, worker.result, trajectory_output_, result);
   result->set_queue_time_ms(queue_ms_);
   result->set_request_id(request_id_);
   PostResult();
@@ -407,10 +407,11 @@ void PlanCall::DoFinish(const grpc::Status& status) {
 
 void PlanCall::LogFinish(const grpc::Status& status) const {
   spdlog::info(
-      "PlanTrajectory request_id={} peer={} waypoints={} status={} iterations={} queue_ms={:.1f} "
-      "solve_ms={:.1f}{}{}",
-      request_id_, peer_, waypoints_, CodeName(status.error_code()), iterations_, queue_ms_,
-      solve_ms_, status.ok() ? "" : " message=", status.error_message());
+      "PlanTrajectory request_id={} peer={} waypoints={} status={} plan_status={} iterations={} "
+      "queue_ms={:.1f} solve_ms={:.1f}{}{}",
+      request_id_, peer_, waypoints_, CodeName(status.error_code()),
+      result_event_ ? pb::PlanStatus_Name(result_event_->result().status()) : "-", iterations_,
+      queue_ms_, solve_ms_, status.ok() ? "" : " message=", status.error_message());
 }
 
 }  // namespace

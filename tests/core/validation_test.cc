@@ -91,6 +91,16 @@ const MissionCase kMissionCases[] = {
     {"zero_control_weight", [](Mission* m) { m->control_weight = 0; }, "control_weight"},
     {"tiny_control_weight", [](Mission* m) { m->control_weight = 1e-300; }, "control_weight"},
     {"absurd_control_weight", [](Mission* m) { m->control_weight = 1e300; }, "control_weight"},
+    {"zero_waypoint_tolerance", [](Mission* m) { m->waypoint_tolerance_m = 0; },
+     "waypoint_tolerance_m"},
+    {"nan_waypoint_tolerance", [](Mission* m) { m->waypoint_tolerance_m = kNaN; },
+     "waypoint_tolerance_m"},
+    {"inf_waypoint_tolerance", [](Mission* m) { m->waypoint_tolerance_m = kInf; },
+     "waypoint_tolerance_m"},
+    {"negative_heading_tolerance", [](Mission* m) { m->heading_tolerance_deg = -5; },
+     "heading_tolerance_deg"},
+    {"nan_heading_tolerance", [](Mission* m) { m->heading_tolerance_deg = kNaN; },
+     "heading_tolerance_deg"},
 };
 
 class MissionRuleTest : public ::testing::TestWithParam<MissionCase> {};

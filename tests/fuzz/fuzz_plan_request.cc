@@ -52,7 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const absl::Status solved = solver->Solve(*problem, options, result);
   mspddp::fuzz::Require(solved.ok(), "a built problem solves");
   pb::PlanResult out;
-  mspddp::server::ToPlanResult(*result, mspddp::server::ToTrajectoryOutput(request), &out);
+  mspddp::server::ToPlanResult(mission, *result, mspddp::server::ToTrajectoryOutput(request), &out);
   mspddp::fuzz::Require(out.status() != pb::PLAN_STATUS_UNSPECIFIED, "the result has a status");
   mspddp::fuzz::Require(AllFinite(out), "every number of the result is finite");
   return 0;

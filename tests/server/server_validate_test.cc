@@ -389,6 +389,8 @@ TEST(ConvertTest, TrajectoryStrideCountsFromEachSegmentsFirstPoint) {
   Result<PlanarUav> result;
   result.segments.resize(2);
   result.segment_of_point = {0, 0, 0, 1, 1, 1};
+  Mission mission;
+  mission.waypoints.resize(1);
   for (int i = 0; i < 6; ++i) {
     result.times_s.push_back(i);
     result.states.push_back(PlanarUav::State(i, 0, 0));
@@ -396,7 +398,7 @@ TEST(ConvertTest, TrajectoryStrideCountsFromEachSegmentsFirstPoint) {
   }
   const auto times = [&](const TrajectoryOutput& output) {
     pb::PlanResult out;
-    ToPlanResult(result, output, &out);
+    ToPlanResult(mission, result, output, &out);
     std::vector<double> t;
     for (const auto& point : out.trajectory()) t.push_back(point.t_s());
     return t;
@@ -424,7 +426,7 @@ TEST(ConvertTest, ResultHeadingsInDegreesDefectsInRadians) {
   result.states = {PlanarUav::State(1, 2, M_PI / 2), PlanarUav::State(3, 4, -M_PI / 4)};
   result.controls = {PlanarUav::Control(0.25), PlanarUav::Control(-0.5)};
   pb::PlanResult out;
-  ToPlanResult(result, {}, &out);
+  ToPlanResult(Mission{}, result, {}, &out);
   EXPECT_EQ(out.status(), pb::PLAN_STATUS_MAX_ITERATIONS);
   EXPECT_EQ(out.iterations(), 4u);
   ASSERT_EQ(out.segments_size(), 1);

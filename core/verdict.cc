@@ -1,0 +1,86 @@
+#include "core/verdict.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/angles.h"
+
+namespace mspddp {
+namespace {
+
+bool Met(const EndVerdict& v, const EndTolerance& t) {
+  if (!(v.miss_distance_m <= t.position_m)) return false;  // also false for NaN
+  return !t.heading_deg || std::abs(v.heading_error_deg) <= *t.heading_deg;
+}
+
+std::string EndName(size_t index, size_t ends) {
+  if (index + 1 == ends) return "goal";
+  return absl::StrCat("waypoint ", index + 1, " (waypoints[", index, "])");
+}
+
+}  // namespace
+
+std::vector<EndTolerance> EndTolerances(const Mission& mission) {
+  const EndTolerance tolerance{mission.waypoint_tolerance_m, mission.heading_tolerance_deg};
+  return std::vector<EndTolerance>(mission.waypoints.size() + 1, tolerance);
+}
+
+std::vector<EndVerdict> JudgeEnds(const Result<PlanarUav>& result,
+                                  const std::vector<EndTolerance>& tolerances) {
+  std::vector<EndVerdict> verdicts;
+  if (result.segments.size() != tolerances.size()) return verdicts;
+  verdicts.reserve(tolerances.size());
+  double time_s = 0.0;
+  for (size_t i = 0; i < tolerances.size(); ++i) {
+    // The end defect is the end state of the segment flown to this waypoint minus the waypoint,
+    // in either shooting mode (a continuous path's start gaps are not misses of a waypoint).
+    const PlanarUav::State& defect = result.segments[i].end_defect;
+    time_s += result.segments[i].duration_s;
+    EndVerdict v;
+    v.miss_distance_m = std::hypot(defect[0], defect[1]);
+    v.heading_error_deg = RadToDeg(WrapAngle(defect[2]));
+    v.arrival_time_s = time_s;
+    v.met = Met(v, tolerances[i]);
+    verdicts.push_back(v);
+  }
+  return verdicts;
+}
+
+std::vector<EndVerdict> JudgeMission(const Mission& mission, const Result<PlanarUav>& result) {
+  return JudgeEnds(result, EndTolerances(mission));
+}
+
+bool AllMet(const std::vector<EndVerdict>& verdicts) {
+  for (const EndVerdict& v : verdicts) {
+    if (!v.met) return false;
+  }
+  return true;
+}
+
+std::optional<std::string> FirstMiss(const std::vector<EndVerdict>& verdicts,
+                                     const std::vector<EndTolerance>& tolerances) {
+  size_t missed = 0;
+  size_t first = verdicts.size();
+  for (size_t i = 0; i < verdicts.size(); ++i) {
+    if (verdicts[i].met) continue;
+    if (missed++ == 0) first = i;
+  }
+  if (missed == 0) return std::nullopt;
+  const EndVerdict& v = verdicts[first];
+  const EndTolerance t = first < tolerances.size() ? tolerances[first] : EndTolerance{};
+  std::string text = EndName(first, verdicts.size());
+  const bool position_missed = !(v.miss_distance_m <= t.position_m);
+  if (position_missed) {
+    absl::StrAppendFormat(&text, " missed by %.4g m (tolerance %g m)", v.miss_distance_m,
+                          t.position_m);
+  }
+  if (t.heading_deg && !(std::abs(v.heading_error_deg) <= *t.heading_deg)) {
+    absl::StrAppendFormat(&text, "%s heading off by %.4g deg (tolerance %g deg)",
+                          position_missed ? "," : " missed:", v.heading_error_deg, *t.heading_deg);
+  }
+  if (missed > 1) absl::StrAppend(&text, "; ", missed - 1, " more missed");
+  return text;
+}
+
+}  // namespace mspddp
