@@ -260,7 +260,9 @@ std::string UsageText() {
       "\n"
       "\n"
       "exit status: 0 converged (or healthy), 1 not converged (or not serving), 2 usage or\n"
-      "mission file error, 3 invalid request, 4 server unreachable, 5 other RPC error\n");
+      "mission file error, 3 invalid request, 4 server unreachable, 5 other RPC error,\n"
+      "6 converged but a waypoint or the goal missed (see --waypoint-tolerance-m,\n"
+      "--heading-tolerance-deg)\n");
 }
 
 }  // namespace mspddp::client

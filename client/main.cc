@@ -1,5 +1,6 @@
 // mspddp-client: plans a mission file against an mspddp-server (or an embedded one), shows
-// progress, writes the result as JSON/CSV/SVG and exits 0 only when the plan converged.
+// progress, writes the result as JSON/CSV/SVG and exits 0 only when the plan converged and meets
+// every waypoint and the goal.
 #include <unistd.h>
 
 #include <cstdio>
@@ -30,6 +31,9 @@ enum ExitCode {
   kExitInvalidRequest = 3,
   kExitUnreachable = 4,
   kExitRpcError = 5,
+  // Converged, but a waypoint or the goal is missed (PLAN_STATUS_WAYPOINTS_MISSED): not 1, so a
+  // script can tell "solve again with more iterations" from "this mission cannot be met so".
+  kExitWaypointsMissed = 6,
 };
 
 constexpr double kInfoDeadline_s = 5.0;
@@ -148,8 +152,12 @@ absl::Status WriteOutputs(const CliArgs& args, const PlanRequest& request,
   return absl::OkStatus();
 }
 
+// The first result that is not a converged plan meeting its mission decides the exit code.
 int NotConvergedExit(const std::vector<const PlanResult*>& results) {
   for (const PlanResult* r : results) {
+    if (r->status() == planner::v1::PLAN_STATUS_WAYPOINTS_MISSED) {
+      return Fail(kExitWaypointsMissed, absl::StrCat("waypoints missed: ", r->message()));
+    }
     if (r->status() != planner::v1::PLAN_STATUS_CONVERGED) {
       return Fail(kExitNotConverged,
                   absl::StrCat("not converged: ", planner::v1::PlanStatus_Name(r->status()),

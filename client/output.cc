@@ -59,6 +59,14 @@ void AppendAlgorithmRows(const LabeledResult& run, std::string* out) {
     absl::StrAppendFormat(out, "  %-22s %-32s %s\n", absl::StrCat("defect at ", kSegmentEnds[i]),
                           DefectText(r.segments(i).end_defect()), paper_defects[i]);
   }
+  std::vector<std::string> verdicts;
+  for (int i = 0; i < r.waypoint_results_size() && i < 3; ++i) {
+    verdicts.push_back(
+        absl::StrCat(kSegmentEnds[i], r.waypoint_results(i).met() ? " met" : " MISSED"));
+  }
+  if (!verdicts.empty()) {
+    absl::StrAppendFormat(out, "  %-22s %s\n", "verdict", absl::StrJoin(verdicts, ", "));
+  }
 }
 
 }  // namespace
@@ -124,6 +132,14 @@ std::string ResultSummary(const PlanResult& r) {
     absl::StrAppendFormat(
         &out, "  segment %d: duration %.4f s, end defect (x_m, y_m, heading_rad) %s\n", i + 1,
         r.segments(i).duration_s(), DefectTextPrecise(r.segments(i).end_defect()));
+  }
+  for (int i = 0; i < r.waypoint_results_size(); ++i) {
+    const planner::v1::WaypointResult& w = r.waypoint_results(i);
+    const std::string end =
+        i + 1 == r.waypoint_results_size() ? "goal" : absl::StrCat("waypoint ", i + 1);
+    absl::StrAppendFormat(&out, "  %-11s %-6s miss %.3g m, heading error %+.3g deg, at %.2f s\n",
+                          end + ":", w.met() ? "met" : "MISSED", w.miss_distance_m(),
+                          w.heading_error_deg(), w.arrival_time_s());
   }
   return out;
 }

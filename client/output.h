@@ -26,7 +26,8 @@ std::string ProgressLine(const planner::v1::Progress& progress);
 // t_s,x_m,y_m,heading_deg,lateral_accel with a header row.
 std::string TrajectoryCsv(const planner::v1::PlanResult& result);
 
-// Status, iterations, cost, times, and each segment's duration and end defect.
+// Status, iterations, cost, times, each segment's duration and end defect, and whether each
+// waypoint and the goal is met.
 std::string ResultSummary(const planner::v1::PlanResult& result);
 
 struct LabeledResult {
