@@ -263,6 +263,42 @@ TEST_F(ClientCliTest, NotConvergedExitsOneWithTheStatusButStillWritesTheResult) 
   EXPECT_EQ(ParseJson<PlanResult>(ReadFile(out)).status(), planner::v1::PLAN_STATUS_MAX_ITERATIONS);
 }
 
+// A goal 100 m away with at most 38 s at 1 m/s converges but misses: exit 6 (not 1, which is
+// "not converged"), the miss named on stderr, the verdicts in the summary and the result.
+TEST_F(ClientCliTest, MissedGoalExitsSixNamingIt) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", TestData("unreachable_goal.json"),
+              "--output", out, "--progress", "line"});
+  EXPECT_EQ(r.exit_code, 6) << Describe(r);
+  EXPECT_NE(r.err.find("waypoints missed: goal missed by 6"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("PLAN_STATUS_WAYPOINTS_MISSED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("goal:       MISSED"), std::string::npos) << r.out;
+  const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
+  EXPECT_EQ(result.status(), planner::v1::PLAN_STATUS_WAYPOINTS_MISSED);
+  ASSERT_EQ(result.waypoint_results_size(), 1);
+  EXPECT_FALSE(result.waypoint_results(0).met());
+}
+
+// The tolerance flags reach the request; JSON lines carry the verdicts.
+TEST_F(ClientCliTest, ToleranceFlagDecidesTheVerdict) {
+  const ProcessResult strict =
+      Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+              "--waypoint-tolerance-m", "1e-4", "--progress", "json"});
+  EXPECT_EQ(strict.exit_code, 6) << Describe(strict);
+  EXPECT_NE(strict.err.find("waypoint 1 (waypoints[0]) missed by"), std::string::npos)
+      << strict.err;
+  const PlanEvent last = ParseJson<PlanEvent>(Lines(strict.out).back());
+  ASSERT_TRUE(last.has_result());
+  ASSERT_EQ(last.result().waypoint_results_size(), 3);
+  EXPECT_FALSE(last.result().waypoint_results(0).met());
+  const ProcessResult met = Client({"plan", "--server", Target(), "--mission",
+                                    Mission("scenario2_mspddp.json"), "--progress", "line"});
+  ASSERT_EQ(met.exit_code, 0) << Describe(met);
+  EXPECT_NE(met.out.find("waypoint 1: met"), std::string::npos) << met.out;
+  EXPECT_NE(met.out.find("goal:       met"), std::string::npos) << met.out;
+}
+
 TEST_F(ClientCliTest, SolverOptionFlagsOverrideTheMission) {
   const std::string out = UniqueTempPath(".json");
   const ProcessResult r =

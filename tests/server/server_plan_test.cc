@@ -65,6 +65,66 @@ TEST_F(PlanTest, Scenario2ViaRpcEqualsCoreSolve) {
   EXPECT_NEAR(last.t_s(), core.times_s.back(), 1e-9);
 }
 
+// Scenario 2 meets every waypoint and the goal: CONVERGED, each verdict met, the arrivals the
+// durations summed.
+TEST_F(PlanTest, Scenario2MeetsEveryWaypoint) {
+  const CallOutcome outcome = Plan(stub_.get(), Scenario2Request());
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  const pb::PlanResult* result = outcome.result();
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ(result->status(), pb::PLAN_STATUS_CONVERGED) << result->message();
+  ASSERT_EQ(result->waypoint_results_size(), 3);
+  double arrival_s = 0;
+  for (int j = 0; j < 3; ++j) {
+    const pb::WaypointResult& w = result->waypoint_results(j);
+    arrival_s += result->segments(j).duration_s();
+    EXPECT_TRUE(w.met()) << j;
+    EXPECT_LT(w.miss_distance_m(), 0.01) << j;  // the paper's ~1e-3 m
+    EXPECT_LT(std::abs(w.heading_error_deg()), 1.0) << j;
+    EXPECT_NEAR(w.arrival_time_s(), arrival_s, 1e-9) << j;
+    const pb::Defect& d = result->segments(j).end_defect();
+    EXPECT_NEAR(w.miss_distance_m(), std::hypot(d.x_m(), d.y_m()), 1e-12) << j;
+    EXPECT_NEAR(w.heading_error_deg(), d.heading_rad() * 180.0 / M_PI, 1e-9) << j;
+  }
+}
+
+// A goal 100 m away, at most 38 s at 1 m/s: the solve converges (to the nearest it can fly) but
+// the plan misses the goal by over 60 m, and says so.
+TEST_F(PlanTest, UnreachableGoalEndsWaypointsMissedNamingTheGoal) {
+  pb::PlanRequest request;
+  request.set_request_id("unreachable");
+  request.mutable_goal()->set_x_m(100);
+  request.mutable_start();
+  request.mutable_vehicle()->set_speed_m_s(1);
+  request.mutable_options()->set_max_segment_duration_s(38);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  const pb::PlanResult* result = outcome.result();
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ(result->status(), pb::PLAN_STATUS_WAYPOINTS_MISSED) << result->message();
+  EXPECT_EQ(result->message().rfind("goal missed by 6", 0), 0u) << result->message();
+  ASSERT_EQ(result->waypoint_results_size(), 1);
+  EXPECT_FALSE(result->waypoint_results(0).met());
+  EXPECT_GE(result->waypoint_results(0).miss_distance_m(), 62.0 - 1e-6);
+  EXPECT_NEAR(result->waypoint_results(0).arrival_time_s(), 38.0, 1e-6);
+}
+
+// The request's tolerance decides: scenario 2's ~1e-3 m defects miss a 1e-4 m tolerance, the
+// first at waypoint 1.
+TEST_F(PlanTest, RequestToleranceNamesTheFirstMissedWaypoint) {
+  pb::PlanRequest request = Scenario2Request();
+  request.mutable_options()->set_waypoint_tolerance_m(1e-4);
+  const CallOutcome outcome = Plan(stub_.get(), request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  const pb::PlanResult* result = outcome.result();
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ(result->status(), pb::PLAN_STATUS_WAYPOINTS_MISSED);
+  EXPECT_EQ(result->message().rfind("waypoint 1 (waypoints[0]) missed by", 0), 0u)
+      << result->message();
+  ASSERT_EQ(result->waypoint_results_size(), 3);
+  EXPECT_FALSE(result->waypoint_results(0).met());
+}
+
 // trajectory_stride 10 on 180-step segments: each segment's points 0, 10, ..., 170 (its first is
 // its start pose or waypoint) and the final point; the full trajectory's points, unchanged.
 TEST_F(PlanTest, TrajectoryStrideKeepsEveryNthPointOfEachSegment) {

@@ -170,6 +170,12 @@ const BadCase kBadCases[] = {
      "options.algorithm"},
     {"long_request_id", [](pb::PlanRequest* r) { r->set_request_id(std::string(200, 'x')); },
      "request_id"},
+    {"zero_waypoint_tolerance",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_waypoint_tolerance_m(0); },
+     "options.waypoint_tolerance_m"},
+    {"nan_heading_tolerance",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_heading_tolerance_deg(kNaN); },
+     "options.heading_tolerance_deg"},
 };
 
 void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name << " -> " << c.field; }
@@ -231,8 +237,14 @@ TEST_F(BadRequestTest, UnsetOrZeroVehicleFieldsGetTheDefaults) {
     EXPECT_NE(outcome.result(), nullptr);
     return outcome.result() != nullptr ? *outcome.result() : pb::PlanResult();
   };
+  // Solved, the same way: at 2 m/s the paper's W = 20 leaves waypoint 1 10 deg off its heading,
+  // which the status says (WAYPOINTS_MISSED, issue 14); at 1 m/s every waypoint is met.
   const auto same = [](const pb::PlanResult& a, const pb::PlanResult& b) {
-    EXPECT_EQ(a.status(), pb::PLAN_STATUS_CONVERGED);
+    EXPECT_TRUE(a.status() == pb::PLAN_STATUS_CONVERGED ||
+                a.status() == pb::PLAN_STATUS_WAYPOINTS_MISSED)
+        << a.status();
+    EXPECT_EQ(a.status(), b.status());
+    EXPECT_EQ(a.message(), b.message());
     EXPECT_EQ(a.iterations(), b.iterations());
     EXPECT_EQ(a.cost(), b.cost());
     ASSERT_EQ(a.segments_size(), b.segments_size());
@@ -282,9 +294,9 @@ TEST(ConvertTest, MissionFieldsMapToTheRequestsPaths) {
   EXPECT_EQ(ToRequestField("waypoints[12].y_m"), "waypoints[12].pose.y_m");
   EXPECT_EQ(ToRequestField("speed_m_s"), "vehicle.speed_m_s");
   EXPECT_EQ(ToRequestField("max_lateral_accel_deg_s2"), "vehicle.max_lateral_accel_deg_s2");
-  for (const char* field :
-       {"steps_per_segment", "initial_segment_duration_s", "min_segment_duration_s",
-        "max_segment_duration_s", "waypoint_weight", "control_weight"}) {
+  for (const char* field : {"steps_per_segment", "initial_segment_duration_s",
+                            "min_segment_duration_s", "max_segment_duration_s", "waypoint_weight",
+                            "control_weight", "waypoint_tolerance_m", "heading_tolerance_deg"}) {
     EXPECT_EQ(ToRequestField(field), std::string("options.") + field);
   }
 }
@@ -352,6 +364,8 @@ TEST(ConvertTest, UnsetVehicleAndOptionsGiveThePaperValues) {
   EXPECT_EQ(mission.waypoint_weight, paper.waypoint_weight);
   ASSERT_EQ(mission.waypoints.size(), 2u);
   EXPECT_EQ(mission.waypoints[1].heading_deg, 30);
+  EXPECT_EQ(mission.waypoint_tolerance_m, kDefaultWaypointTolerance_m);
+  EXPECT_EQ(mission.heading_tolerance_deg, kDefaultHeadingTolerance_deg);
   EXPECT_EQ(ToSolveOptions(request.options()).max_iterations, SolveOptions().max_iterations);
 }
 
@@ -369,7 +383,11 @@ TEST(ConvertTest, SetOptionsAreApplied) {
   o->set_control_weight(3);
   o->set_max_iterations(17);
   o->set_tolerance(1e-4);
+  o->set_waypoint_tolerance_m(2.5);
+  o->set_heading_tolerance_deg(10);
   const Mission m = ToMission(request);
+  EXPECT_EQ(m.waypoint_tolerance_m, 2.5);
+  EXPECT_EQ(m.heading_tolerance_deg, 10);
   EXPECT_EQ(m.speed_m_s, 2);
   EXPECT_EQ(m.max_lateral_accel_deg_s2, 45);
   EXPECT_FALSE(m.free_durations);
@@ -440,6 +458,43 @@ TEST(ConvertTest, ResultHeadingsInDegreesDefectsInRadians) {
   EXPECT_DOUBLE_EQ(out.trajectory(1).t_s(), 1.0);
   EXPECT_EQ(ToPlanStatus(SolveStatus::kConverged), pb::PLAN_STATUS_CONVERGED);
   EXPECT_EQ(ToPlanStatus(SolveStatus::kFailed), pb::PLAN_STATUS_FAILED);
+}
+
+// The status precedence (server/convert.h): only a converged result that misses becomes
+// WAYPOINTS_MISSED; the iteration limit and a failure keep theirs, with the verdicts filled.
+TEST(ConvertTest, OnlyAConvergedResultThatMissesIsWaypointsMissed) {
+  Mission mission;
+  mission.waypoints.resize(1);
+  Result<PlanarUav> result;
+  result.segments.resize(2);
+  result.segments[0].duration_s = 10;
+  result.segments[0].end_defect = PlanarUav::State(0, 0.5, 0);  // met
+  result.segments[1].duration_s = 20;
+  result.segments[1].end_defect = PlanarUav::State(0, 2.0, 0);  // the goal: missed by 2 m
+  const auto convert = [&](SolveStatus status) {
+    result.status = status;
+    pb::PlanResult out;
+    ToPlanResult(mission, result, {.omit = true}, &out);
+    return out;
+  };
+  const pb::PlanResult missed = convert(SolveStatus::kConverged);
+  EXPECT_EQ(missed.status(), pb::PLAN_STATUS_WAYPOINTS_MISSED);
+  EXPECT_EQ(missed.message(), "goal missed by 2 m (tolerance 1 m)");
+  ASSERT_EQ(missed.waypoint_results_size(), 2);
+  EXPECT_TRUE(missed.waypoint_results(0).met());
+  EXPECT_DOUBLE_EQ(missed.waypoint_results(0).miss_distance_m(), 0.5);
+  EXPECT_DOUBLE_EQ(missed.waypoint_results(0).arrival_time_s(), 10);
+  EXPECT_FALSE(missed.waypoint_results(1).met());
+  EXPECT_DOUBLE_EQ(missed.waypoint_results(1).arrival_time_s(), 30);
+  const pb::PlanResult limit = convert(SolveStatus::kMaxIterations);
+  EXPECT_EQ(limit.status(), pb::PLAN_STATUS_MAX_ITERATIONS);
+  EXPECT_EQ(limit.waypoint_results_size(), 2);
+  EXPECT_NE(limit.message().find("goal missed"), std::string::npos) << limit.message();
+  EXPECT_EQ(convert(SolveStatus::kFailed).status(), pb::PLAN_STATUS_FAILED);
+  mission.waypoint_tolerance_m = 2.0;  // now met: converged
+  const pb::PlanResult met = convert(SolveStatus::kConverged);
+  EXPECT_EQ(met.status(), pb::PLAN_STATUS_CONVERGED);
+  EXPECT_TRUE(met.message().empty()) << met.message();
 }
 
 TEST(WorkerPoolTest, RejectsWhenTheQueueIsFullAndRunsQueuedJobsOnStop) {
