@@ -170,8 +170,11 @@ TEST(LimitsTest, ServerProgramFlagsSetTheLimits) {
   const CallOutcome served = Plan(stub.get(), Scenario2Request(), std::chrono::seconds(120));
   EXPECT_TRUE(served.status.ok()) << served.status.error_message();
   EXPECT_EQ(testing_util::StopProcess(pid, SIGTERM, 120), 0) << testing_util::ReadFile(log);
-  // At the default log level every call has its line.
-  EXPECT_NE(testing_util::ReadFile(log).find("PlanTrajectory request_id="), std::string::npos);
+  // At the default log level every call has its line, with the plan's status when it has one.
+  const std::string lines = testing_util::ReadFile(log);
+  EXPECT_NE(lines.find("PlanTrajectory request_id="), std::string::npos);
+  EXPECT_NE(lines.find("status=OK plan_status=PLAN_STATUS_CONVERGED"), std::string::npos) << lines;
+  EXPECT_NE(lines.find("status=INVALID_ARGUMENT plan_status=-"), std::string::npos) << lines;
 }
 
 TEST(LimitsTest, ServerProgramRefusesABadLogLevel) {
