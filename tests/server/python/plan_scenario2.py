@@ -131,6 +131,9 @@ def main():
         for got, want in zip(durations, PAPER_DURATIONS_S):
             check(abs(got - want) <= 1e-3, "durations %s, want %s" % (durations, PAPER_DURATIONS_S))
         check(len(result.trajectory) > 0, "empty trajectory")
+        # What a ground station checks before upload: every waypoint and the goal met.
+        check(len(result.waypoint_results) == 3 and all(w.met for w in result.waypoint_results),
+              "waypoint_results: %s" % list(result.waypoint_results))
         print("scenario 2 via RPC: durations_s=%s cost=%.6f iterations=%d progress_events=%d"
               % (["%.4f" % d for d in durations], result.cost, result.iterations,
                  progress_events))
