@@ -34,23 +34,33 @@ class Checker {
  public:
   explicit Checker(std::vector<FieldViolation>* out) : out_(out) {}
 
-  void Add(std::string field, std::string description) {
-    out_->push_back({std::move(field), std::move(description)});
+  // The fields added from now on are under `array[index].` (an empty array: none). The path is
+  // built only when a rule is broken, so that checking valid input allocates nothing.
+  void Scope(absl::string_view array, int index) {
+    scope_ = array;
+    index_ = index;
   }
-  bool Finite(const std::string& field, double value) {
+  // The scope's path, "array[index]".
+  std::string ScopePath() const { return absl::StrCat(scope_, "[", index_, "]"); }
+
+  void Add(absl::string_view field, std::string description) {
+    out_->push_back({scope_.empty() ? std::string(field) : absl::StrCat(ScopePath(), ".", field),
+                     std::move(description)});
+  }
+  bool Finite(absl::string_view field, double value) {
     if (std::isfinite(value)) return true;
     Add(field, absl::StrCat("must be a finite number, got ", value));
     return false;
   }
   // Finite, and within [-max_abs, max_abs].
-  bool Bounded(const std::string& field, double value, double max_abs) {
+  bool Bounded(absl::string_view field, double value, double max_abs) {
     if (!Finite(field, value)) return false;
     if (std::abs(value) <= max_abs) return true;
     Add(field, absl::StrCat("must lie in [-", max_abs, ", ", max_abs, "], got ", value));
     return false;
   }
   // Finite, > 0 and within [min, max] (min = 0 leaves the interval open at 0).
-  bool Positive(const std::string& field, double value,
+  bool Positive(absl::string_view field, double value,
                 double max = std::numeric_limits<double>::infinity(), double min = 0,
                 absl::string_view unit = "") {
     if (!Finite(field, value)) return false;
@@ -65,7 +75,7 @@ class Checker {
     return false;
   }
   // Finite and within [0, max].
-  bool NonNegative(const std::string& field, double value,
+  bool NonNegative(absl::string_view field, double value,
                    double max = std::numeric_limits<double>::infinity()) {
     if (!Finite(field, value)) return false;
     if (value >= 0 && value <= max) return true;
@@ -74,14 +84,14 @@ class Checker {
     return false;
   }
   template <class Vector>
-  bool AllFinite(const std::string& field, const Vector& v) {
+  bool AllFinite(absl::string_view field, const Vector& v) {
     if (v.allFinite()) return true;
     Add(field, absl::StrCat("must be finite, got (",
                             absl::StrJoin(v.data(), v.data() + v.size(), ", "), ")"));
     return false;
   }
   template <class Vector>
-  bool AllNonNegative(const std::string& field, const Vector& v) {
+  bool AllNonNegative(absl::string_view field, const Vector& v) {
     if (v.allFinite() && (v.array() >= 0.0).all()) return true;
     Add(field, absl::StrCat("must be finite and >= 0, got (",
                             absl::StrJoin(v.data(), v.data() + v.size(), ", "), ")"));
@@ -90,6 +100,8 @@ class Checker {
 
  private:
   std::vector<FieldViolation>* out_;
+  absl::string_view scope_;
+  int index_ = 0;
 };
 
 }  // namespace mspddp

@@ -17,17 +17,19 @@
 namespace mspddp {
 namespace internal {
 
+// Segment j's rules; its fields are named "segments[j].<field>".
 template <class Model>
-void CheckSegment(const Segment<Model>& segment, const std::string& path, Checker* c) {
-  if (segment.steps < 1) c->Add(path + ".steps", absl::StrCat("must be >= 1, got ", segment.steps));
-  c->AllFinite(path + ".target", segment.target);
-  c->AllNonNegative(path + ".endpoint_weight", segment.endpoint_weight);
-  const bool min_ok = c->Positive(path + ".min_duration_s", segment.min_duration_s,
+void CheckSegment(const Segment<Model>& segment, int j, Checker* c) {
+  c->Scope("segments", j);
+  if (segment.steps < 1) c->Add("steps", absl::StrCat("must be >= 1, got ", segment.steps));
+  c->AllFinite("target", segment.target);
+  c->AllNonNegative("endpoint_weight", segment.endpoint_weight);
+  const bool min_ok = c->Positive("min_duration_s", segment.min_duration_s,
                                   std::numeric_limits<double>::infinity(), 0, "s");
-  bool max_ok = c->Finite(path + ".max_duration_s", segment.max_duration_s);
+  bool max_ok = c->Finite("max_duration_s", segment.max_duration_s);
   if (min_ok && max_ok && segment.max_duration_s < segment.min_duration_s) {
-    c->Add(path + ".max_duration_s",
-           absl::StrCat("must be >= ", path, ".min_duration_s (", segment.min_duration_s,
+    c->Add("max_duration_s",
+           absl::StrCat("must be >= ", c->ScopePath(), ".min_duration_s (", segment.min_duration_s,
                         " s), got ", segment.max_duration_s));
     max_ok = false;
   }
@@ -35,11 +37,13 @@ void CheckSegment(const Segment<Model>& segment, const std::string& path, Checke
   if (min_ok && max_ok &&
       !(segment.initial_duration_s >= segment.min_duration_s &&
         segment.initial_duration_s <= segment.max_duration_s)) {
-    c->Add(path + ".initial_duration_s",
+    const std::string path = c->ScopePath();
+    c->Add("initial_duration_s",
            absl::StrCat("must lie in [", path, ".min_duration_s, ", path, ".max_duration_s] = [",
                         segment.min_duration_s, ", ", segment.max_duration_s, "] s, got ",
                         segment.initial_duration_s));
   }
+  c->Scope("", 0);
 }
 
 }  // namespace internal
@@ -67,7 +71,7 @@ std::vector<FieldViolation> ProblemViolations(const Problem<Model>& problem) {
   }
   if (problem.segments.empty()) c.Add("segments", "is empty: at least one segment is needed");
   for (size_t j = 0; j < problem.segments.size(); ++j) {
-    internal::CheckSegment(problem.segments[j], absl::StrCat("segments[", j, "]"), &c);
+    internal::CheckSegment(problem.segments[j], static_cast<int>(j), &c);
   }
   if (!problem.initial_controls.empty() &&
       static_cast<int>(problem.initial_controls.size()) != problem.TotalSteps()) {
