@@ -34,14 +34,17 @@ class Checker {
  public:
   explicit Checker(std::vector<FieldViolation>* out) : out_(out) {}
 
-  // The fields added from now on are under `array[index].` (an empty array: none). The path is
-  // built only when a rule is broken, so that checking valid input allocates nothing.
+  // The fields added from now on are under `array[index].`, or `array.` for a negative index (an
+  // empty array: none). The path is built only when a rule is broken, so that checking valid
+  // input allocates nothing.
   void Scope(absl::string_view array, int index) {
     scope_ = array;
     index_ = index;
   }
-  // The scope's path, "array[index]".
-  std::string ScopePath() const { return absl::StrCat(scope_, "[", index_, "]"); }
+  // The scope's path, "array[index]" (or "array").
+  std::string ScopePath() const {
+    return index_ < 0 ? std::string(scope_) : absl::StrCat(scope_, "[", index_, "]");
+  }
 
   void Add(absl::string_view field, std::string description) {
     out_->push_back({scope_.empty() ? std::string(field) : absl::StrCat(ScopePath(), ".", field),

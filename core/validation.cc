@@ -11,10 +11,13 @@ namespace mspddp {
 namespace {
 
 // Finite is not enough: see kMaxCoordinate_m.
-void CheckPose(const std::string& path, const Pose2D& pose, Checker* c) {
-  c->Bounded(path + ".x_m", pose.x_m, kMaxCoordinate_m);
-  c->Bounded(path + ".y_m", pose.y_m, kMaxCoordinate_m);
-  c->Bounded(path + ".heading_deg", pose.heading_deg, kMaxHeading_deg);
+// The pose named `name`, or `name[index]` for index >= 0.
+void CheckPose(absl::string_view name, int index, const Pose2D& pose, Checker* c) {
+  c->Scope(name, index);
+  c->Bounded("x_m", pose.x_m, kMaxCoordinate_m);
+  c->Bounded("y_m", pose.y_m, kMaxCoordinate_m);
+  c->Bounded("heading_deg", pose.heading_deg, kMaxHeading_deg);
+  c->Scope("", 0);
 }
 
 void CheckDurations(const Mission& m, Checker* c) {
@@ -47,11 +50,11 @@ void CheckDurations(const Mission& m, Checker* c) {
 std::vector<FieldViolation> MissionViolations(const Mission& mission) {
   std::vector<FieldViolation> violations;
   Checker c(&violations);
-  CheckPose("start", mission.start, &c);
+  CheckPose("start", -1, mission.start, &c);
   for (size_t i = 0; i < mission.waypoints.size(); ++i) {
-    CheckPose(absl::StrCat("waypoints[", i, "]"), mission.waypoints[i], &c);
+    CheckPose("waypoints", static_cast<int>(i), mission.waypoints[i], &c);
   }
-  CheckPose("goal", mission.goal, &c);
+  CheckPose("goal", -1, mission.goal, &c);
   c.Positive("speed_m_s", mission.speed_m_s, kMaxSpeed_m_s, kMinSpeed_m_s, "m/s");
   c.Positive("max_lateral_accel_deg_s2", mission.max_lateral_accel_deg_s2, kMaxLateralAccel_deg_s2,
              0, "deg/s^2");
