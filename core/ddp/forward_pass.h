@@ -84,7 +84,7 @@ class Lane {
   }
 
   int steps() const { return steps_; }
-  void Step(int k) {
+  [[gnu::always_inline]] void Step(int k) {
     const State x_k = rollout_.state();
     const State dx = x_k - xs_[k];
     Control u = us_[k] + alpha_ * ks_[k] + Ks_[k] * dx + K_thetas_[k] * dtheta_s_;
