@@ -4,12 +4,15 @@
 #include <cmath>
 
 #include "core/angles.h"
+#include "core/augmented_lagrangian.h"
 #include "core/biarc.h"
-#include "core/hard_targets.h"
+#include "core/inequality.h"
 #include "core/validation.h"
 
 namespace mspddp {
 namespace {
+
+const TargetSpec kDefaultTargetSpec{};
 
 PlanarUav::State ToState(const Pose2D& pose) {
   return PlanarUav::State(pose.x_m, pose.y_m, WrapAngle(DegToRad(pose.heading_deg)));
@@ -24,7 +27,42 @@ double PathDuration(const Mission& m, const PlanarUav::State& from, const Planar
   return std::clamp(duration_s, m.min_segment_duration_s, m.max_segment_duration_s);
 }
 
+// The unit vector from a to b, or zero when they coincide.
+Eigen::Vector2d Direction(const Pose2D& a, const Pose2D& b) {
+  const Eigen::Vector2d d(b.x_m - a.x_m, b.y_m - a.y_m);
+  const double length = d.norm();
+  return length > 0.0 ? Eigen::Vector2d(d / length) : Eigen::Vector2d::Zero();
+}
+
+// Target i's heading (rad) where it is free: the bisector of the legs in and out (the goal's: the
+// leg in), the stated heading where there are no legs (coincident points).
+double FreeHeading(const Mission& m, size_t i) {
+  const size_t n = m.waypoints.size();
+  const auto point = [&](size_t k) -> const Pose2D& { return k < n ? m.waypoints[k] : m.goal; };
+  const Pose2D& here = point(i);
+  const Eigen::Vector2d in = Direction(i == 0 ? m.start : point(i - 1), here);
+  const Eigen::Vector2d out = i < n ? Direction(here, point(i + 1)) : Eigen::Vector2d::Zero();
+  Eigen::Vector2d sum = in + out;
+  if (sum.norm() < 1e-9) sum = in.norm() > 0.0 ? in : out;  // a reversal: along the leg in
+  if (sum.norm() < 1e-9) return DegToRad(here.heading_deg);
+  return std::atan2(sum.y(), sum.x());
+}
+
 }  // namespace
+
+const TargetSpec& SpecOf(const Mission& mission, size_t i) {
+  if (i == mission.waypoints.size()) return mission.goal_spec;
+  if (i < mission.waypoint_specs.size()) return mission.waypoint_specs[i];
+  return kDefaultTargetSpec;
+}
+
+bool TargetIsHard(const Mission& mission, size_t i) {
+  const TargetSpec& spec = SpecOf(mission, i);
+  if (spec.hard) return *spec.hard;
+  const bool goal = i == mission.waypoints.size();
+  if (mission.hard_waypoints) return *mission.hard_waypoints && !goal;
+  return mission.shooting == ShootingMode::kContinuous;
+}
 
 std::optional<double> InitialSegmentDuration(const Mission& mission) {
   if (mission.initial_segment_duration_s || mission.free_durations) {
@@ -45,13 +83,22 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
   problem.control_min.setConstant(-max_accel);
   problem.control_max.setConstant(max_accel);
   problem.shooting = mission.shooting;
+  problem.time_weight = mission.time_weight;
   problem.segments.reserve(mission.waypoints.size() + 1);
   const std::optional<double> initial_s = InitialSegmentDuration(mission);
   const auto add_segment = [&](const Pose2D& target) {
+    const size_t i = problem.segments.size();
+    const TargetSpec& spec = SpecOf(mission, i);
     Segment<PlanarUav> segment;
     segment.steps = mission.steps_per_segment;
     segment.target = ToState(target);
     segment.endpoint_weight.setConstant(mission.waypoint_weight);
+    // An acceptance radius replaces the position's penalty; a free heading has none.
+    if (spec.acceptance_radius_m > 0.0) segment.endpoint_weight.head<2>().setZero();
+    if (spec.heading_free) {
+      segment.target[2] = FreeHeading(mission, i);
+      segment.endpoint_weight[2] = 0.0;
+    }
     const PlanarUav::State& from =
         problem.segments.empty() ? problem.start : problem.segments.back().target;
     segment.initial_duration_s = initial_s.value_or(PathDuration(mission, from, segment.target));
@@ -69,12 +116,30 @@ absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
                           Solver<PlanarUav>* solver, Result<PlanarUav>* result) {
   absl::StatusOr<Problem<PlanarUav>> problem = BuildProblem(mission);
   if (!problem.ok()) return problem.status();
-  if (!mission.hard_waypoints || mission.waypoints.empty()) {
-    return solver->Solve(*problem, options, result);
+  const size_t ends = problem->segments.size();
+  EndConstraints<PlanarUav> constraints;
+  constraints.equal.assign(ends, PlanarUav::State::Zero());
+  constraints.within.resize(ends);
+  std::vector<WithinRadius<PlanarUav>> radii;
+  radii.reserve(ends);  // stable addresses for constraints.within
+  bool constrained = false;
+  for (size_t i = 0; i < ends; ++i) {
+    const TargetSpec& spec = SpecOf(mission, i);
+    const PlanarUav::State& target = problem->segments[i].target;
+    if (spec.acceptance_radius_m > 0.0) {
+      radii.emplace_back(target.head<2>(), spec.acceptance_radius_m);
+      constraints.within[i].push_back(&radii.back());
+      constrained = true;
+    }
+    if (TargetIsHard(mission, i)) {
+      if (spec.acceptance_radius_m <= 0.0) constraints.equal[i].head<2>().setOnes();
+      if (!spec.heading_free) constraints.equal[i][2] = 1.0;
+      constrained = true;
+    }
   }
-  std::vector<bool> hard(problem->segments.size(), true);
-  hard.back() = false;  // the goal stays penalised
-  return SolveWithHardTargets(solver, *problem, hard, options, HardTargetOptions{}, result);
+  if (!constrained) return solver->Solve(*problem, options, result);
+  return SolveWithEndConstraints(solver, *problem, constraints, options,
+                                 AugmentedLagrangianOptions{}, result);
 }
 
 Mission PaperScenario2(bool free_durations) {

@@ -28,6 +28,22 @@ inline constexpr double kPaperSegmentDuration_s = 18.0;  // the paper's initial 
 inline constexpr double kDefaultWaypointTolerance_m = 1.0;
 inline constexpr double kDefaultHeadingTolerance_deg = 5.0;
 
+// How a waypoint (or the goal) is to be met, beyond its pose.
+struct TargetSpec {
+  // Position only: the heading there is the solver's to choose (QGroundControl leaves yaw empty).
+  // In the continuous mode the path flies through with whatever heading is best. In the pinned
+  // mode, whose next segment must start at a pose, it starts at the bisector of the headings of
+  // the legs in and out (the goal's: the leg in), and the end heading there is not penalised.
+  bool heading_free = false;
+  // > 0: the segment's end counts as met anywhere within this distance of the position (an
+  // inequality, not a penalty: the plan need not come closer). 0: the end point itself, penalised
+  // or hard.
+  double acceptance_radius_m = 0.0;
+  // Hard (the end defect 0, the heading too unless free) or penalised by waypoint_weight. Unset:
+  // the mission's default (TargetIsHard).
+  std::optional<bool> hard;
+};
+
 // A waypoint mission in the user's terms; defaults are the paper's Tables 1-3. BuildProblem turns
 // it into the solver's Problem (one segment per waypoint plus one to the goal).
 struct Mission {
@@ -46,15 +62,28 @@ struct Mission {
   double max_segment_duration_s = 38.0;
   double waypoint_weight = 20.0;  // W = weight * I on each segment's end mismatch
   double control_weight = 1.0;    // R
+  // Cost per second of flight (minimum time against control effort); 0: the paper's cost.
+  double time_weight = 0.0;
   ShootingMode shooting = ShootingMode::kPinnedAtWaypoints;
-  // Waypoints as hard constraints (defect 0, by augmented Lagrangian) instead of penalised; the
-  // goal stays penalised.
-  bool hard_waypoints = false;
+  // Per waypoint (empty: every waypoint's default TargetSpec), and the goal's.
+  std::vector<TargetSpec> waypoint_specs;
+  TargetSpec goal_spec;
+  // The default of TargetSpec::hard (TargetIsHard). true: waypoints hard, the goal penalised.
+  // false: all penalised (the paper's). Unset: in the continuous mode everything hard, so that a
+  // plan meets its mission at any scale (the paper's weight W = 20 suits a 30 m mission at 1 m/s
+  // and leaves misses of tens of degrees over kilometres at 15 m/s); in the pinned mode the
+  // paper's penalties.
+  std::optional<bool> hard_waypoints;
   // A waypoint (or the goal) is met when the end of the segment flown to it lies within
   // waypoint_tolerance_m of its position and within heading_tolerance_deg of its heading.
   double waypoint_tolerance_m = kDefaultWaypointTolerance_m;
   double heading_tolerance_deg = kDefaultHeadingTolerance_deg;
 };
+
+// Waypoint i's spec, or the goal's for i == waypoints.size().
+const TargetSpec& SpecOf(const Mission& mission, size_t i);
+// Whether waypoint i (the goal for i == waypoints.size()) is a hard constraint.
+bool TargetIsHard(const Mission& mission, size_t i);
 
 // The initial duration every segment starts from when one applies to all: the given one, or for
 // MSDDP the paper's fixed kPaperSegmentDuration_s. Unset: each segment's own (its biarc's).

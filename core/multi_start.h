@@ -45,14 +45,16 @@ class MultiStart {
   Result<Model> retry_result_;
 };
 
-// The segments whose end misses its target by more than `retry_defect`.
+// The segments whose end misses its target by more than `retry_defect` in a component the
+// problem weights (not a free heading, nor a position left to an end cost).
 template <class Model>
-void MissedSegments(const Result<Model>& result, double retry_defect, std::vector<int>* missed) {
+void MissedSegments(const Problem<Model>& problem, const Result<Model>& result, double retry_defect,
+                    std::vector<int>* missed) {
   missed->clear();
   for (int j = 0; j < static_cast<int>(result.segments.size()); ++j) {
-    if (result.segments[j].end_defect.template lpNorm<Eigen::Infinity>() > retry_defect) {
-      missed->push_back(j);
-    }
+    const auto weighted = (problem.segments[j].endpoint_weight.array() > 0.0)
+                              .select(result.segments[j].end_defect.array(), 0.0);
+    if (weighted.abs().maxCoeff() > retry_defect) missed->push_back(j);
   }
 }
 
@@ -90,14 +92,14 @@ void MultiStart<Model>::Solve(const Problem<Model>& problem, const SolveOptions&
   }
   int total_iterations = result->iterations;
   const bool converged = result->status == SolveStatus::kConverged;
-  MissedSegments(*result, options.retry_defect, &missed_);
+  MissedSegments(problem, *result, options.retry_defect, &missed_);
   spec.guess = InitialGuess::kSteadyTurn;
   if (problem.initial_guess == InitialGuess::kPath && (!converged || !missed_.empty())) {
     spec.duration_s = options.retry_duration_s;  // and for the looping retries after it
     Retry(problem, options, spec, &total_iterations, result);
   }
   if (result->status == SolveStatus::kConverged) {
-    MissedSegments(*result, options.retry_defect, &missed_);
+    MissedSegments(problem, *result, options.retry_defect, &missed_);
   } else {
     missed_.clear();
   }

@@ -4,6 +4,18 @@
 
 namespace mspddp {
 
+// A smooth cost on one state beyond the quadratic penalties: what an augmented Lagrangian adds for
+// the inequality constraints on a segment's end (core/augmented_lagrangian.h).
+template <class Model>
+class StateCost {
+ public:
+  virtual ~StateCost() = default;
+  // The cost at x. With non-null pointers, its gradient and a positive semidefinite Hessian (the
+  // backward pass needs one) are added to *gradient and *hessian.
+  virtual double Add(const typename Model::State& x, typename Model::State* gradient,
+                     typename Model::StateMatrix* hessian) const = 0;
+};
+
 // How the state at the start of each segment after the first (its shooting state) is treated.
 enum class ShootingMode {
   // The paper's formulation: segment j+1 starts exactly at waypoint j's pose; the mismatch between
@@ -37,6 +49,8 @@ struct Segment {
   // lambda in a further lambda^T e: the multiplier of an augmented Lagrangian that makes the
   // target a hard constraint (core/hard_targets.h); zero in the paper's formulation.
   State endpoint_multiplier = State::Zero();
+  // A further cost on the segment's end state, or none; not owned (it outlives the solve).
+  const StateCost<Model>* end_cost = nullptr;
   double initial_duration_s = 18.0;
   double min_duration_s = 5.0;
   double max_duration_s = 38.0;
@@ -53,12 +67,18 @@ struct Problem {
   std::vector<Segment<Model>> segments;
   Control control_weight = Control::Ones();  // diagonal of R in 1/2 u^T R u dt
   State state_weight = State::Zero();        // diagonal of Q_s in 1/2 e^T Q_s e dt, e vs target
+  // Cost per second of flight: time_weight * duration_s added for every segment (minimum time);
+  // 0 is the paper's cost.
+  double time_weight = 0.0;
   Control control_min = Control::Constant(-1e300);
   Control control_max = Control::Constant(1e300);
   ShootingMode shooting = ShootingMode::kPinnedAtWaypoints;
   InitialGuess initial_guess = InitialGuess::kPath;
   // Initial controls, one per step over all segments; empty means initial_guess decides.
   std::vector<Control> initial_controls;
+  // In the continuous mode, where each segment's first iterate starts (its shooting state), one
+  // per segment: a warm start's. Empty: SegmentStart's default.
+  std::vector<State> initial_starts;
 
   int TotalSteps() const {
     int total = 0;
@@ -68,10 +88,15 @@ struct Problem {
 };
 
 // The state segment j's first iterate starts from: the start for the first segment, the previous
-// segment's target for the others (in the pinned mode, always).
+// segment's target for the others (in the pinned mode, always), or in the continuous mode the
+// problem's initial_starts where given.
 template <class Model>
 typename Model::State SegmentStart(const Problem<Model>& problem, int j) {
-  return j == 0 ? problem.start : problem.segments[j - 1].target;
+  if (j == 0) return problem.start;
+  if (problem.shooting == ShootingMode::kContinuous && !problem.initial_starts.empty()) {
+    return problem.initial_starts[j];
+  }
+  return problem.segments[j - 1].target;
 }
 
 }  // namespace mspddp

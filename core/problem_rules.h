@@ -64,6 +64,7 @@ std::vector<FieldViolation> ProblemViolations(const Problem<Model>& problem) {
           absl::StrCat("must be finite and > 0, got ", problem.control_weight[0]));
   }
   c.AllNonNegative("state_weight", problem.state_weight);
+  c.NonNegative("time_weight", problem.time_weight, kMaxWeight);
   if (problem.control_min.hasNaN() || problem.control_max.hasNaN() ||
       (problem.control_min.array() > problem.control_max.array()).any()) {
     c.Add("control_min", absl::StrCat("must not exceed control_max, got ", problem.control_min[0],
@@ -78,6 +79,16 @@ std::vector<FieldViolation> ProblemViolations(const Problem<Model>& problem) {
     c.Add("initial_controls",
           absl::StrCat("has ", problem.initial_controls.size(),
                        " entries, expected 0 or one per step (", problem.TotalSteps(), ")"));
+  }
+  if (!problem.initial_starts.empty() && problem.initial_starts.size() != problem.segments.size()) {
+    c.Add("initial_starts",
+          absl::StrCat("has ", problem.initial_starts.size(),
+                       " entries, expected 0 or one per segment (", problem.segments.size(), ")"));
+  }
+  for (size_t j = 0; j < problem.initial_starts.size(); ++j) {
+    if (!problem.initial_starts[j].allFinite()) {
+      c.AllFinite(absl::StrCat("initial_starts[", j, "]"), problem.initial_starts[j]);
+    }
   }
   return violations;
 }

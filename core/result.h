@@ -17,7 +17,9 @@ const char* SolveStatusName(SolveStatus status);
 template <class Model>
 struct SegmentResult {
   double duration_s = 0.0;
-  double initial_duration_s = 0.0;   // where the kept attempt started it
+  double initial_duration_s = 0.0;  // where the kept attempt started it
+  // The segment's last state (its end, before any gap to the next segment's start).
+  typename Model::State end_state = Model::State::Zero();
   typename Model::State end_defect;  // segment end state minus its target (heading wrapped)
   // Gap between this segment's start (its shooting state) and the previous segment's end; zero in
   // the pinned (paper) mode, where the end defect is the only mismatch.

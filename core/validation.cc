@@ -55,6 +55,21 @@ std::vector<FieldViolation> MissionViolations(const Mission& mission) {
     CheckPose("waypoints", static_cast<int>(i), mission.waypoints[i], &c);
   }
   CheckPose("goal", -1, mission.goal, &c);
+  if (!mission.waypoint_specs.empty() &&
+      mission.waypoint_specs.size() != mission.waypoints.size()) {
+    c.Add("waypoint_specs", absl::StrCat("has ", mission.waypoint_specs.size(),
+                                         " entries, expected 0 or one per waypoint (",
+                                         mission.waypoints.size(), ")"));
+  }
+  for (size_t i = 0; i < mission.waypoint_specs.size(); ++i) {
+    c.Scope("waypoints", static_cast<int>(i));
+    c.NonNegative("acceptance_radius_m", mission.waypoint_specs[i].acceptance_radius_m,
+                  kMaxCoordinate_m);
+  }
+  c.Scope("goal", -1);
+  c.NonNegative("acceptance_radius_m", mission.goal_spec.acceptance_radius_m, kMaxCoordinate_m);
+  c.Scope("", 0);
+  c.NonNegative("time_weight", mission.time_weight, kMaxWeight);
   c.Positive("speed_m_s", mission.speed_m_s, kMaxSpeed_m_s, kMinSpeed_m_s, "m/s");
   c.Positive("max_lateral_accel_deg_s2", mission.max_lateral_accel_deg_s2, kMaxLateralAccel_deg_s2,
              0, "deg/s^2");

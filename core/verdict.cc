@@ -22,8 +22,16 @@ std::string EndName(size_t index, size_t ends) {
 }  // namespace
 
 std::vector<EndTolerance> EndTolerances(const Mission& mission) {
-  const EndTolerance tolerance{mission.waypoint_tolerance_m, mission.heading_tolerance_deg};
-  return std::vector<EndTolerance>(mission.waypoints.size() + 1, tolerance);
+  std::vector<EndTolerance> tolerances(mission.waypoints.size() + 1);
+  for (size_t i = 0; i < tolerances.size(); ++i) {
+    const TargetSpec& spec = SpecOf(mission, i);
+    EndTolerance& t = tolerances[i];
+    t.position_m = spec.acceptance_radius_m > 0.0 ? spec.acceptance_radius_m + kRadiusSlack_m
+                                                  : mission.waypoint_tolerance_m;
+    t.heading_deg =
+        spec.heading_free ? std::nullopt : std::optional<double>(mission.heading_tolerance_deg);
+  }
+  return tolerances;
 }
 
 std::vector<EndVerdict> JudgeEnds(const Result<PlanarUav>& result,
@@ -39,7 +47,8 @@ std::vector<EndVerdict> JudgeEnds(const Result<PlanarUav>& result,
     time_s += result.segments[i].duration_s;
     EndVerdict v;
     v.miss_distance_m = std::hypot(defect[0], defect[1]);
-    v.heading_error_deg = RadToDeg(WrapAngle(defect[2]));
+    // A free heading has nothing to be off from.
+    v.heading_error_deg = tolerances[i].heading_deg ? RadToDeg(WrapAngle(defect[2])) : 0.0;
     v.arrival_time_s = time_s;
     v.met = Met(v, tolerances[i]);
     verdicts.push_back(v);

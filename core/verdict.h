@@ -26,14 +26,20 @@ struct EndTolerance {
 // One waypoint's (or the goal's) verdict: the fields of the proto's WaypointResult.
 struct EndVerdict {
   bool met = false;
-  double miss_distance_m = 0.0;    // |end position - waypoint position|
-  double heading_error_deg = 0.0;  // end heading - waypoint heading, wrapped to (-180, 180]
-  double arrival_time_s = 0.0;     // from the start: the durations up to this segment's end
+  double miss_distance_m = 0.0;  // |end position - waypoint position|
+  // End heading - waypoint heading, wrapped to (-180, 180]; 0 where the heading is free.
+  double heading_error_deg = 0.0;
+  double arrival_time_s = 0.0;  // from the start: the durations up to this segment's end
 };
 
-// The tolerance each waypoint and then the goal is judged by (mission.waypoints.size() + 1).
-// Today all use the mission's waypoint_tolerance_m and heading_tolerance_deg; this is the one
-// place where a waypoint's own acceptance radius (or free heading) will replace them.
+// How far beyond its acceptance radius an end still counts as within it: the augmented
+// Lagrangian stops within 1e-6 of the circle (core/augmented_lagrangian.h), and a radius is a
+// ground station's figure in metres.
+inline constexpr double kRadiusSlack_m = 1e-3;
+
+// The tolerance each waypoint and then the goal is judged by (mission.waypoints.size() + 1): its
+// acceptance radius (plus kRadiusSlack_m) where it has one, else the mission's
+// waypoint_tolerance_m; the mission's heading_tolerance_deg unless its heading is free.
 std::vector<EndTolerance> EndTolerances(const Mission& mission);
 
 // One verdict per segment end of `result`, judged by `tolerances` (one per segment); empty when

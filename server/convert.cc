@@ -43,8 +43,17 @@ void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
   }
   if (options.has_waypoint_weight()) mission->waypoint_weight = options.waypoint_weight();
   if (options.has_control_weight()) mission->control_weight = options.control_weight();
-  mission->hard_waypoints = options.hard_waypoints();
-  if (options.continuous_path()) mission->shooting = ShootingMode::kContinuous;
+  // proto3 cannot tell an unset hard_waypoints from false: a set waypoint_weight says the caller
+  // wants the penalties.
+  if (options.hard_waypoints()) {
+    mission->hard_waypoints = true;
+  } else if (options.has_waypoint_weight()) {
+    mission->hard_waypoints = false;
+  }
+  mission->shooting = options.shooting() == pb::SHOOTING_PINNED && !options.continuous_path()
+                          ? ShootingMode::kPinnedAtWaypoints
+                          : ShootingMode::kContinuous;
+  mission->time_weight = options.time_weight();
   if (options.has_waypoint_tolerance_m()) {
     mission->waypoint_tolerance_m = options.waypoint_tolerance_m();
   }
@@ -62,6 +71,16 @@ Mission ToMission(const pb::PlanRequest& request) {
   mission.waypoints.reserve(request.waypoints_size());
   for (const auto& waypoint : request.waypoints())
     mission.waypoints.push_back(ToPose(waypoint.pose()));
+  mission.waypoint_specs.reserve(request.waypoints_size());
+  for (const auto& waypoint : request.waypoints()) {
+    TargetSpec& spec = mission.waypoint_specs.emplace_back();
+    spec.heading_free = waypoint.heading_free();
+    spec.acceptance_radius_m = waypoint.acceptance_radius_m();
+    if (waypoint.has_hard()) spec.hard = waypoint.hard();
+  }
+  mission.goal_spec.heading_free = request.goal_heading_free();
+  mission.goal_spec.acceptance_radius_m = request.goal_acceptance_radius_m();
+  if (request.has_goal_hard()) mission.goal_spec.hard = request.goal_hard();
   if (request.has_vehicle()) ApplyVehicle(request.vehicle(), &mission);
   ApplyOptions(request.options(), &mission);
   return mission;
@@ -71,7 +90,14 @@ std::string ToRequestField(const std::string& mission_field) {
   if (absl::StartsWith(mission_field, "waypoints[")) {
     const size_t dot = mission_field.find("].");
     if (dot == std::string::npos) return mission_field;
-    return absl::StrCat(mission_field.substr(0, dot + 2), "pose.", mission_field.substr(dot + 2));
+    const std::string member = mission_field.substr(dot + 2);
+    // A TargetSpec's fields are the Waypoint's own; a Pose2D's are under pose.
+    if (pb::Waypoint::descriptor()->FindFieldByName(member) != nullptr) return mission_field;
+    return absl::StrCat(mission_field.substr(0, dot + 2), "pose.", member);
+  }
+  if (absl::StartsWith(mission_field, "goal.") &&
+      pb::PlanRequest::descriptor()->FindFieldByName("goal_" + mission_field.substr(5))) {
+    return "goal_" + mission_field.substr(5);  // the goal's TargetSpec: goal_acceptance_radius_m
   }
   // The Mission's vehicle and solver fields carry the names of Vehicle's and SolverOptions'.
   if (pb::Vehicle::descriptor()->FindFieldByName(mission_field) != nullptr) {
@@ -145,7 +171,14 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
     // others keep their status, which says the solve itself did not finish; their message
     // still says what is missed.
     if (result.status == SolveStatus::kConverged) out->set_status(pb::PLAN_STATUS_WAYPOINTS_MISSED);
-    out->set_message(result.message.empty() ? *miss : absl::StrCat(result.message, "; ", *miss));
+    // The headline first: the miss for a plan that misses, the solve's own message otherwise.
+    if (result.message.empty()) {
+      out->set_message(*miss);
+    } else if (out->status() == pb::PLAN_STATUS_WAYPOINTS_MISSED) {
+      out->set_message(absl::StrCat(*miss, "; ", result.message));
+    } else {
+      out->set_message(absl::StrCat(result.message, "; ", *miss));
+    }
   }
   for (const auto& segment : result.segments) {
     pb::Segment* s = out->add_segments();

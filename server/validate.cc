@@ -46,6 +46,12 @@ void CheckPresence(const pb::PlanRequest& request, const RequestLimits& limits, 
   if (!pb::Algorithm_IsValid(request.options().algorithm())) {
     v->Add("options.algorithm", absl::StrCat("unknown algorithm ", request.options().algorithm()));
   }
+  if (!pb::Shooting_IsValid(request.options().shooting())) {
+    v->Add("options.shooting", absl::StrCat("unknown shooting ", request.options().shooting()));
+  } else if (request.options().shooting() == pb::SHOOTING_PINNED &&
+             request.options().continuous_path()) {
+    v->Add("options.continuous_path", "contradicts options.shooting SHOOTING_PINNED");
+  }
 }
 
 // The mission's own rules, with the request's field paths.

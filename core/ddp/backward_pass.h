@@ -216,18 +216,23 @@ absl::StatusOr<ExpectedDecrease> BackwardBlock(const Problem<Model>& problem, co
   ExpectedDecrease expected;
   for (int j = block.end - 1; j >= block.first; --j) {
     const Segment<Model>& segment = problem.segments[j];
-    // Terminal expansion at the segment's end: its waypoint penalty, and in the continuous mode
-    // the next segment's value reached through the gap d (delta s = delta x_end + d).
+    // Terminal expansion at the segment's end: its waypoint penalty, its further end cost, the
+    // time cost's slope in the duration, and in the continuous mode the next segment's value
+    // reached through the gap d (delta s = delta x_end + d).
+    const int sx = ws->layout.state_offset[j], su = ws->layout.control_offset[j];
     ValueExpansion<Model> value;
     value.s =
         segment.endpoint_weight.cwiseProduct(current.end_defects[j]) + segment.endpoint_multiplier;
     value.S = segment.endpoint_weight.asDiagonal();
+    value.g = problem.time_weight;
+    if (segment.end_cost != nullptr) {
+      segment.end_cost->Add(current.xs[sx + segment.steps], &value.s, &value.S);
+    }
     if (continuous && j + 1 < block.end) {
       const NodeValue<Model>& next = ws->node_value[j + 1];
       value.s += next.s + next.S * current.gaps[j + 1];
       value.S += next.S;
     }
-    const int sx = ws->layout.state_offset[j], su = ws->layout.control_offset[j];
     SegmentPass<Model> pass;
     pass.steps = segment.steps;
     pass.inv_steps = 1.0 / segment.steps;

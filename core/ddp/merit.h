@@ -41,8 +41,12 @@ void EvaluateSegment(const Problem<Model>& problem, const Layout& layout, int j,
   State& defect = it->end_defects[j];
   defect = model.Difference(end, segment.target);
   it->segment_costs[j] = 0.5 * running * it->durations_s[j] / segment.steps +
+                         problem.time_weight * it->durations_s[j] +
                          0.5 * defect.dot(segment.endpoint_weight.cwiseProduct(defect)) +
                          segment.endpoint_multiplier.dot(defect);
+  if (segment.end_cost != nullptr) {
+    it->segment_costs[j] += segment.end_cost->Add(end, nullptr, nullptr);
+  }
   if (problem.shooting == ShootingMode::kContinuous && j > 0) {
     it->gaps[j] = model.Difference(it->xs[sx - 1], it->xs[sx]);
   } else {

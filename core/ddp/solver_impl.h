@@ -220,6 +220,7 @@ void DdpSolver<Model>::FillResult(const Problem<Model>& problem,
     SegmentResult<Model>& out = result->segments[j];
     out.duration_s = it.durations_s[j];
     out.initial_duration_s = initial.durations_s[j];
+    out.end_state = it.xs[layout.state_offset[j] + segment.steps];
     out.end_defect = it.end_defects[j];
     out.start_gap = it.gaps[j];
     out.cost_gradient_per_s = ws_.node_gradient[j];

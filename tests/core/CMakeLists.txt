@@ -1,4 +1,4 @@
-foreach(name model model_hooks lq paper solver edge_cases hard_targets biarc backward_pass
+foreach(name model model_hooks lq paper solver edge_cases augmented_lagrangian biarc backward_pass
              validation verdict)
   add_executable(core_${name}_test ${name}_test.cc)
   target_link_libraries(core_${name}_test PRIVATE mspddp_core GTest::gtest_main)

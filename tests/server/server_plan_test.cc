@@ -198,21 +198,41 @@ TEST_F(PlanTest, HardWaypointsAreReachedExactly) {
   }
 }
 
-TEST_F(PlanTest, ContinuousPathHasNoGapAtTheWaypoints) {
-  pb::PlanRequest request = Scenario2Request();
-  request.mutable_options()->set_continuous_path(true);
-  const CallOutcome outcome = Plan(stub_.get(), request);
-  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
-  ASSERT_NE(outcome.result(), nullptr);
-  EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_CONVERGED);
-  // The pinned mode jumps by the waypoint defect at each waypoint; the continuous one does not.
-  const auto& trajectory = outcome.result()->trajectory();
-  ASSERT_GT(trajectory.size(), 181);
-  const double jump_m = std::hypot(trajectory[180].x_m() - trajectory[179].x_m(),
-                                   trajectory[180].y_m() - trajectory[179].y_m());
-  const double step_m = std::hypot(trajectory[179].x_m() - trajectory[178].x_m(),
-                                   trajectory[179].y_m() - trajectory[178].y_m());
-  EXPECT_NEAR(jump_m, step_m, 1e-6);
+// The distance from the last point of segment 1 to the first of segment 2, and the step before.
+std::pair<double, double> JumpAndStepAtWaypoint1(const pb::PlanResult& result) {
+  const auto& trajectory = result.trajectory();
+  if (trajectory.size() <= 181) return {NAN, NAN};
+  return {std::hypot(trajectory[180].x_m() - trajectory[179].x_m(),
+                     trajectory[180].y_m() - trajectory[179].y_m()),
+          std::hypot(trajectory[179].x_m() - trajectory[178].x_m(),
+                     trajectory[179].y_m() - trajectory[178].y_m())};
+}
+
+// The pinned mode jumps by the waypoint defect at each waypoint; the continuous one, the default
+// (unset shooting), SHOOTING_CONTINUOUS and the older continuous_path, does not.
+TEST_F(PlanTest, ContinuousPathHasNoGapAtTheWaypointsAndIsTheDefault) {
+  for (int variant = 0; variant < 3; ++variant) {
+    SCOPED_TRACE(variant);
+    pb::PlanRequest request = Scenario2Request();
+    request.mutable_options()->set_shooting(variant == 1 ? pb::SHOOTING_CONTINUOUS
+                                                         : pb::SHOOTING_UNSPECIFIED);
+    request.mutable_options()->set_continuous_path(variant == 2);
+    const CallOutcome outcome = Plan(stub_.get(), request);
+    ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+    ASSERT_NE(outcome.result(), nullptr);
+    EXPECT_EQ(outcome.result()->status(), pb::PLAN_STATUS_CONVERGED);
+    const auto [jump_m, step_m] = JumpAndStepAtWaypoint1(*outcome.result());
+    EXPECT_NEAR(jump_m, step_m, 1e-6);
+    // Continuous by default means hard targets: every one met to the AL's tolerance.
+    for (const pb::Segment& segment : outcome.result()->segments()) {
+      EXPECT_LT(std::abs(segment.end_defect().x_m()), 1e-5);
+      EXPECT_LT(std::abs(segment.end_defect().heading_rad()), 1e-5);
+    }
+  }
+  const CallOutcome pinned = Plan(stub_.get(), Scenario2Request());
+  ASSERT_NE(pinned.result(), nullptr);
+  const auto [jump_m, step_m] = JumpAndStepAtWaypoint1(*pinned.result());
+  EXPECT_GT(std::abs(jump_m - step_m), 1e-4);
 }
 
 TEST_F(PlanTest, ProgressIterationsIncreaseAndResultIsLast) {

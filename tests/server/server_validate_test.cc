@@ -176,6 +176,27 @@ const BadCase kBadCases[] = {
     {"nan_heading_tolerance",
      [](pb::PlanRequest* r) { r->mutable_options()->set_heading_tolerance_deg(kNaN); },
      "options.heading_tolerance_deg"},
+    {"unknown_shooting",
+     [](pb::PlanRequest* r) { r->mutable_options()->set_shooting(static_cast<pb::Shooting>(9)); },
+     "options.shooting"},
+    {"pinned_and_continuous_path",
+     [](pb::PlanRequest* r) {
+       r->mutable_options()->set_shooting(pb::SHOOTING_PINNED);
+       r->mutable_options()->set_continuous_path(true);
+     },
+     "options.continuous_path"},
+    {"negative_time_weight", [](pb::PlanRequest* r) { r->mutable_options()->set_time_weight(-1); },
+     "options.time_weight"},
+    {"nan_time_weight", [](pb::PlanRequest* r) { r->mutable_options()->set_time_weight(kNaN); },
+     "options.time_weight"},
+    {"negative_acceptance_radius",
+     [](pb::PlanRequest* r) { r->mutable_waypoints(1)->set_acceptance_radius_m(-2); },
+     "waypoints[1].acceptance_radius_m"},
+    {"nan_acceptance_radius",
+     [](pb::PlanRequest* r) { r->mutable_waypoints(0)->set_acceptance_radius_m(kNaN); },
+     "waypoints[0].acceptance_radius_m"},
+    {"infinite_goal_acceptance_radius",
+     [](pb::PlanRequest* r) { r->set_goal_acceptance_radius_m(kInf); }, "goal_acceptance_radius_m"},
 };
 
 void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name << " -> " << c.field; }

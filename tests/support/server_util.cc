@@ -37,6 +37,7 @@ pb::PlanRequest Scenario2Request() {
   SetPose(request.add_waypoints()->mutable_pose(), 23, 18, 30);
   SetPose(request.mutable_goal(), 28, 33, 90);
   request.mutable_options()->set_algorithm(pb::ALGORITHM_MSPDDP);
+  request.mutable_options()->set_shooting(pb::SHOOTING_PINNED);  // the paper's formulation
   return request;
 }
 

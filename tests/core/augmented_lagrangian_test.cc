@@ -1,19 +1,30 @@
-// Hard waypoints by augmented Lagrangian against REPRODUCTION.md's hard-waypoint optimum.
-#include "core/hard_targets.h"
+// Constraints on segment ends by augmented Lagrangian: hard waypoints against REPRODUCTION.md's
+// hard-waypoint optimum, acceptance radii, free headings.
+#include "core/augmented_lagrangian.h"
 
 #include <gtest/gtest.h>
 
 #include "core/mission.h"
+#include "core/verdict.h"
 
 namespace mspddp {
 namespace {
+
+// Every component of the flagged segments' end defects as an equality.
+EndConstraints<PlanarUav> HardEnds(const std::vector<bool>& hard) {
+  EndConstraints<PlanarUav> constraints;
+  for (bool h : hard) {
+    constraints.equal.push_back(h ? PlanarUav::State::Ones() : PlanarUav::State::Zero());
+  }
+  return constraints;
+}
 
 TEST(HardTargetsTest, Scenario2WithExactWaypointsReachesTheReferenceOptimum) {
   const Problem<PlanarUav> problem = BuildProblem(PaperScenario2(true)).value();
   Solver<PlanarUav> solver;
   Result<PlanarUav> result;
-  ASSERT_TRUE(SolveWithHardTargets(&solver, problem, {true, true, false}, SolveOptions{},
-                                   HardTargetOptions{}, &result)
+  ASSERT_TRUE(SolveWithEndConstraints(&solver, problem, HardEnds({true, true, false}),
+                                      SolveOptions{}, AugmentedLagrangianOptions{}, &result)
                   .ok());
   ASSERT_EQ(result.status, SolveStatus::kConverged) << result.message;
   const double durations_s[] = {15.4991, 16.6337, 16.6590};
@@ -58,8 +69,8 @@ TEST(HardTargetsTest, ProgressAndSolveTimeCountEveryInnerSolve) {
     last_iteration = info.iteration;
     last_elapsed_ms = info.elapsed_ms;
   };
-  ASSERT_TRUE(SolveWithHardTargets(&solver, problem, {true, true, false}, options,
-                                   HardTargetOptions{}, &result)
+  ASSERT_TRUE(SolveWithEndConstraints(&solver, problem, HardEnds({true, true, false}), options,
+                                      AugmentedLagrangianOptions{}, &result)
                   .ok());
   ASSERT_EQ(result.status, SolveStatus::kConverged) << result.message;
   EXPECT_EQ(result.iterations, last_iteration);
@@ -70,26 +81,28 @@ TEST(HardTargetsTest, NeedsOneFlagPerSegment) {
   const Problem<PlanarUav> problem = BuildProblem(PaperScenario2(true)).value();
   Solver<PlanarUav> solver;
   Result<PlanarUav> result;
-  EXPECT_EQ(
-      SolveWithHardTargets(&solver, problem, {true}, SolveOptions{}, HardTargetOptions{}, &result)
-          .code(),
-      absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(SolveWithEndConstraints(&solver, problem, HardEnds({true}), SolveOptions{},
+                                    AugmentedLagrangianOptions{}, &result)
+                .code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
-TEST(HardTargetsTest, UnreachableHardWaypointFailsWithAReason) {
+// An unreachable hard waypoint is given up (at the largest penalty, the violation stalls) and
+// said: in the message, and by the verdict.
+TEST(HardTargetsTest, UnreachableHardWaypointIsSaidAndJudgedMissed) {
   Mission mission = PaperScenario2(true);
   mission.waypoints = {{100.0, 0.0, 0.0}};  // beyond 38 s at 1 m/s
   mission.goal = {110.0, 0.0, 0.0};
-  const Problem<PlanarUav> problem = BuildProblem(mission).value();
+  mission.hard_waypoints = true;
   Solver<PlanarUav> solver;
   Result<PlanarUav> result;
-  HardTargetOptions al;
-  al.max_outer_iterations = 6;
-  ASSERT_TRUE(
-      SolveWithHardTargets(&solver, problem, {true, false}, SolveOptions{}, al, &result).ok());
-  EXPECT_EQ(result.status, SolveStatus::kFailed);
-  EXPECT_NE(result.message.find("hard waypoints"), std::string::npos);
+  ASSERT_TRUE(SolveMission(mission, SolveOptions{}, &solver, &result).ok());
+  EXPECT_NE(result.message.find("met only to"), std::string::npos) << result.message;
   EXPECT_TRUE(std::isfinite(result.cost));
+  const std::vector<EndVerdict> verdicts = JudgeMission(mission, result);
+  ASSERT_EQ(verdicts.size(), 2u);
+  EXPECT_FALSE(verdicts[0].met);
+  EXPECT_GT(verdicts[0].miss_distance_m, 50.0);
 }
 
 }  // namespace

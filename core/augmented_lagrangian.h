@@ -1,0 +1,211 @@
+#pragma once
+
+// Constraints on segment ends by an augmented Lagrangian around the MSPDDP solver: equalities on
+// chosen components of a segment's end defect (a hard waypoint: defect 0, its heading too unless
+// free) and inequalities c(x_end) <= 0 (core/inequality.h: an acceptance radius). Each outer
+// iteration is an ordinary solve, warm-started from the previous one, with
+//   lambda^T e + rho/2 |e|^2                           on each equality's component e,
+//   (max(0, mu + rho c)^2 - mu^2) / (2 rho)            on each inequality (projected multiplier),
+// then lambda += rho e, mu = max(0, mu + rho c), and rho grows while the violation does not
+// shrink fast enough (Nocedal & Wright, Algorithm 17.4; the inequality form is ALTRO's and
+// aligator's).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_format.h"
+#include "core/inequality.h"
+#include "core/problem.h"
+#include "core/solver.h"
+
+namespace mspddp {
+
+template <class Model>
+struct EndConstraints {
+  using State = typename Model::State;
+  // Per segment: 1 on the components of the end defect that must vanish, 0 on those the problem
+  // penalises as it says (an empty vector: no equalities).
+  std::vector<State> equal;
+  // Per segment: inequalities on the end state, not owned (an empty vector: none).
+  std::vector<std::vector<const Inequality<Model>*>> within;
+};
+
+struct AugmentedLagrangianOptions {
+  double tolerance = 1e-6;        // on every violation: |e| (infinity norm) and max(0, c)
+  double initial_penalty = 20.0;  // rho, the paper's endpoint weight
+  double penalty_factor = 10.0;   // rho grows when the violation does not shrink enough
+  double max_penalty = 1e8;
+  int max_outer_iterations = 20;
+  // Outer iterations in a row without a 1% smaller violation (the penalty growing tenfold in
+  // each), after which the constraints are given up as unreachable: an unreachable goal would
+  // otherwise cost every remaining outer iteration.
+  int max_stalled_iterations = 3;
+};
+
+// The multipliers the solve ended with, per segment: the equalities' (one per state component,
+// zero where there is none) and the inequalities' (>= 0, zero where inactive).
+template <class Model>
+struct EndMultipliers {
+  std::vector<typename Model::State> equal;
+  std::vector<std::vector<double>> within;
+};
+
+namespace internal {
+
+// The inequalities' augmented-Lagrangian terms at one segment's end, as the solver's end cost.
+template <class Model>
+class InequalityTerms final : public StateCost<Model> {
+ public:
+  using State = typename Model::State;
+  using StateMatrix = typename Model::StateMatrix;
+
+  const std::vector<const Inequality<Model>*>* inequalities = nullptr;
+  const std::vector<double>* multipliers = nullptr;
+  double penalty = 1.0;
+
+  double Add(const State& x, State* gradient, StateMatrix* hessian) const override {
+    double total = 0.0;
+    State dc;
+    StateMatrix d2c;
+    const bool derivatives = gradient != nullptr;
+    for (size_t i = 0; i < inequalities->size(); ++i) {
+      const double mu = (*multipliers)[i];
+      const double c = (*inequalities)[i]->Evaluate(x, derivatives ? &dc : nullptr,
+                                                    derivatives ? &d2c : nullptr);
+      const double shifted = std::max(0.0, mu + penalty * c);
+      total += (shifted * shifted - mu * mu) / (2.0 * penalty);
+      if (derivatives && shifted > 0.0) {
+        *gradient += shifted * dc;
+        // Positive semidefinite for a convex c (the acceptance radius): rho dc dc^T + shifted d2c.
+        *hessian += penalty * dc * dc.transpose() + shifted * d2c;
+      }
+    }
+    return total;
+  }
+};
+
+}  // namespace internal
+
+// Solves `problem` under `constraints`. The result's cost is the problem's cost without the
+// constraints' terms (equality components at zero weight), its defects are measured against the
+// original targets, and its iterations and solve time count every inner solve. Its status is the
+// last inner solve's; when the constraints are not met to the tolerance the message says by how
+// much (the caller's verdict, core/verdict.h, then says which target is missed).
+template <class Model>
+absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>& problem,
+                                     const EndConstraints<Model>& constraints,
+                                     const SolveOptions& options,
+                                     const AugmentedLagrangianOptions& al, Result<Model>* result,
+                                     EndMultipliers<Model>* multipliers_out = nullptr) {
+  using State = typename Model::State;
+  const int segments = static_cast<int>(problem.segments.size());
+  const auto count_ok = [&](size_t n) { return n == 0 || static_cast<int>(n) == segments; };
+  if (!count_ok(constraints.equal.size()) || !count_ok(constraints.within.size())) {
+    return absl::InvalidArgumentError("constraints: need none or one entry per segment");
+  }
+  Problem<Model> working = problem;
+  EndMultipliers<Model> m;
+  m.equal.assign(segments, State::Zero());
+  m.within.resize(segments);
+  std::vector<internal::InequalityTerms<Model>> terms(segments);
+  for (int j = 0; j < segments; ++j) {
+    if (constraints.within.empty() || constraints.within[j].empty()) continue;
+    m.within[j].assign(constraints.within[j].size(), 0.0);
+    terms[j].inequalities = &constraints.within[j];
+    terms[j].multipliers = &m.within[j];
+    working.segments[j].end_cost = &terms[j];
+  }
+  const auto mask = [&](int j) {
+    return constraints.equal.empty() ? State::Zero().eval() : constraints.equal[j];
+  };
+  int iterations = 0;
+  double solve_ms = 0.0;  // of the inner solves so far
+  // Progress keeps counting up across the outer iterations, in iterations and in time.
+  SolveOptions inner = options;
+  if (options.on_iteration) {
+    inner.on_iteration = [&](const IterationInfo& info) {
+      IterationInfo shifted = info;
+      shifted.iteration += iterations;
+      shifted.elapsed_ms += solve_ms;
+      options.on_iteration(shifted);
+    };
+  }
+  double penalty = al.initial_penalty;
+  double previous = std::numeric_limits<double>::infinity();
+  int stalled = 0;
+  double violation = 0.0;
+  std::vector<double> start_s;  // each segment's initial duration in the first inner solve
+  for (int outer = 0; outer < al.max_outer_iterations; ++outer) {
+    for (int j = 0; j < segments; ++j) {
+      const State hard = mask(j);
+      Segment<Model>& segment = working.segments[j];
+      for (int i = 0; i < hard.size(); ++i) {
+        segment.endpoint_weight[i] =
+            hard[i] > 0.0 ? penalty : problem.segments[j].endpoint_weight[i];
+      }
+      segment.endpoint_multiplier = m.equal[j];
+      terms[j].penalty = penalty;
+    }
+    if (absl::Status status = solver->Solve(working, inner, result); !status.ok()) return status;
+    // The first inner solve's start is the plan's; later ones start where the last one ended.
+    if (outer == 0) {
+      for (const auto& segment : result->segments) start_s.push_back(segment.initial_duration_s);
+    }
+    for (int j = 0; j < segments; ++j) result->segments[j].initial_duration_s = start_s[j];
+    iterations += result->iterations;
+    solve_ms += result->solve_time_ms;
+    result->solve_time_ms = solve_ms;  // all the inner solves', not the last one's
+    result->iterations = iterations;
+    violation = 0.0;
+    for (int j = 0; j < segments; ++j) {
+      const State hard = mask(j);
+      // The constraints' terms are no part of the problem's cost.
+      const State e = result->segments[j].end_defect.cwiseProduct(hard);
+      result->cost -= 0.5 * penalty * e.squaredNorm() + m.equal[j].dot(e);
+      m.equal[j] += penalty * e;
+      violation = std::max(violation, e.template lpNorm<Eigen::Infinity>());
+      if (terms[j].inequalities == nullptr) continue;
+      const State& x = result->segments[j].end_state;
+      result->cost -= terms[j].Add(x, nullptr, nullptr);
+      for (size_t i = 0; i < m.within[j].size(); ++i) {
+        const double c = (*terms[j].inequalities)[i]->Evaluate(x, nullptr, nullptr);
+        m.within[j][i] = std::max(0.0, m.within[j][i] + penalty * c);
+        violation = std::max(violation, c);
+      }
+    }
+    if (result->status == SolveStatus::kStopped || result->status == SolveStatus::kFailed) break;
+    if (violation < al.tolerance) break;
+    if (violation > 0.99 * previous) {
+      if (++stalled >= al.max_stalled_iterations) break;
+    } else {
+      stalled = 0;
+    }
+    if (violation > 0.25 * previous)
+      penalty = std::min(penalty * al.penalty_factor, al.max_penalty);
+    previous = violation;
+    // Warm start: the next outer iteration begins where this one ended.
+    working.initial_controls.assign(result->controls.begin(),
+                                    result->controls.begin() + problem.TotalSteps());
+    working.initial_starts.resize(segments);
+    int point = 0;
+    for (int j = 0; j < segments; ++j) {
+      working.segments[j].initial_duration_s = result->segments[j].duration_s;
+      working.initial_starts[j] = result->states[point];
+      point += problem.segments[j].steps;
+    }
+  }
+  if (!(violation < al.tolerance) && result->status != SolveStatus::kStopped &&
+      result->status != SolveStatus::kFailed) {
+    result->message =
+        absl::StrFormat("the constraints are met only to %.3g (tolerance %g) after %d iterations",
+                        violation, al.tolerance, iterations);
+  }
+  if (multipliers_out != nullptr) *multipliers_out = std::move(m);
+  return absl::OkStatus();
+}
+
+}  // namespace mspddp
