@@ -54,6 +54,8 @@ if(MSPDDP_BUILD_SERVICE)
 endif()
 if(MSPDDP_BUILD_TESTS)
   find_package(GTest REQUIRED)
+  # Its Dubins state space is an independent reference for the minimum-time tests (tests/core).
+  find_package(ompl REQUIRED)
 endif()
 if(MSPDDP_BUILD_BENCH)
   find_package(benchmark)

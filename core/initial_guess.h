@@ -58,6 +58,14 @@ void MakeInitialIterate(const Problem<Model>& problem, const GuessSpec& spec,
     const typename PathGuessOf<Model>::type path(problem.model, from, segment.target, duration_s,
                                                  loops);
     const SteadyTurnGuess<Model> turn(problem.model, from, segment.target, duration_s, loops);
+    const auto shortest = [&] {
+      if constexpr (requires { typename Model::ShortestPathGuess; }) {
+        return typename Model::ShortestPathGuess(problem.model, from, segment.target, duration_s,
+                                                 problem.control_max[0]);
+      } else {
+        return path;
+      }
+    }();
     for (int k = 0; k < segment.steps; ++k, ++ku) {
       const double fraction = (k + 0.5) / segment.steps;  // the step's midpoint
       Control u = Control::Zero();
@@ -65,6 +73,8 @@ void MakeInitialIterate(const Problem<Model>& problem, const GuessSpec& spec,
         u = problem.initial_controls[ku];
       } else if (spec.guess == InitialGuess::kPath) {
         u = path.At(fraction);
+      } else if (spec.guess == InitialGuess::kShortestPath) {
+        u = shortest.At(fraction);
       } else if (spec.guess == InitialGuess::kSteadyTurn) {
         u = turn.At(fraction);
       }

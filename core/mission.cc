@@ -20,9 +20,19 @@ PlanarUav::State ToState(const Pose2D& pose) {
 
 // The flight time along the biarc from `from` to `to`, within the bounds (the paper's 18 s where
 // there is no biarc).
-double PathDuration(const Mission& m, const PlanarUav::State& from, const PlanarUav::State& to) {
-  const std::optional<Biarc> biarc = FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2]);
-  double duration_s = biarc ? biarc->length_m() / m.speed_m_s : kPaperSegmentDuration_s;
+// With a time weight, along the shortest path at the turn-rate limit instead (the first iterate's
+// path then, InitialGuess::kShortestPath).
+double PathDuration(const Mission& m, const PlanarUav& model, const PlanarUav::State& from,
+                    const PlanarUav::State& to) {
+  double duration_s = kPaperSegmentDuration_s;
+  if (m.time_weight > 0.0) {
+    duration_s = PlanarUav::ShortestPathGuess::Length(model, from, to,
+                                                      DegToRad(m.max_lateral_accel_deg_s2)) /
+                 m.speed_m_s;
+  } else if (const std::optional<Biarc> biarc =
+                 FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2])) {
+    duration_s = biarc->length_m() / m.speed_m_s;
+  }
   if (!std::isfinite(duration_s)) duration_s = m.max_segment_duration_s;
   return std::clamp(duration_s, m.min_segment_duration_s, m.max_segment_duration_s);
 }
@@ -46,6 +56,15 @@ double FreeHeading(const Mission& m, size_t i) {
   if (sum.norm() < 1e-9) sum = in.norm() > 0.0 ? in : out;  // a reversal: along the leg in
   if (sum.norm() < 1e-9) return DegToRad(here.heading_deg);
   return std::atan2(sum.y(), sum.x());
+}
+
+// A metre of miss saves about 1 / V seconds of flight, worth time_weight / V: the first penalty
+// must pull harder than that, or a miss is the cheaper plan and the first solve settles in a
+// local optimum that misses (a leg needing a loop: shorter and shorter at the duration bound).
+AugmentedLagrangianOptions AlFor(const Mission& mission) {
+  AugmentedLagrangianOptions al;
+  al.initial_penalty = std::max(al.initial_penalty, 20.0 * mission.time_weight / mission.speed_m_s);
+  return al;
 }
 
 }  // namespace
@@ -84,6 +103,7 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
   problem.control_max.setConstant(max_accel);
   problem.shooting = mission.shooting;
   problem.time_weight = mission.time_weight;
+  if (mission.time_weight > 0.0) problem.initial_guess = InitialGuess::kShortestPath;
   problem.segments.reserve(mission.waypoints.size() + 1);
   const std::optional<double> initial_s = InitialSegmentDuration(mission);
   const auto add_segment = [&](const Pose2D& target) {
@@ -101,7 +121,8 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
     }
     const PlanarUav::State& from =
         problem.segments.empty() ? problem.start : problem.segments.back().target;
-    segment.initial_duration_s = initial_s.value_or(PathDuration(mission, from, segment.target));
+    segment.initial_duration_s =
+        initial_s.value_or(PathDuration(mission, problem.model, from, segment.target));
     segment.min_duration_s = mission.min_segment_duration_s;
     segment.max_duration_s = mission.max_segment_duration_s;
     segment.duration_free = mission.free_durations;
@@ -138,8 +159,7 @@ absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
     }
   }
   if (!constrained) return solver->Solve(*problem, options, result);
-  return SolveWithEndConstraints(solver, *problem, constraints, options,
-                                 AugmentedLagrangianOptions{}, result);
+  return SolveWithEndConstraints(solver, *problem, constraints, options, AlFor(mission), result);
 }
 
 Mission PaperScenario2(bool free_durations) {

@@ -42,6 +42,7 @@ class MultiStart {
   InitialIterate<Model> initial_;
   std::vector<int> loops_;  // per segment, for the looping retries
   std::vector<int> missed_;
+  std::vector<int> retry_missed_, kept_missed_;  // Retry's comparison
   Result<Model> retry_result_;
 };
 
@@ -73,8 +74,15 @@ bool MultiStart<Model>::Retry(const Problem<Model>& problem, const SolveOptions&
   clock_.iteration_offset = *total_iterations;
   Attempt(problem, options, spec, &retry_result_);
   *total_iterations += retry_result_.iterations;
+  // Meeting more targets comes first, then the cost: a penalty weak against the rest of the cost
+  // (a time weight, a hard target's first penalty) can make a miss the cheaper plan.
+  MissedSegments(problem, retry_result_, options.retry_defect, &retry_missed_);
+  MissedSegments(problem, *result, options.retry_defect, &kept_missed_);
+  const bool fewer_missed = retry_missed_.size() < kept_missed_.size();
+  const bool as_many_missed = retry_missed_.size() == kept_missed_.size();
   const bool better = retry_result_.status != SolveStatus::kFailed &&
-                      (retry_result_.cost < result->cost || result->status == SolveStatus::kFailed);
+                      (fewer_missed || (as_many_missed && retry_result_.cost < result->cost) ||
+                       result->status == SolveStatus::kFailed);
   if (!better && retry_result_.status != SolveStatus::kStopped) return false;
   std::swap(*result, retry_result_);
   return true;
@@ -94,7 +102,9 @@ void MultiStart<Model>::Solve(const Problem<Model>& problem, const SolveOptions&
   const bool converged = result->status == SolveStatus::kConverged;
   MissedSegments(problem, *result, options.retry_defect, &missed_);
   spec.guess = InitialGuess::kSteadyTurn;
-  if (problem.initial_guess == InitialGuess::kPath && (!converged || !missed_.empty())) {
+  const bool path_first = problem.initial_guess == InitialGuess::kPath ||
+                          problem.initial_guess == InitialGuess::kShortestPath;
+  if (path_first && (!converged || !missed_.empty())) {
     spec.duration_s = options.retry_duration_s;  // and for the looping retries after it
     Retry(problem, options, spec, &total_iterations, result);
   }

@@ -5,6 +5,7 @@
 
 #include "core/angles.h"
 #include "core/biarc.h"
+#include "core/dubins.h"
 
 namespace mspddp {
 
@@ -183,6 +184,41 @@ struct PlanarUav {
    private:
     Control first_, second_;       // on the first arc and on the second
     double first_fraction_ = 1.0;  // of the duration, on the first arc
+  };
+
+  // The minimum-time first iterate (InitialGuess::kShortestPath): along the shortest path at the
+  // turn-rate limit (core/dubins.h, radius V^2 / a_max), its length flown in duration_s as
+  // PathGuess flies the biarc's; PathGuess where there is none.
+  class ShortestPathGuess {
+   public:
+    ShortestPathGuess(const PlanarUav& model, const State& from, const State& to, double duration_s,
+                      double max_accel)
+        : path_(ShortestDubinsPath(from[0], from[1], from[2], to[0], to[1], to[2],
+                                   model.speed_m_s * model.speed_m_s / max_accel)),
+          fallback_(model, from, to, duration_s, 0),
+          speed_m_s_(model.speed_m_s),
+          duration_s_(duration_s) {}
+
+    static double Length(const PlanarUav& model, const State& from, const State& to,
+                         double max_accel) {
+      const std::optional<DubinsPath> path =
+          ShortestDubinsPath(from[0], from[1], from[2], to[0], to[1], to[2],
+                             model.speed_m_s * model.speed_m_s / max_accel);
+      return path ? path->total_m() : std::numeric_limits<double>::quiet_NaN();
+    }
+
+    Control At(double fraction) const {
+      if (!path_ || !(path_->total_m() > 0.0)) return fallback_.At(fraction);
+      const double length_m = path_->total_m();
+      // a_y = V dpsi/dt, dpsi/dt = curvature * (length / duration).
+      return Control(speed_m_s_ * path_->CurvatureAt(fraction * length_m) * length_m / duration_s_);
+    }
+
+   private:
+    std::optional<DubinsPath> path_;
+    PathGuess fallback_;
+    double speed_m_s_;
+    double duration_s_;
   };
 
   // Only d2F/dpsi2 = (-V cos, -V sin, 0) is non-zero.

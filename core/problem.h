@@ -37,6 +37,10 @@ enum class InitialGuess {
   // duration: starts the solver in the basin of the optimum without loops.
   kSteadyTurn,
   kZero,  // the paper's initial guess
+  // Each segment follows the model's shortest path at its turn-rate limit (for PlanarUav the
+  // Dubins path, core/dubins.h), kPath's for a model without one: the minimum-time path, and
+  // the start when time has a weight.
+  kShortestPath,
 };
 
 // One trajectory segment: flown in `steps` forward-Euler steps of duration_s / steps each.

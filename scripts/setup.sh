@@ -8,6 +8,7 @@ PACKAGES=(
   libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   coinor-libipopt-dev
+  libompl-dev
   clang-14 libclang-rt-14-dev
   python3 python3-grpcio python3-protobuf
   yamllint openssl

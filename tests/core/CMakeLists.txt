@@ -7,3 +7,14 @@ endforeach()
 # The zigzag surveys of the benchmarks (bench/missions.cc): bench/ defines that library even
 # when the benchmarks are not built.
 target_link_libraries(core_solver_test PRIVATE mspddp_bench_missions)
+
+# Dubins paths and minimum time against OMPL's Dubins state space. Only libompl itself: the
+# Boost libraries its config appends (serialization, ...) have no -dev package among libompl-dev's
+# dependencies, and the Dubins space needs none of them.
+list(GET OMPL_LIBRARIES 0 ompl_library)
+foreach(name dubins min_time)
+  add_executable(core_${name}_test ${name}_test.cc)
+  target_include_directories(core_${name}_test SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(core_${name}_test PRIVATE mspddp_core ${ompl_library} GTest::gtest_main)
+  gtest_discover_tests(core_${name}_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
+endforeach()
