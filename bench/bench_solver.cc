@@ -118,6 +118,43 @@ void BM_SolveInParallel(benchmark::State& state, const Problem<PlanarUav>& probl
   state.SetItemsProcessed(state.iterations());
 }
 
+// A whole mission as the server solves it (SolveMission: with the augmented Lagrangian around
+// the solver where a target is hard or has an acceptance radius).
+void BM_SolveMission(benchmark::State& state, const Mission& mission) {
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  const SolveOptions options;
+  const auto solve = [&] {
+    if (absl::Status status = SolveMission(mission, options, &solver, &result); !status.ok()) {
+      std::fprintf(stderr, "bench_solver: %s\n", std::string(status.message()).c_str());
+      std::exit(1);
+    }
+  };
+  solve();
+  for (auto _ : state) {
+    solve();
+    benchmark::ClobberMemory();
+  }
+  if (result.status != SolveStatus::kConverged) {
+    state.SkipWithError(("not converged: " + result.message).c_str());
+    return;
+  }
+  state.counters["iters"] = result.iterations;
+  state.counters["cost"] = result.cost;
+  state.counters["max_defect"] = result.max_defect;
+}
+
+// The server's default formulation (continuous, every target hard) beside the paper's (pinned,
+// penalised), on the same missions.
+void RegisterFormulations(const std::string& name, Mission mission) {
+  mission.shooting = ShootingMode::kPinnedAtWaypoints;
+  benchmark::RegisterBenchmark((name + "/pinned").c_str(), BM_SolveMission, mission)
+      ->Unit(benchmark::kMicrosecond);
+  mission.shooting = ShootingMode::kContinuous;
+  benchmark::RegisterBenchmark((name + "/continuous_hard").c_str(), BM_SolveMission, mission)
+      ->Unit(benchmark::kMicrosecond);
+}
+
 void Register(const std::string& name, const Mission& mission) {
   benchmark::RegisterBenchmark(name.c_str(), BM_Solve, BuildOrDie(mission))
       ->Unit(benchmark::kMicrosecond);
@@ -125,6 +162,9 @@ void Register(const std::string& name, const Mission& mission) {
 
 void RegisterAll() {
   Register("scenario2/mspddp", PaperScenario2(true));
+  RegisterFormulations("formulation/scenario2", PaperScenario2(true));
+  RegisterFormulations("formulation/zigzag_10", ZigzagMission(10, true, 180));
+  RegisterFormulations("formulation/zigzag_100", ZigzagMission(100, true, 180));
   Register("scenario2/msddp", PaperScenario2(false));
   // The paper's start, 18 s for every segment (the default starts from each leg's biarc).
   Mission from_18s = PaperScenario2(true);
