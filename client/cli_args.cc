@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -224,6 +225,21 @@ absl::Status ApplyOverrides(const CliArgs& args, PlanRequest* request) {
             absl::StrCat(flag, ": '", text, "' is not one of true, false"));
       }
       reflection->SetBool(options, field, text == "true");
+    } else if (field->cpp_type() == pb::FieldDescriptor::CPPTYPE_ENUM) {
+      // The value's name, whole (SHOOTING_PINNED) or without the enum's prefix (pinned).
+      const pb::EnumDescriptor* type = field->enum_type();
+      const pb::EnumValueDescriptor* value = type->FindValueByName(text);
+      if (value == nullptr) {
+        const std::string prefix = absl::AsciiStrToUpper(type->name()) + "_";
+        value = type->FindValueByName(prefix + absl::AsciiStrToUpper(text));
+      }
+      if (value == nullptr) {
+        std::vector<std::string> names;
+        for (int i = 0; i < type->value_count(); ++i) names.push_back(type->value(i)->name());
+        return absl::InvalidArgumentError(
+            absl::StrCat(flag, ": '", text, "' is not one of ", absl::StrJoin(names, ", ")));
+      }
+      reflection->SetEnum(options, field, value);
     } else {
       return absl::UnimplementedError(flag + ": field type not supported on the command line");
     }

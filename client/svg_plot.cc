@@ -166,9 +166,23 @@ void AppendPathPanel(const PlanRequest& request, const std::vector<PlotSeries>& 
   }
   for (size_t i = 0; i < targets.size(); ++i) {
     const Pose2D& t = targets[i];
+    // A waypoint's (or the goal's) acceptance circle, and its heading unless free.
+    const bool is_waypoint = i > 0 && i + 1 < targets.size();
+    const bool is_goal = i > 0 && i + 1 == targets.size();
+    const double radius_m = is_waypoint ? request.waypoints(i - 1).acceptance_radius_m()
+                            : is_goal   ? request.goal_acceptance_radius_m()
+                                        : 0.0;
+    const bool heading_free = is_waypoint ? request.waypoints(i - 1).heading_free()
+                                          : is_goal && request.goal_heading_free();
+    if (radius_m > 0.0) {
+      absl::StrAppendFormat(svg,
+                            "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"none\" "
+                            "stroke=\"#888\" stroke-dasharray=\"3,3\"/>\n",
+                            a.Px(t.x_m()), a.Py(t.y_m()), radius_m / span);
+    }
     absl::StrAppendFormat(svg, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"#000\"/>\n",
                           a.Px(t.x_m()), a.Py(t.y_m()));
-    AppendArrow(a.Px(t.x_m()), a.Py(t.y_m()), t.heading_deg(), 22, "#000", svg);
+    if (!heading_free) AppendArrow(a.Px(t.x_m()), a.Py(t.y_m()), t.heading_deg(), 22, "#000", svg);
     const std::string name = i == 0                    ? "start"
                              : i + 1 == targets.size() ? "goal"
                                                        : absl::StrCat("WP", i);

@@ -344,6 +344,26 @@ TEST_F(ClientCliTest, BooleanSolverOptionFlagsAreApplied) {
 }
 
 // 3 x 40000 points of 5 doubles: a result well past gRPC's default 4 MiB receive limit.
+// An enum option by its value's name, whole or without the prefix: the mission file asks for the
+// pinned mode (a jump at each waypoint), the flag for the continuous one (none, targets met).
+TEST_F(ClientCliTest, EnumSolverOptionFlagsAreApplied) {
+  for (const std::string value : {"SHOOTING_CONTINUOUS", "continuous"}) {
+    const std::string out = UniqueTempPath(".json");
+    const ProcessResult r =
+        Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
+                "--shooting", value, "--output", out, "--progress", "none"});
+    ASSERT_EQ(r.exit_code, 0) << Describe(r);
+    const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
+    ASSERT_EQ(result.segments_size(), 3);
+    // The penalised weight the file sets keeps the targets soft; the path is continuous: the
+    // second segment's first point is the first segment's end, not waypoint 1.
+    ASSERT_GT(result.trajectory_size(), 181);
+    EXPECT_GT(std::hypot(result.trajectory(180).x_m() - 8.0, result.trajectory(180).y_m() - 12.0),
+              1e-4)
+        << value;
+  }
+}
+
 TEST_F(ClientCliTest, ResultLargerThanFourMebibytesIsReceived) {
   const std::string out = UniqueTempPath(".json");
   const ProcessResult r = Client({"plan", "--server", Target(), "--mission",
@@ -415,6 +435,9 @@ TEST_F(ClientCliTest, BadCommandLinesAreUsageErrorsNamingTheFlag) {
       {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--trajectory-stride",
         "-1"},
        "--trajectory-stride"},
+      {{"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--shooting",
+        "sideways"},
+       "--shooting: 'sideways' is not one of SHOOTING_UNSPECIFIED"},
       {{"plan", "--embedded"}, "--mission"},
       {{"fly"}, "unknown command"},
       {{}, "missing command"},
