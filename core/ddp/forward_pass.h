@@ -100,7 +100,12 @@ class Lane {
                          double alpha, const Iterate<Model>& out) {
     const int sx = ws.layout.state_offset[j];
     if (problem.shooting != ShootingMode::kContinuous || j == 0) return ws.current.xs[sx];
-    return out.xs[sx - 1] - (1.0 - alpha) * ws.current.gaps[j];
+    // Expressed next to the current shooting state (its heading's branch, for a model whose
+    // Difference wraps angles): the feedback acts on the plain x - x_current, and the previous
+    // end's heading may lie 2 pi away from the shooting state's (a 2 pi "error" then sent the
+    // first step into a loop; seed 58 of the peer's hard missions).
+    const State start = out.xs[sx - 1] - (1.0 - alpha) * ws.current.gaps[j];
+    return ws.current.xs[sx] + problem.model.Difference(start, ws.current.xs[sx]);
   }
 
   typename RolloutOf<Model>::type rollout_;
