@@ -18,6 +18,7 @@ namespace mspddp::peer {
 namespace {
 
 using State = PlanarUav::State;
+using StateMatrix = PlanarUav::StateMatrix;
 
 // Ipopt treats |bound| >= 1e19 as absent.
 double IpoptBound(double value) { return std::clamp(value, -1e19, 1e19); }
@@ -28,8 +29,22 @@ State ErrorTo(const double* s, const State& target) {
 
 }  // namespace
 
-PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem)
+PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem,
+                                               const EndConstraints<PlanarUav>& constraints)
     : problem_(problem) {
+  const int segments = num_segments();
+  equal_ =
+      constraints.equal.empty() ? std::vector<State>(segments, State::Zero()) : constraints.equal;
+  within_ = constraints.within.empty()
+                ? std::vector<std::vector<const Inequality<PlanarUav>*>>(segments)
+                : constraints.within;
+  for (int j = 0; j < segments; ++j) {
+    State weight = problem_.segments[j].endpoint_weight;
+    for (int i = 0; i < 3; ++i) {
+      if (equal_[j][i] > 0.0) weight[i] = 0.0;  // a constraint, not a penalty
+    }
+    end_weights_.push_back(weight);
+  }
   for (const auto& segment : problem_.segments) {
     offsets_.push_back(num_variables_);
     constraint_offsets_.push_back(num_constraints_);
@@ -38,18 +53,62 @@ PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem
   }
   if (Continuous()) {
     link_offset_ = num_constraints_;
-    num_constraints_ += 3 * (num_segments() - 1);
+    num_constraints_ += 3 * (segments - 1);
+  }
+  for (int j = 0; j < segments; ++j) {
+    end_offsets_.push_back(num_constraints_);
+    num_constraints_ += EqualityCount(j) + InequalityCount(j);
   }
   BuildPatterns();
 }
 
 absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
-    const Problem<PlanarUav>& problem) {
+    const Problem<PlanarUav>& problem, const EndConstraints<PlanarUav>& constraints) {
   // The core's rules: the peer refuses exactly what they refuse.
   if (absl::Status status = ViolationsStatus("problem", ProblemViolations(problem)); !status.ok()) {
     return status;
   }
-  return PlanarUavTranscription(problem);
+  const size_t segments = problem.segments.size();
+  for (size_t j = 0; j < segments; ++j) {
+    if (problem.segments[j].end_cost != nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("problem.segments[", j,
+                       "].end_cost: not transcribed (give inequalities as EndConstraints)"));
+    }
+  }
+  const auto count_ok = [&](size_t n) { return n == 0 || n == segments; };
+  if (!count_ok(constraints.equal.size())) {
+    return absl::InvalidArgumentError("constraints.equal: need none or one entry per segment");
+  }
+  if (!count_ok(constraints.within.size())) {
+    return absl::InvalidArgumentError("constraints.within: need none or one entry per segment");
+  }
+  for (size_t j = 0; j < constraints.equal.size(); ++j) {
+    for (int i = 0; i < 3; ++i) {
+      const double mask = constraints.equal[j][i];
+      if (mask != 0.0 && mask != 1.0) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("constraints.equal[", j, "][", i, "]: a mask is 0 or 1, not ", mask));
+      }
+    }
+  }
+  for (size_t j = 0; j < constraints.within.size(); ++j) {
+    for (size_t r = 0; r < constraints.within[j].size(); ++r) {
+      if (constraints.within[j][r] == nullptr) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("constraints.within[", j, "][", r, "] is null"));
+      }
+    }
+  }
+  return PlanarUavTranscription(problem, constraints);
+}
+
+int PlanarUavTranscription::EqualityCount(int segment) const {
+  return static_cast<int>((equal_[segment].array() > 0.0).count());
+}
+
+int PlanarUavTranscription::InequalityCount(int segment) const {
+  return static_cast<int>(within_[segment].size());
 }
 
 void PlanarUavTranscription::BuildPatterns() {
@@ -83,6 +142,15 @@ void PlanarUavTranscription::BuildPatterns() {
         add(jacobian_pattern_, LinkRow(j) + i, StateIndex(j - 1, Steps(j - 1)) + i);
       }
     }
+    // End rows: e_i on one component; c on all three.
+    const int end = StateIndex(j, Steps(j));
+    int row = EndRow(j);
+    for (int i = 0; i < 3; ++i) {
+      if (equal_[j][i] > 0.0) add(jacobian_pattern_, row++, end + i);
+    }
+    for (int r = 0; r < InequalityCount(j); ++r, ++row) {
+      for (int i = 0; i < 3; ++i) add(jacobian_pattern_, row, end + i);
+    }
     // Same order as HessianValues: state diagonals, then per step u-u, theta-x, theta-u.
     for (int k = 0; k <= Steps(j); ++k) {
       for (int i = 0; i < 3; ++i) add(hessian_pattern_, StateIndex(j, k) + i, StateIndex(j, k) + i);
@@ -92,6 +160,20 @@ void PlanarUavTranscription::BuildPatterns() {
       for (int i = 0; i < 3; ++i) add(hessian_pattern_, theta, StateIndex(j, k) + i);
       add(hessian_pattern_, theta, ControlIndex(j, k));
     }
+    if (InequalityCount(j) > 0) {  // the inequalities' off-diagonal end-state terms
+      for (int i = 1; i < 3; ++i) {
+        for (int l = 0; l < i; ++l) add(hessian_pattern_, end + i, end + l);
+      }
+    }
+  }
+}
+
+void PlanarUavTranscription::ConstraintBounds(double* lower, double* upper) const {
+  std::fill(lower, lower + num_constraints_, 0.0);
+  std::fill(upper, upper + num_constraints_, 0.0);
+  for (int j = 0; j < num_segments(); ++j) {
+    const int first = EndRow(j) + EqualityCount(j);
+    std::fill(lower + first, lower + first + InequalityCount(j), -1e19);
   }
 }
 
@@ -140,6 +222,43 @@ void PlanarUavTranscription::InitialPoint(double* x) const {
   }
 }
 
+void PlanarUavTranscription::StraightLinePoint(double* x) const {
+  const double speed = problem_.model.speed_m_s;
+  const double u0 = std::clamp(0.0, problem_.control_min[0], problem_.control_max[0]);
+  double previous_heading = problem_.start[2];
+  for (int j = 0; j < num_segments(); ++j) {
+    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const int n = segment.steps;
+    const bool pinned = j == 0 || !Continuous();  // x_{j,0} fixed by its bounds
+    const State start = SegmentStart(problem_, j);
+    const Eigen::Vector2d from =
+        j == 0 ? problem_.start.head<2>() : problem_.segments[j - 1].target.head<2>();
+    const Eigen::Vector2d chord = segment.target.head<2>() - from;
+    const double length_m = chord.norm();
+    if (pinned) previous_heading = start[2];
+    double heading = previous_heading;
+    if (length_m > 0.0) {
+      heading += WrapAngle(std::atan2(chord.y(), chord.x()) - previous_heading);
+    }
+    x[DurationIndex(j)] =
+        segment.duration_free
+            ? std::clamp(length_m / speed, segment.min_duration_s, segment.max_duration_s)
+            : segment.initial_duration_s;
+    for (int k = 0; k <= n; ++k) {
+      const Eigen::Vector2d p = from + (static_cast<double>(k) / n) * chord;
+      double* s = x + StateIndex(j, k);
+      s[0] = p.x();
+      s[1] = p.y();
+      s[2] = heading;
+      if (k < n) x[ControlIndex(j, k)] = u0;
+    }
+    if (pinned) {
+      for (int i = 0; i < 3; ++i) x[StateIndex(j, 0) + i] = start[i];
+    }
+    previous_heading = heading;
+  }
+}
+
 double PlanarUavTranscription::Objective(const double* x) const {
   const double r = problem_.control_weight[0];
   const State& q = problem_.state_weight;
@@ -153,8 +272,9 @@ double PlanarUavTranscription::Objective(const double* x) const {
       running += 0.5 * r * u * u + 0.5 * e.dot(q.cwiseProduct(e));
     }
     const State e_end = ErrorTo(x + StateIndex(j, segment.steps), segment.target);
-    cost += running * x[DurationIndex(j)] / segment.steps +
-            0.5 * e_end.dot(segment.endpoint_weight.cwiseProduct(e_end));
+    const double theta = x[DurationIndex(j)];
+    cost += running * theta / segment.steps + 0.5 * e_end.dot(end_weights_[j].cwiseProduct(e_end)) +
+            segment.endpoint_multiplier.dot(e_end) + problem_.time_weight * theta;
   }
   return cost;
 }
@@ -177,9 +297,10 @@ void PlanarUavTranscription::ObjectiveGradient(const double* x, double* gradient
     }
     const State e_end = ErrorTo(x + StateIndex(j, n), segment.target);
     for (int i = 0; i < 3; ++i) {
-      gradient[StateIndex(j, n) + i] = segment.endpoint_weight[i] * e_end[i];
+      gradient[StateIndex(j, n) + i] =
+          end_weights_[j][i] * e_end[i] + segment.endpoint_multiplier[i];
     }
-    gradient[DurationIndex(j)] = running / n;
+    gradient[DurationIndex(j)] = running / n + problem_.time_weight;
   }
 }
 
@@ -199,6 +320,15 @@ void PlanarUavTranscription::Constraints(const double* x, double* defects) const
       const double* start = x + StateIndex(j, 0);
       const double* previous_end = x + StateIndex(j - 1, Steps(j - 1));
       for (int i = 0; i < 3; ++i) defects[LinkRow(j) + i] = start[i] - previous_end[i];
+    }
+    double* c = defects + EndRow(j);
+    const State e = EndDefect(x, j);
+    for (int i = 0; i < 3; ++i) {
+      if (equal_[j][i] > 0.0) *c++ = e[i];
+    }
+    const double* end = x + StateIndex(j, n);
+    for (const Inequality<PlanarUav>* inequality : within_[j]) {
+      *c++ = inequality->Evaluate(State(end[0], end[1], end[2]), nullptr, nullptr);
     }
   }
 }
@@ -233,6 +363,15 @@ void PlanarUavTranscription::JacobianValues(const double* x, double* values) con
         *out++ = -1.0;
       }
     }
+    for (int i = 0; i < 3; ++i) {
+      if (equal_[j][i] > 0.0) *out++ = 1.0;  // d(wrapped e_i)/dx_i
+    }
+    const double* end = x + StateIndex(j, n);
+    for (const Inequality<PlanarUav>* inequality : within_[j]) {
+      State gradient;
+      inequality->Evaluate(State(end[0], end[1], end[2]), &gradient, nullptr);
+      for (int i = 0; i < 3; ++i) *out++ = gradient[i];
+    }
   }
 }
 
@@ -247,10 +386,21 @@ void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, c
     const int n = segment.steps;
     const double dt_s = x[DurationIndex(j)] / n;
     const double* lam = lambda + constraint_offsets_[j];
+    // The inequalities' Hessians at the end state, weighted by their multipliers.
+    StateMatrix end_hessian = StateMatrix::Zero();
+    const double* end = x + StateIndex(j, n);
+    const double* mu = lambda + EndRow(j) + EqualityCount(j);
+    for (int r = 0; r < InequalityCount(j); ++r) {
+      StateMatrix hessian;
+      within_[j][r]->Evaluate(State(end[0], end[1], end[2]), nullptr, &hessian);
+      end_hessian += mu[r] * hessian;
+    }
     for (int k = 0; k <= n; ++k) {
-      const State& weight = k < n ? State(q * dt_s) : segment.endpoint_weight;
+      const State& weight = k < n ? State(q * dt_s) : end_weights_[j];
       for (int i = 0; i < 3; ++i) out[i] = obj_factor * weight[i];
-      if (k < n) {
+      if (k == n) {
+        for (int i = 0; i < 3; ++i) out[i] += end_hessian(i, i);
+      } else {
         // d2/dpsi2 of -dt (V cos psi, V sin psi) weighted by the step's multipliers.
         const double heading = x[StateIndex(j, k) + 2];
         out[2] += dt_s * v * (lam[3 * k] * std::cos(heading) + lam[3 * k + 1] * std::sin(heading));
@@ -268,7 +418,28 @@ void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, c
                v * (lam[3 * k] * std::sin(heading) - lam[3 * k + 1] * std::cos(heading)) / n;
       *out++ = obj_factor * r * u / n - lam[3 * k + 2] / (v * n);  // theta-u
     }
+    if (InequalityCount(j) > 0) {
+      for (int i = 1; i < 3; ++i) {
+        for (int l = 0; l < i; ++l) *out++ = end_hessian(i, l);
+      }
+    }
   }
+}
+
+EndMultipliers<PlanarUav> PlanarUavTranscription::Multipliers(const double* lambda) const {
+  // Ipopt's Lagrangian is f + lambda^T g, with lambda >= 0 on an active upper bound g <= 0:
+  // core's convention already (its stationarity is grad f + lambda grad e + mu grad c = 0).
+  EndMultipliers<PlanarUav> m;
+  m.equal.assign(num_segments(), State::Zero());
+  m.within.resize(num_segments());
+  for (int j = 0; j < num_segments(); ++j) {
+    const double* row = lambda + EndRow(j);
+    for (int i = 0; i < 3; ++i) {
+      if (equal_[j][i] > 0.0) m.equal[j][i] = *row++;
+    }
+    m.within[j].assign(row, row + InequalityCount(j));
+  }
+  return m;
 }
 
 State PlanarUavTranscription::EndDefect(const double* x, int segment) const {
@@ -283,7 +454,8 @@ using Ipopt::Number;
 // Adapts the transcription to Ipopt's TNLP interface and keeps the final point.
 class TranscriptionTnlp : public Ipopt::TNLP {
  public:
-  explicit TranscriptionTnlp(const PlanarUavTranscription* nlp) : nlp_(nlp) {}
+  TranscriptionTnlp(const PlanarUavTranscription* nlp, PeerStart start)
+      : nlp_(nlp), start_(start) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
@@ -294,18 +466,21 @@ class TranscriptionTnlp : public Ipopt::TNLP {
     index_style = C_STYLE;
     return true;
   }
-  bool get_bounds_info(Index /*n*/, Number* x_l, Number* x_u, Index m, Number* g_l,
+  bool get_bounds_info(Index /*n*/, Number* x_l, Number* x_u, Index /*m*/, Number* g_l,
                        Number* g_u) override {
     nlp_->VariableBounds(x_l, x_u);
-    std::fill(g_l, g_l + m, 0.0);
-    std::fill(g_u, g_u + m, 0.0);
+    nlp_->ConstraintBounds(g_l, g_u);
     return true;
   }
   bool get_starting_point(Index /*n*/, bool init_x, Number* x, bool init_z, Number* /*z_L*/,
                           Number* /*z_U*/, Index /*m*/, bool init_lambda,
                           Number* /*lambda*/) override {
     if (init_z || init_lambda || !init_x) return false;  // only a primal start is provided
-    nlp_->InitialPoint(x);
+    if (start_ == PeerStart::kStraightLine) {
+      nlp_->StraightLinePoint(x);
+    } else {
+      nlp_->InitialPoint(x);
+    }
     return true;
   }
   bool eval_f(Index /*n*/, const Number* x, bool /*new_x*/, Number& obj_value) override {
@@ -341,16 +516,22 @@ class TranscriptionTnlp : public Ipopt::TNLP {
   }
   void finalize_solution(Ipopt::SolverReturn /*status*/, Index n, const Number* x,
                          const Number* /*z_L*/, const Number* /*z_U*/, Index m, const Number* g,
-                         const Number* /*lambda*/, Number obj_value,
+                         const Number* lambda, Number obj_value,
                          const Ipopt::IpoptData* /*ip_data*/,
                          Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
     solution_.assign(x, x + n);
+    lambda_.assign(lambda, lambda + m);
+    std::vector<double> lower(m), upper(m);
+    nlp_->ConstraintBounds(lower.data(), upper.data());
     max_violation_ = 0.0;
-    for (Index i = 0; i < m; ++i) max_violation_ = std::max(max_violation_, std::abs(g[i]));
+    for (Index i = 0; i < m; ++i) {
+      max_violation_ = std::max({max_violation_, g[i] - upper[i], lower[i] - g[i]});
+    }
     cost_ = obj_value;
   }
 
   const std::vector<double>& solution() const { return solution_; }
+  const std::vector<double>& lambda() const { return lambda_; }
   double max_violation() const { return max_violation_; }
   double cost() const { return cost_; }
 
@@ -361,7 +542,9 @@ class TranscriptionTnlp : public Ipopt::TNLP {
   }
 
   const PlanarUavTranscription* nlp_;
+  PeerStart start_;
   std::vector<double> solution_;
+  std::vector<double> lambda_;
   double max_violation_ = 0.0;
   double cost_ = 0.0;
 };
@@ -425,8 +608,14 @@ void SetOptions(const IpoptPeerOptions& options, Ipopt::OptionsList& list) {
 
 absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
                                                const IpoptPeerOptions& options) {
+  return SolveWithIpopt(problem, EndConstraints<PlanarUav>{}, options);
+}
+
+absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
+                                               const EndConstraints<PlanarUav>& constraints,
+                                               const IpoptPeerOptions& options) {
   const auto start_time = std::chrono::steady_clock::now();
-  absl::StatusOr<PlanarUavTranscription> nlp = PlanarUavTranscription::Create(problem);
+  absl::StatusOr<PlanarUavTranscription> nlp = PlanarUavTranscription::Create(problem, constraints);
   if (!nlp.ok()) return nlp.status();
   if (!(options.tolerance > 0)) return absl::InvalidArgumentError("tolerance must be > 0");
   if (options.max_iterations < 0) return absl::InvalidArgumentError("max_iterations must be >= 0");
@@ -438,7 +627,7 @@ absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem
       init != Ipopt::Solve_Succeeded) {
     return absl::InternalError(absl::StrCat("Ipopt Initialize failed: ", StatusName(init)));
   }
-  Ipopt::SmartPtr<TranscriptionTnlp> tnlp = new TranscriptionTnlp(&*nlp);
+  Ipopt::SmartPtr<TranscriptionTnlp> tnlp = new TranscriptionTnlp(&*nlp, options.start);
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::GetRawPtr(tnlp));
 
   IpoptPeerResult result;
@@ -455,6 +644,7 @@ absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem
       result.durations_s.push_back(nlp->Duration(result.solution.data(), j));
       result.end_defects.push_back(nlp->EndDefect(result.solution.data(), j));
     }
+    result.end_multipliers = nlp->Multipliers(tnlp->lambda().data());
   } else if (result.solved) {
     return absl::InternalError("Ipopt reported success without a final point");
   }

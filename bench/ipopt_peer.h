@@ -3,11 +3,28 @@
 // The peer solver: the same problem as core's MSPDDP solver, transcribed as one sparse NLP and
 // solved by Ipopt (exact first and second derivatives). Both take the identical Problem, so their
 // optima must agree; a mismatch is a bug in one of them.
+//
+// What it transcribes:
+// - Both shooting modes, fixed or free durations, the state and control weights, the endpoint
+//   penalties and their multipliers (Segment::endpoint_multiplier, a linear lambda^T e), and
+//   Problem::time_weight (time_weight * theta_j per segment: a gradient entry, no Hessian).
+// - The constraints core enforces by augmented Lagrangian (core/augmented_lagrangian.h), given as
+//   the same EndConstraints: each equality-masked end-defect component becomes a constraint
+//   e_i = 0 (its penalty weight then 0, as in core's reported cost), each end inequality a
+//   constraint c(x_{j,N}) <= 0 with its exact gradient and Hessian (Inequality::Evaluate). The
+//   result carries Ipopt's multipliers for them in core's sign convention (EndMultipliers: >= 0 on
+//   an active inequality), to compare with core's.
+// - Two first points: core's first iterate (the default: both solvers start alike), or a straight
+//   line through the waypoints timed at the speed (PeerStart::kStraightLine: Ipopt's own start,
+//   independent of core's guesses).
+// Segment::end_cost is refused (its Hessian is only a positive semidefinite model): give the
+// inequalities through EndConstraints instead.
 
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/augmented_lagrangian.h"
 #include "core/planar_uav.h"
 #include "core/problem.h"
 
@@ -27,12 +44,18 @@ struct SparsityPattern {
 // j >= 1 (plain differences: equal headings, not equal modulo 2 pi). x_{0,0} is fixed by its
 // bounds to the start, and in the pinned (paper) mode every x_{j,0} to waypoint j-1; a fixed
 // duration (MSDDP) likewise has equal bounds.
-// Cost: sum_k (1/2 R u^2 + 1/2 e_k^T Q_s e_k) theta_j / N_j over k < N, plus 1/2 e_N^T W e_N,
-// with e_k = x_{j,k} - target_j (heading wrapped to (-pi, pi]).
+// Then the end constraints, segment by segment: the masked end-defect components e_i (i
+// ascending; = 0), then the segment's inequalities c(x_{j,N}) (<= 0).
+// Cost: sum_k (1/2 R u^2 + 1/2 e_k^T Q_s e_k) theta_j / N_j over k < N, plus 1/2 e_N^T W e_N
+// + lambda^T e_N + time_weight theta_j, with e_k = x_{j,k} - target_j (heading wrapped to
+// (-pi, pi]) and W zero on the equality-masked components.
 class PlanarUavTranscription {
  public:
-  // InvalidArgument naming the field when the problem cannot be transcribed.
-  static absl::StatusOr<PlanarUavTranscription> Create(const Problem<PlanarUav>& problem);
+  // InvalidArgument naming the field when the problem (or the constraints: none or one entry per
+  // segment, masks of 0 and 1, no null inequality) cannot be transcribed. The inequalities are not
+  // owned: they must outlive the transcription.
+  static absl::StatusOr<PlanarUavTranscription> Create(
+      const Problem<PlanarUav>& problem, const EndConstraints<PlanarUav>& constraints = {});
 
   int num_variables() const { return num_variables_; }
   int num_constraints() const { return num_constraints_; }
@@ -44,12 +67,25 @@ class PlanarUavTranscription {
   }
   int DurationIndex(int segment) const { return ControlIndex(segment, Steps(segment)); }
 
-  // Variable bounds; every constraint is an equality to zero.
+  // The first end-constraint row of a segment, and how many equality and inequality rows it has.
+  int EndRow(int segment) const { return end_offsets_[segment]; }
+  int EqualityCount(int segment) const;
+  int InequalityCount(int segment) const;
+
+  // Variable bounds.
   void VariableBounds(double* lower, double* upper) const;
+  // Constraint bounds: 0 on every equality, [-1e19 (none), 0] on the inequalities.
+  void ConstraintBounds(double* lower, double* upper) const;
   // Core's first iterate: u from problem.initial_controls, else by problem.initial_guess (a
   // path guess, a steady turn or zero), clamped to the limits; theta = initial_duration_s; states
   // rolled out.
   void InitialPoint(double* x) const;
+  // A straight line through the waypoints: each segment's positions evenly along the chord from
+  // its start position to its target's (in the pinned mode from the previous waypoint, in the
+  // continuous mode from the previous target too), headings along the chord (unwrapped to within
+  // pi of the previous segment's), controls 0, duration the chord's length / speed within the
+  // bounds. The start state x_{0,0} (and in the pinned mode each x_{j,0}) is its bound's.
+  void StraightLinePoint(double* x) const;
 
   double Objective(const double* x) const;
   void ObjectiveGradient(const double* x, double* gradient) const;
@@ -62,25 +98,39 @@ class PlanarUavTranscription {
   void HessianValues(const double* x, double obj_factor, const double* lambda,
                      double* values) const;
 
+  // The end multipliers in core's convention from Ipopt's constraint multipliers (all rows).
+  EndMultipliers<PlanarUav> Multipliers(const double* lambda) const;
+
   // The end defect x_{j,N} - target_j (heading wrapped) and the duration at the point x.
   PlanarUav::State EndDefect(const double* x, int segment) const;
   double Duration(const double* x, int segment) const { return x[DurationIndex(segment)]; }
 
  private:
-  explicit PlanarUavTranscription(const Problem<PlanarUav>& problem);
+  PlanarUavTranscription(const Problem<PlanarUav>& problem,
+                         const EndConstraints<PlanarUav>& constraints);
   int Steps(int segment) const { return problem_.segments[segment].steps; }
   bool Continuous() const { return problem_.shooting == ShootingMode::kContinuous; }
   int LinkRow(int segment) const { return link_offset_ + 3 * (segment - 1); }
   void BuildPatterns();
 
   Problem<PlanarUav> problem_;
-  std::vector<int> offsets_;             // first variable of each segment
+  std::vector<PlanarUav::State> end_weights_;  // W with the equality-masked components 0
+  std::vector<PlanarUav::State> equal_;        // per segment, the equality mask (0 or 1)
+  std::vector<std::vector<const Inequality<PlanarUav>*>> within_;  // per segment
+  std::vector<int> end_offsets_;                                   // first end row per segment
+  std::vector<int> offsets_;                                       // first variable of each segment
   std::vector<int> constraint_offsets_;  // first defect row of each segment
   int link_offset_ = 0;                  // first link row (continuous mode)
   int num_variables_ = 0;
   int num_constraints_ = 0;
   SparsityPattern jacobian_pattern_;
   SparsityPattern hessian_pattern_;
+};
+
+// Where Ipopt starts.
+enum class PeerStart {
+  kCoreFirstIterate,  // PlanarUavTranscription::InitialPoint: core's first iterate
+  kStraightLine,      // PlanarUavTranscription::StraightLinePoint
 };
 
 struct IpoptPeerOptions {
@@ -90,6 +140,7 @@ struct IpoptPeerOptions {
   // "none", "first-order" or "second-order": Ipopt's own finite-difference check at the start.
   std::string derivative_test = "none";
   std::string output_file;  // Ipopt's journal at print_level 5 (or derivative check output)
+  PeerStart start = PeerStart::kCoreFirstIterate;
 };
 
 struct IpoptPeerResult {
@@ -97,9 +148,14 @@ struct IpoptPeerResult {
   std::string status;   // Ipopt's ApplicationReturnStatus, as a name
   int iterations = 0;
   double cost = 0.0;
-  double max_constraint_violation = 0.0;  // largest |Euler defect| at the returned point
+  // Largest violation of any constraint (Euler defect, link, end constraint) at the returned point.
+  double max_constraint_violation = 0.0;
   std::vector<double> durations_s;
   std::vector<PlanarUav::State> end_defects;
+  // Ipopt's multipliers of the end constraints, in core's convention (core/augmented_lagrangian.h:
+  // lambda^T e for an equality, mu >= 0 with mu c for an active inequality): sizes as the
+  // constraints'.
+  EndMultipliers<PlanarUav> end_multipliers;
   std::vector<double> solution;  // every variable, in the transcription's order
   double solve_time_ms = 0.0;    // wall time of the whole call, including Ipopt's setup
 };
@@ -107,6 +163,11 @@ struct IpoptPeerResult {
 // Transcribes the problem and solves it with Ipopt (MUMPS). InvalidArgument for a bad problem;
 // the outcome of the optimisation itself is in the result's status.
 absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
+                                               const IpoptPeerOptions& options);
+// The same under end constraints (not owned; they must outlive the call): what core's
+// SolveWithEndConstraints solves.
+absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
+                                               const EndConstraints<PlanarUav>& constraints,
                                                const IpoptPeerOptions& options);
 
 }  // namespace mspddp::peer
