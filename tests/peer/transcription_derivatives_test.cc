@@ -1,5 +1,7 @@
 // The Ipopt peer's derivatives (gradient, constraint Jacobian, Hessian of the Lagrangian) against
-// central finite differences of its own cost and defects, and Ipopt's derivative checker.
+// central finite differences of its own cost and constraints, and Ipopt's derivative checker; with
+// and without end constraints (equalities on end-defect components, inequalities on end states),
+// a time weight and endpoint multipliers.
 
 #include <gtest/gtest.h>
 
@@ -8,10 +10,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "bench/ipopt_peer.h"
 #include "core/angles.h"
+#include "core/augmented_lagrangian.h"
+#include "core/inequality.h"
 #include "core/mission.h"
 #include "core/solver.h"
 #include "core/validation.h"
@@ -41,8 +46,34 @@ Problem<PlanarUav> SmallProblem(ShootingMode shooting = ShootingMode::kPinnedAtW
   second.steps = 3;
   second.target = State(2.0, 8.0, DegToRad(-100.0));
   second.initial_duration_s = 9.0;
+  second.endpoint_multiplier = State(0.4, -0.3, 0.2);
   problem.segments = {first, second};
+  problem.time_weight = 0.37;
   return problem;
+}
+
+// An inequality whose Hessian is full (off-diagonal terms in every position), unlike a radius.
+class Skewed final : public Inequality<PlanarUav> {
+ public:
+  double Evaluate(const State& x, State* gradient, PlanarUav::StateMatrix* hessian) const override {
+    const double s = std::sin(x[2]), c = std::cos(x[2]);
+    if (gradient != nullptr)
+      *gradient = State(0.3 * x[1] + s, 0.3 * x[0] + 0.2 * x[2], c * x[0] + 0.2 * x[1]);
+    if (hessian != nullptr) {
+      *hessian << 0.0, 0.3, c, 0.3, 0.0, 0.2, c, 0.2, -s * x[0];
+    }
+    return 0.3 * x[0] * x[1] + s * x[0] + 0.2 * x[1] * x[2] - 2.0;
+  }
+};
+
+// Segment 0: x and heading hard; segment 1: within 1.5 m of its target and the skewed inequality.
+EndConstraints<PlanarUav> SmallConstraints() {
+  static const WithinRadius<PlanarUav> radius(Eigen::Vector2d(2.0, 8.0), 1.5);
+  static const Skewed skewed;
+  EndConstraints<PlanarUav> constraints;
+  constraints.equal = {State(1.0, 0.0, 1.0), State::Zero()};
+  constraints.within = {{}, {&radius, &skewed}};
+  return constraints;
 }
 
 // A point away from the initial guess, so every derivative term is non-zero.
@@ -65,18 +96,36 @@ std::vector<double> Dense(const SparsityPattern& pattern, const std::vector<doub
   return dense;
 }
 
-// Every derivative test runs for the pinned (paper) and the continuous shooting mode.
 class PeerTranscriptionModes : public ::testing::TestWithParam<ShootingMode> {};
 
 INSTANTIATE_TEST_SUITE_P(Shooting, PeerTranscriptionModes,
                          ::testing::Values(ShootingMode::kPinnedAtWaypoints,
                                            ShootingMode::kContinuous));
 
+// Every derivative test runs for the pinned (paper) and the continuous shooting mode, without and
+// with the end constraints.
+class PeerTranscriptionDerivatives
+    : public ::testing::TestWithParam<std::tuple<ShootingMode, bool>> {
+ protected:
+  Problem<PlanarUav> TestProblem() const { return SmallProblem(std::get<0>(GetParam())); }
+  EndConstraints<PlanarUav> TestConstraints() const {
+    return std::get<1>(GetParam()) ? SmallConstraints() : EndConstraints<PlanarUav>{};
+  }
+  absl::StatusOr<PlanarUavTranscription> Nlp() const {
+    return PlanarUavTranscription::Create(TestProblem(), TestConstraints());
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(ShootingAndConstraints, PeerTranscriptionDerivatives,
+                         ::testing::Combine(::testing::Values(ShootingMode::kPinnedAtWaypoints,
+                                                              ShootingMode::kContinuous),
+                                            ::testing::Bool()));
+
 constexpr double kStep = 1e-6;
 constexpr double kTolerance = 1e-6;
 
-TEST_P(PeerTranscriptionModes, GradientMatchesFiniteDifferences) {
-  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()));
+TEST_P(PeerTranscriptionDerivatives, GradientMatchesFiniteDifferences) {
+  auto nlp = Nlp();
   ASSERT_TRUE(nlp.ok()) << nlp.status();
   std::vector<double> x = TestPoint(*nlp);
   std::vector<double> gradient(nlp->num_variables());
@@ -90,8 +139,8 @@ TEST_P(PeerTranscriptionModes, GradientMatchesFiniteDifferences) {
   }
 }
 
-TEST_P(PeerTranscriptionModes, JacobianMatchesFiniteDifferences) {
-  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()));
+TEST_P(PeerTranscriptionDerivatives, JacobianMatchesFiniteDifferences) {
+  auto nlp = Nlp();
   ASSERT_TRUE(nlp.ok()) << nlp.status();
   const int n = nlp->num_variables();
   const int m = nlp->num_constraints();
@@ -115,8 +164,8 @@ TEST_P(PeerTranscriptionModes, JacobianMatchesFiniteDifferences) {
 }
 
 // The Hessian of sigma * cost + lambda . defects, differenced from the analytic gradients.
-TEST_P(PeerTranscriptionModes, LagrangianHessianMatchesFiniteDifferences) {
-  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()));
+TEST_P(PeerTranscriptionDerivatives, LagrangianHessianMatchesFiniteDifferences) {
+  auto nlp = Nlp();
   ASSERT_TRUE(nlp.ok()) << nlp.status();
   const int n = nlp->num_variables();
   const int m = nlp->num_constraints();
@@ -203,18 +252,20 @@ TEST(PeerTranscription, EndDefectWrapsTheHeading) {
 // Ipopt's own finite-difference checker over first and second derivatives, at the start point.
 // Its forward differences lose digits to cancellation when the cost is large, so the endpoint
 // weights are scaled down to keep the cost near 1.
-TEST_P(PeerTranscriptionModes, IpoptDerivativeCheckerFindsNoErrors) {
-  Problem<PlanarUav> problem = SmallProblem(GetParam());
+TEST_P(PeerTranscriptionDerivatives, IpoptDerivativeCheckerFindsNoErrors) {
+  Problem<PlanarUav> problem = TestProblem();
   for (auto& segment : problem.segments) segment.endpoint_weight *= 1e-3;
-  // One file per parameter: ctest runs the two instances at once.
+  const EndConstraints<PlanarUav> constraints = TestConstraints();
+  // One file per parameter: ctest runs the instances at once.
   const std::string journal = ::testing::TempDir() + "peer_derivative_check_" +
-                              std::to_string(static_cast<int>(GetParam())) + ".txt";
+                              std::to_string(static_cast<int>(std::get<0>(GetParam()))) + "_" +
+                              std::to_string(std::get<1>(GetParam())) + ".txt";
   std::remove(journal.c_str());
   IpoptPeerOptions options;
   options.derivative_test = "second-order";
   options.max_iterations = 0;
   options.output_file = journal;
-  auto result = SolveWithIpopt(problem, options);
+  auto result = SolveWithIpopt(problem, constraints, options);
   ASSERT_TRUE(result.ok()) << result.status();
   std::ifstream file(journal);
   std::stringstream text;
@@ -285,6 +336,141 @@ TEST(PeerTranscription, RefusesWhatTheCoreRefuses) {
   EXPECT_NE(both.message().find("control_weight"), std::string::npos) << both;
   EXPECT_NE(both.message().find("segments[1].steps"), std::string::npos) << both;
   EXPECT_TRUE(PlanarUavTranscription::Create(SmallProblem()).ok());
+}
+
+// The objective's new terms against their definitions: time_weight * sum theta_j, lambda^T e_N,
+// and a zero weight on the equality-masked components (evaluated independently of Objective's own
+// sums by differences between problems that differ only in the term).
+TEST(PeerTranscription, ObjectiveTermsAreTheProblemsCost) {
+  const Problem<PlanarUav> problem = SmallProblem(ShootingMode::kContinuous);
+  Problem<PlanarUav> bare = problem;
+  bare.time_weight = 0.0;
+  for (auto& segment : bare.segments) segment.endpoint_multiplier.setZero();
+  auto full = PlanarUavTranscription::Create(problem);
+  auto plain = PlanarUavTranscription::Create(bare);
+  auto constrained = PlanarUavTranscription::Create(problem, SmallConstraints());
+  ASSERT_TRUE(full.ok() && plain.ok() && constrained.ok());
+  const std::vector<double> x = TestPoint(*full);
+  double expected = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    const State e = full->EndDefect(x.data(), j);
+    expected += problem.time_weight * x[full->DurationIndex(j)] +
+                problem.segments[j].endpoint_multiplier.dot(e);
+  }
+  EXPECT_NEAR(full->Objective(x.data()) - plain->Objective(x.data()), expected, 1e-12);
+  // Segment 0's x and heading are constraints: their penalties leave the cost.
+  const State e0 = full->EndDefect(x.data(), 0);
+  const State& w0 = problem.segments[0].endpoint_weight;
+  EXPECT_NEAR(full->Objective(x.data()) - constrained->Objective(x.data()),
+              0.5 * (w0[0] * e0[0] * e0[0] + w0[2] * e0[2] * e0[2]), 1e-12);
+}
+
+// The end rows: their count, bounds and values (the masked defect components, c(x_{j,N})).
+TEST_P(PeerTranscriptionModes, EndConstraintRows) {
+  const EndConstraints<PlanarUav> constraints = SmallConstraints();
+  auto bare = PlanarUavTranscription::Create(SmallProblem(GetParam()));
+  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()), constraints);
+  ASSERT_TRUE(bare.ok() && nlp.ok());
+  const int m = nlp->num_constraints();
+  ASSERT_EQ(m, bare->num_constraints() + 4);
+  EXPECT_EQ(nlp->EqualityCount(0), 2);
+  EXPECT_EQ(nlp->InequalityCount(0), 0);
+  EXPECT_EQ(nlp->EqualityCount(1), 0);
+  EXPECT_EQ(nlp->InequalityCount(1), 2);
+  EXPECT_EQ(nlp->EndRow(0), bare->num_constraints());
+  EXPECT_EQ(nlp->EndRow(1), bare->num_constraints() + 2);
+  std::vector<double> lower(m), upper(m), g(m), g_bare(bare->num_constraints());
+  nlp->ConstraintBounds(lower.data(), upper.data());
+  for (int r = 0; r < m; ++r) {
+    EXPECT_EQ(upper[r], 0.0) << r;
+    EXPECT_EQ(lower[r], r >= nlp->EndRow(1) ? -1e19 : 0.0) << r;
+  }
+  const std::vector<double> x = TestPoint(*nlp);
+  nlp->Constraints(x.data(), g.data());
+  bare->Constraints(x.data(), g_bare.data());
+  for (int r = 0; r < bare->num_constraints(); ++r) EXPECT_EQ(g[r], g_bare[r]) << r;
+  const double* end0 = x.data() + nlp->StateIndex(0, 4);
+  EXPECT_NEAR(g[nlp->EndRow(0)], end0[0] - 5.0, 1e-15);
+  EXPECT_NEAR(g[nlp->EndRow(0) + 1], WrapAngle(end0[2] - DegToRad(179.0)), 1e-15);
+  const double* end1 = x.data() + nlp->StateIndex(1, 3);
+  const double distance = std::hypot(end1[0] - 2.0, end1[1] - 8.0);
+  EXPECT_NEAR(g[nlp->EndRow(1)], (distance * distance - 1.5 * 1.5) / 3.0, 1e-12);
+  // Multipliers map back row by row.
+  std::vector<double> lambda(m);
+  for (int r = 0; r < m; ++r) lambda[r] = r + 1.0;
+  const EndMultipliers<PlanarUav> mult = nlp->Multipliers(lambda.data());
+  EXPECT_EQ(mult.equal[0], State(nlp->EndRow(0) + 1.0, 0.0, nlp->EndRow(0) + 2.0));
+  EXPECT_EQ(mult.equal[1], State::Zero());
+  ASSERT_EQ(mult.within[1].size(), 2u);
+  EXPECT_EQ(mult.within[1][1], nlp->EndRow(1) + 2.0);
+  EXPECT_TRUE(mult.within[0].empty());
+}
+
+// The straight-line start: positions evenly along each chord, headings along it, zero controls,
+// durations chord / speed within the bounds, the fixed states at their bounds.
+TEST_P(PeerTranscriptionModes, StraightLinePointFollowsTheChords) {
+  Problem<PlanarUav> problem = SmallProblem(GetParam());
+  problem.segments[1].min_duration_s = 4.0;  // the 6.7 m chord's 3.95 s at 1.7 m/s is clamped
+  auto nlp = PlanarUavTranscription::Create(problem);
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  std::vector<double> x(nlp->num_variables()), lower(x.size()), upper(x.size());
+  nlp->StraightLinePoint(x.data());
+  nlp->VariableBounds(lower.data(), upper.data());
+  for (size_t i = 0; i < x.size(); ++i) {
+    EXPECT_LE(lower[i], x[i]) << i;
+    EXPECT_LE(x[i], upper[i]) << i;
+  }
+  const double from[2][2] = {{0.5, -1.0}, {5.0, 3.0}};
+  const double to[2][2] = {{5.0, 3.0}, {2.0, 8.0}};
+  const int steps[2] = {4, 3};
+  for (int j = 0; j < 2; ++j) {
+    const double dx = to[j][0] - from[j][0], dy = to[j][1] - from[j][1];
+    const double length = std::hypot(dx, dy);
+    EXPECT_NEAR(x[nlp->DurationIndex(j)], std::max(length / 1.7, j == 1 ? 4.0 : 5.0), 1e-12);
+    const bool fixed = j == 0 || GetParam() == ShootingMode::kPinnedAtWaypoints;
+    for (int k = fixed ? 1 : 0; k <= steps[j]; ++k) {
+      const double* s = x.data() + nlp->StateIndex(j, k);
+      EXPECT_NEAR(s[0], from[j][0] + dx * k / steps[j], 1e-12) << j << " " << k;
+      EXPECT_NEAR(s[1], from[j][1] + dy * k / steps[j], 1e-12) << j << " " << k;
+      EXPECT_NEAR(WrapAngle(s[2] - std::atan2(dy, dx)), 0.0, 1e-12) << j << " " << k;
+      if (k < steps[j]) {
+        EXPECT_EQ(x[nlp->ControlIndex(j, k)], 0.0);
+      }
+    }
+  }
+  EXPECT_EQ(x[nlp->StateIndex(0, 0) + 2], 0.3);
+}
+
+TEST(PeerTranscription, RejectsBadConstraints) {
+  const Problem<PlanarUav> problem = SmallProblem();
+  EndConstraints<PlanarUav> constraints = SmallConstraints();
+  constraints.equal.pop_back();
+  EXPECT_NE(PlanarUavTranscription::Create(problem, constraints)
+                .status()
+                .message()
+                .find("constraints.equal"),
+            std::string::npos);
+  constraints = SmallConstraints();
+  constraints.equal[1][1] = 0.5;
+  EXPECT_NE(PlanarUavTranscription::Create(problem, constraints)
+                .status()
+                .message()
+                .find("constraints.equal[1][1]"),
+            std::string::npos);
+  constraints = SmallConstraints();
+  constraints.within[1][0] = nullptr;
+  EXPECT_NE(PlanarUavTranscription::Create(problem, constraints)
+                .status()
+                .message()
+                .find("constraints.within[1][0]"),
+            std::string::npos);
+  EXPECT_FALSE(SolveWithIpopt(problem, constraints, IpoptPeerOptions()).ok());
+  Problem<PlanarUav> with_cost = problem;
+  internal::InequalityTerms<PlanarUav> terms;
+  with_cost.segments[1].end_cost = &terms;
+  EXPECT_NE(
+      PlanarUavTranscription::Create(with_cost).status().message().find("segments[1].end_cost"),
+      std::string::npos);
 }
 
 TEST(PeerTranscription, RejectsBadOptions) {
