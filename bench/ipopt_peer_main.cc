@@ -1,8 +1,13 @@
 // Solves a mission with the Ipopt peer and prints the optimum, for comparison with core's solver.
-//   ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag WAYPOINTS] [--fixed] [--continuous]
-//   [--steps N]
-//              [--tol TOL] [--derivative-test] [--print-level L]
+//   ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag WAYPOINTS | --hard KIND SEED]
+//              [--fixed] [--continuous] [--steps N] [--tol TOL] [--derivative-test]
+//              [--print-level L] [--straight-line] [--core]
+// --hard: bench::HardMission (KIND 0 sharp turns, 1 behind, 2 random walk), solved as the server
+// does (continuous, hard targets: the mission's end constraints). --straight-line: Ipopt starts
+// from a straight line through the waypoints instead of core's first iterate. --core: also solve
+// with core's SolveMission and print its cost and durations.
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -11,14 +16,15 @@
 #include "bench/missions.h"
 #include "core/angles.h"
 #include "core/mission.h"
+#include "core/solver.h"
 
 namespace {
 
 int Usage(const char* message) {
   std::fprintf(stderr,
                "ipopt_peer: %s\nusage: ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag "
-               "WAYPOINTS] [--fixed] [--continuous] [--steps N] [--tol TOL] [--derivative-test] "
-               "[--print-level L]\n",
+               "WAYPOINTS | --hard KIND SEED] [--fixed] [--continuous] [--steps N] [--tol TOL] "
+               "[--derivative-test] [--print-level L] [--straight-line] [--core]\n",
                message);
   return 2;
 }
@@ -34,8 +40,11 @@ bool ParseInt(const char* text, int* value) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  enum class Kind { kScenario2, kScenario1, kZigzag } kind = Kind::kScenario2;
+  enum class Kind { kScenario2, kScenario1, kZigzag, kHard } kind = Kind::kScenario2;
   int number = 0;
+  int seed = 0;
+  bool core = false;
+  bool steps_given = false;
   bool fixed = false;
   bool continuous = false;
   int steps = 180;
@@ -54,12 +63,22 @@ int main(int argc, char** argv) {
     } else if (arg == "--zigzag" && has_value) {
       kind = Kind::kZigzag;
       if (!ParseInt(argv[++i], &number)) return Usage("--zigzag takes a waypoint count");
+    } else if (arg == "--hard" && i + 2 < argc) {
+      kind = Kind::kHard;
+      if (!ParseInt(argv[++i], &number) || number > 2 || !ParseInt(argv[++i], &seed)) {
+        return Usage("--hard takes a kind 0..2 and a seed");
+      }
+    } else if (arg == "--straight-line") {
+      options.start = mspddp::peer::PeerStart::kStraightLine;
+    } else if (arg == "--core") {
+      core = true;
     } else if (arg == "--continuous") {
       continuous = true;
     } else if (arg == "--fixed") {
       fixed = true;
     } else if (arg == "--steps" && has_value) {
       if (!ParseInt(argv[++i], &steps) || steps < 1) return Usage("--steps takes a count >= 1");
+      steps_given = true;
     } else if (arg == "--tol" && has_value) {
       options.tolerance = std::strtod(argv[++i], nullptr);
     } else if (arg == "--derivative-test") {
@@ -82,13 +101,61 @@ int main(int argc, char** argv) {
     case Kind::kZigzag:
       mission = mspddp::bench::ZigzagMission(number, !fixed, steps);
       break;
+    case Kind::kHard:
+      mission = mspddp::bench::HardMission(static_cast<mspddp::bench::HardMissionKind>(number),
+                                           static_cast<std::uint32_t>(seed), 50);
+      if (!steps_given) steps = 50;
+      break;
   }
   mission.free_durations = !fixed;
   mission.steps_per_segment = steps;
   if (continuous) mission.shooting = mspddp::ShootingMode::kContinuous;
   auto problem = mspddp::BuildProblem(mission);
   if (!problem.ok()) return Usage(std::string(problem.status().message()).c_str());
-  auto result = mspddp::peer::SolveWithIpopt(*problem, options);
+  const mspddp::bench::MissionEndConstraints ends =
+      mspddp::bench::EndConstraintsOf(mission, *problem);
+  if (kind == Kind::kHard) {
+    std::printf("start (0, 0, 0)\n");
+    for (const mspddp::Pose2D& p : mission.waypoints) {
+      std::printf("waypoint (%.3f, %.3f, %.1f)\n", p.x_m, p.y_m, p.heading_deg);
+    }
+    std::printf("goal (%.3f, %.3f, %.1f)\n", mission.goal.x_m, mission.goal.y_m,
+                mission.goal.heading_deg);
+  }
+  if (core) {
+    mspddp::Solver<mspddp::PlanarUav> solver;
+    mspddp::Result<mspddp::PlanarUav> plan;
+    if (auto status = mspddp::SolveMission(mission, {}, &solver, &plan); !status.ok()) {
+      return Usage(std::string(status.message()).c_str());
+    }
+    std::printf("core: %s, %d iterations, cost %.9f, max defect %.2e %s\n",
+                mspddp::SolveStatusName(plan.status), plan.iterations, plan.cost, plan.max_defect,
+                plan.message.c_str());
+    // The first inner solve's problem alone (the penalties, no outer iterations): where the
+    // multi-start decides whether to retry.
+    mspddp::Result<mspddp::PlanarUav> soft;
+    if (auto status = solver.Solve(*problem, {}, &soft); !status.ok()) return 1;
+    std::printf("core without constraints (penalties W): cost %.9f, max defect %.3e\n", soft.cost,
+                soft.max_defect);
+    for (size_t j = 0, point = 0; j < soft.segments.size(); ++j) {
+      const double turned = soft.segments[j].end_state[2] - soft.states[point][2];
+      point += problem->segments[j].steps;
+      std::printf("  segment %zu: duration %.6f s, turned %.1f deg, end defect %.3e\n", j,
+                  soft.segments[j].duration_s, mspddp::RadToDeg(turned),
+                  soft.segments[j].end_defect.lpNorm<Eigen::Infinity>());
+    }
+    size_t point = 0;
+    for (size_t j = 0; j < plan.segments.size(); ++j) {
+      // The heading turned through along the segment (unwrapped: a loop shows as +-360 deg more).
+      const size_t end = point + problem->segments[j].steps;
+      const double turned = plan.segments[j].end_state[2] - plan.states[point][2];
+      point = end;
+      std::printf("core segment %zu: duration %.6f s (started %.6f s), turned %.1f deg\n", j,
+                  plan.segments[j].duration_s, plan.segments[j].initial_duration_s,
+                  mspddp::RadToDeg(turned));
+    }
+  }
+  auto result = mspddp::peer::SolveWithIpopt(*problem, ends.constraints, options);
   if (!result.ok()) {
     std::fprintf(stderr, "ipopt_peer: %s\n", std::string(result.status().message()).c_str());
     return 1;
@@ -98,8 +165,14 @@ int main(int argc, char** argv) {
               result->max_constraint_violation);
   for (size_t j = 0; j < result->durations_s.size(); ++j) {
     const auto& e = result->end_defects[j];
-    std::printf("segment %zu: duration %.6f s, end defect (%.3e m, %.3e m, %.3e rad)\n", j,
-                result->durations_s[j], e[0], e[1], e[2]);
+    const int steps_j = problem->segments[j].steps;
+    const auto nlp = mspddp::peer::PlanarUavTranscription::Create(*problem, ends.constraints);
+    const double* x = result->solution.data();
+    const double turned = x[nlp->StateIndex(static_cast<int>(j), steps_j) + 2] -
+                          x[nlp->StateIndex(static_cast<int>(j), 0) + 2];
+    std::printf(
+        "segment %zu: duration %.6f s, end defect (%.3e m, %.3e m, %.3e rad), turned %.1f deg\n", j,
+        result->durations_s[j], e[0], e[1], e[2], mspddp::RadToDeg(turned));
   }
   return result->solved ? 0 : 1;
 }

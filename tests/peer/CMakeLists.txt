@@ -5,7 +5,7 @@ if(NOT TARGET mspddp_ipopt_peer)
   return()
 endif()
 
-foreach(name transcription_derivatives agreement constrained_agreement)
+foreach(name transcription_derivatives agreement constrained_agreement hard_missions)
   add_executable(peer_${name}_test ${name}_test.cc)
   target_link_libraries(peer_${name}_test PRIVATE mspddp_ipopt_peer mspddp_bench_missions mspddp_core
                         GTest::gtest_main)
