@@ -1,11 +1,13 @@
 // Solves a mission with the Ipopt peer and prints the optimum, for comparison with core's solver.
 //   ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag WAYPOINTS | --hard KIND SEED]
 //              [--fixed] [--continuous] [--steps N] [--tol TOL] [--derivative-test]
-//              [--print-level L] [--straight-line] [--core]
+//              [--print-level L] [--straight-line] [--core] [--trace]
 // --hard: bench::HardMission (KIND 0 sharp turns, 1 behind, 2 random walk), solved as the server
 // does (continuous, hard targets: the mission's end constraints). --straight-line: Ipopt starts
 // from a straight line through the waypoints instead of core's first iterate. --core: also solve
-// with core's SolveMission and print its cost and durations.
+// with core's SolveMission and print its cost and durations, and core's solve without the
+// constraints (the penalties alone: the first inner solve, where the multi-start decides), with
+// --trace its iterations.
 
 #include <cstdint>
 #include <cstdio>
@@ -24,7 +26,7 @@ int Usage(const char* message) {
   std::fprintf(stderr,
                "ipopt_peer: %s\nusage: ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag "
                "WAYPOINTS | --hard KIND SEED] [--fixed] [--continuous] [--steps N] [--tol TOL] "
-               "[--derivative-test] [--print-level L] [--straight-line] [--core]\n",
+               "[--derivative-test] [--print-level L] [--straight-line] [--core] [--trace]\n",
                message);
   return 2;
 }
@@ -44,6 +46,7 @@ int main(int argc, char** argv) {
   int number = 0;
   int seed = 0;
   bool core = false;
+  bool trace = false;
   bool steps_given = false;
   bool fixed = false;
   bool continuous = false;
@@ -72,6 +75,8 @@ int main(int argc, char** argv) {
       options.start = mspddp::peer::PeerStart::kStraightLine;
     } else if (arg == "--core") {
       core = true;
+    } else if (arg == "--trace") {
+      core = trace = true;
     } else if (arg == "--continuous") {
       continuous = true;
     } else if (arg == "--fixed") {
@@ -134,7 +139,19 @@ int main(int argc, char** argv) {
     // The first inner solve's problem alone (the penalties, no outer iterations): where the
     // multi-start decides whether to retry.
     mspddp::Result<mspddp::PlanarUav> soft;
-    if (auto status = solver.Solve(*problem, {}, &soft); !status.ok()) return 1;
+    mspddp::SolveOptions soft_options;
+    if (trace) {
+      soft_options.on_iteration = [](const mspddp::IterationInfo& info) {
+        std::printf(
+            "  iteration %d: merit %.6g, cost %.6g, max defect %.3e, step %.3g, reg %.1e,"
+            " durations",
+            info.iteration, info.merit, info.cost, info.max_defect, info.step_size,
+            info.regularization);
+        for (double d : info.durations_s) std::printf(" %.3f", d);
+        std::printf("\n");
+      };
+    }
+    if (auto status = solver.Solve(*problem, soft_options, &soft); !status.ok()) return 1;
     std::printf("core without constraints (penalties W): cost %.9f, max defect %.3e\n", soft.cost,
                 soft.max_defect);
     for (size_t j = 0, point = 0; j < soft.segments.size(); ++j) {
