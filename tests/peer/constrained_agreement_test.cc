@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,9 @@ struct Variant {
   bool hard;
 };
 
+// gtest prints a parameter by its name (not its bytes, padding included).
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
+
 Mission MakeMission(const Variant& v) {
   Mission mission = PaperScenario2(true);
   mission.shooting = ShootingMode::kContinuous;
@@ -55,9 +59,9 @@ Mission MakeMission(const Variant& v) {
   return mission;
 }
 
-class ConstrainedAgreement : public ::testing::TestWithParam<Variant> {};
+class PeerConstrainedAgreement : public ::testing::TestWithParam<Variant> {};
 
-TEST_P(ConstrainedAgreement, SameOptimumAndMultipliers) {
+TEST_P(PeerConstrainedAgreement, SameOptimumAndMultipliers) {
   const Variant& v = GetParam();
   const Mission mission = MakeMission(v);
   const Problem<PlanarUav> problem = BuildProblem(mission).value();
@@ -123,7 +127,7 @@ TEST_P(ConstrainedAgreement, SameOptimumAndMultipliers) {
               (core.cost - ipopt->cost) / ipopt->cost, multipliers.c_str());
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenario2Continuous, ConstrainedAgreement,
+INSTANTIATE_TEST_SUITE_P(Scenario2Continuous, PeerConstrainedAgreement,
                          ::testing::Values(Variant{"FreeHeadingsHard", true, false, 0.0, true},
                                            Variant{"FreeHeadingsSoft", true, false, 0.0, false},
                                            Variant{"RadiusHard", false, true, 0.0, true},

@@ -17,6 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "bench/ipopt_peer.h"
 #include "bench/missions.h"
+#include "core/angles.h"
 #include "core/mission.h"
 #include "core/solver.h"
 
@@ -141,6 +142,44 @@ TEST(PeerHardMissions, DefaultStartCostsNoMoreThanIpoptFromItsStraightLine) {
               failed_seeds.c_str(), lost_seeds.c_str(), unmet_seeds.c_str());
   // Ipopt failing everywhere would leave nothing compared.
   EXPECT_LT(ipopt_failed, kMissions / 2);
+}
+
+// The root of the wrong-way loops on seed 58 (and others): in the continuous mode the first
+// iterate starts segment j at target j-1 with its heading in (-pi, pi], while segment j-1's rolled
+// out end heading is unwrapped (here 237.5 deg against -122.5 deg). The gap is measured wrapped
+// (0.08 rad), yet the first accepted step sends the cost from 0.97 to 1108 (end defect 9.97 m) and
+// the solve ends in a loop at the 38 s bound (0.943; core's retries see no miss). The same first
+// iterate with the shooting headings unwrapped by 2 pi (Problem::initial_starts) converges in 3
+// iterations to 0.597, Ipopt's optimum. Both solves start from the same point modulo 2 pi, so
+// they must end alike: a core bug (the heading deviation fed back unwrapped, presumably).
+TEST(PeerHardMissions, ShootingHeadingsEqualModulo2PiGiveTheSameOptimum) {
+  const Mission mission = bench::HardMission(bench::HardMissionKind::kSharpTurns, 58, kSteps);
+  const Problem<PlanarUav> problem = BuildProblem(mission).value();
+  Solver<PlanarUav> solver;
+  SolveOptions first_only;
+  first_only.max_iterations = 0;
+  Result<PlanarUav> first, as_is, unwrapped;
+  ASSERT_TRUE(solver.Solve(problem, first_only, &first).ok());
+  Problem<PlanarUav> shifted = problem;
+  shifted.initial_starts.assign(problem.segments.size(), problem.start);
+  bool any_shift = false;
+  for (size_t j = 1; j < problem.segments.size(); ++j) {
+    PlanarUav::State s = problem.segments[j - 1].target;
+    const double end_heading = first.segments[j - 1].end_state[2];
+    const double unwrapped_heading = end_heading + WrapAngle(s[2] - end_heading);
+    any_shift |= std::abs(unwrapped_heading - s[2]) > 1.0;  // by 2 pi
+    s[2] = unwrapped_heading;
+    shifted.initial_starts[j] = s;
+  }
+  ASSERT_TRUE(any_shift) << "the mission no longer has a shooting heading 2 pi off";
+  ASSERT_TRUE(solver.Solve(problem, SolveOptions(), &as_is).ok());
+  ASSERT_TRUE(solver.Solve(shifted, SolveOptions(), &unwrapped).ok());
+  ASSERT_EQ(as_is.status, SolveStatus::kConverged);
+  ASSERT_EQ(unwrapped.status, SolveStatus::kConverged);
+  EXPECT_NEAR(as_is.cost, unwrapped.cost, 1e-6 * unwrapped.cost)
+      << "from the default start " << as_is.cost << " (last segment "
+      << as_is.segments.back().duration_s << " s), from the unwrapped one " << unwrapped.cost
+      << " (" << unwrapped.segments.back().duration_s << " s)";
 }
 
 }  // namespace
