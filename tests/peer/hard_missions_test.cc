@@ -78,7 +78,10 @@ void PrintDifferences(const Problem<PlanarUav>& problem, const PlanarUavTranscri
     const double* x = ipopt.solution.data();
     const double ipopt_turn =
         x[nlp.StateIndex(j, problem.segments[j].steps) + 2] - x[nlp.StateIndex(j, 0) + 2];
-    if (std::abs(core.segments[j].duration_s - ipopt.durations_s[j]) < 1e-2) continue;
+    if (std::abs(core.segments[j].duration_s - ipopt.durations_s[j]) < 1e-2 &&
+        std::abs(core_turn - ipopt_turn) < 0.1) {
+      continue;
+    }
     std::printf(
         "|   | segment %d | core %.3f s, turned %.1f deg | Ipopt %.3f s, turned %.1f deg |\n", j,
         core.segments[j].duration_s, core_turn * 180.0 / std::numbers::pi, ipopt.durations_s[j],
