@@ -13,7 +13,9 @@
 //   e_i = 0 (its penalty weight then 0, as in core's reported cost), each end inequality a
 //   constraint c(x_{j,N}) <= 0 with its exact gradient and Hessian (Inequality::Evaluate). The
 //   result carries Ipopt's multipliers for them in core's sign convention (EndMultipliers: >= 0 on
-//   an active inequality), to compare with core's.
+//   an active inequality), to compare with core's: Ipopt's lambda for g <= 0 is already >= 0 when
+//   active, no negation (tests/peer/constrained_agreement_test.cc). Ipopt relaxes bounds by its
+//   bound_relax_factor (1e-8), so an active inequality may end up to ~1e-8 past 0.
 // - Two first points: core's first iterate (the default: both solvers start alike), or a straight
 //   line through the waypoints timed at the speed (PeerStart::kStraightLine: Ipopt's own start,
 //   independent of core's guesses).

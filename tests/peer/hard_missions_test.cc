@@ -3,7 +3,9 @@
 // the server's default formulation (continuous shooting, every target hard), core's plan from its
 // default start must cost no more than Ipopt's optimum from Ipopt's own straight-line start, on
 // every mission where Ipopt converges. Both must meet every target. The missions where Ipopt fails
-// are counted and printed, not held against core.
+// are counted and printed, not held against core. One mission side by side, with core's
+// penalty-only first solve and its iterations: ipopt_peer --hard KIND SEED --straight-line --trace
+// (KIND 0 turns, 1 behind, 2 walk; the seed as printed).
 
 #include <gtest/gtest.h>
 
