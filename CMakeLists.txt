@@ -51,6 +51,8 @@ if(MSPDDP_BUILD_SERVICE)
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)
   find_package(spdlog REQUIRED)
+  find_package(prometheus-cpp CONFIG REQUIRED)  # the server's metrics (its pull exposer)
+  find_package(nlohmann_json 3 REQUIRED)        # the server's JSON log lines
 endif()
 if(MSPDDP_BUILD_TESTS)
   find_package(GTest REQUIRED)

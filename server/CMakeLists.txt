@@ -8,19 +8,22 @@ add_library(mspddp_service
   validate.cc
   worker_pool.cc
   drain_policy.cc
+  log_format.cc
+  metrics.cc
   plan_call.cc
   planner_service.cc
   planner_server.cc
   tls.cc
+  health_port.cc
 )
 target_include_directories(mspddp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_service PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mspddp_service
   PUBLIC mspddp_core mspddp_proto gRPC::grpc++ absl::statusor absl::strings
-  absl::flat_hash_map
-  PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::str_format)
+  absl::flat_hash_map nlohmann_json::nlohmann_json spdlog::spdlog
+  PRIVATE gRPC::grpc++_reflection absl::str_format prometheus-cpp::pull)
 
 add_executable(mspddp-server main.cc)
 target_link_libraries(mspddp-server PRIVATE mspddp_service spdlog::spdlog absl::flags
-                      absl::flags_parse absl::flags_usage absl::synchronization)
+                      absl::flags_parse absl::flags_usage absl::synchronization absl::flags_reflection)
 install(TARGETS mspddp-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -17,6 +17,11 @@ void CallRegistry::Unregister(std::atomic<bool>* cancel) {
   cv_.notify_all();
 }
 
+int CallRegistry::in_flight() const {
+  std::lock_guard lock(mu_);
+  return static_cast<int>(cancels_.size());
+}
+
 void CallRegistry::CancelAll() {
   shutting_down_.store(true);
   std::lock_guard lock(mu_);

@@ -29,6 +29,8 @@ class CallRegistry {
   // shutdown past its grace; gRPC's own cancellation at that point reaches clients as UNAVAILABLE.
   void CancelAll();
   bool shutting_down() const { return shutting_down_.load(); }
+  // Calls registered now (for the metrics' running_calls gauge).
+  int in_flight() const;
 
   // True once no call has been registered for `quiet` on end (each has reached OnDone, none
   // came); false if calls are still in flight at `deadline`.
@@ -37,7 +39,7 @@ class CallRegistry {
 
  private:
   std::atomic<bool> shutting_down_{false};
-  std::mutex mu_;
+  mutable std::mutex mu_;
   std::condition_variable cv_;  // a call registered or unregistered
   std::unordered_set<std::atomic<bool>*> cancels_;
   uint64_t registrations_ = 0;

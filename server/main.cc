@@ -5,13 +5,19 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdlib>
+#include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "absl/flags/reflection.h"
 #include "absl/flags/usage.h"
+#include "absl/flags/usage_config.h"
+#include "absl/strings/match.h"
 #include "absl/synchronization/mutex.h"
+#include "server/log_format.h"
 #include "server/planner_server.h"
 #include "spdlog/spdlog.h"
 
@@ -52,6 +58,12 @@ ABSL_FLAG(double, max_connection_age, kDefault.max_connection_age_s,
           "seconds after which a client connection is closed (clients re-resolve); 0 = never");
 ABSL_FLAG(double, max_connection_age_grace, kDefault.max_connection_age_grace_s,
           "seconds calls in flight on an aged connection get to finish");
+ABSL_FLAG(std::string, metrics_listen, kDefault.metrics_listen,
+          "host:port of the Prometheus metrics (HTTP, /metrics; port 0 = any); empty = off");
+ABSL_FLAG(std::string, health_listen, kDefault.health_listen,
+          "host:port of a plaintext port serving only grpc.health.v1, for probes when --listen "
+          "uses (mutual) TLS; empty = off");
+ABSL_FLAG(std::string, log_format, "text", "text, or json: one JSON object a line");
 
 namespace {
 
@@ -71,13 +83,55 @@ std::vector<char*> NormalizeFlagNames(int argc, char** argv, std::vector<std::st
   return out;
 }
 
+// This program's own flags (not the libraries'): defined in this file.
+bool IsOurFlagFile(absl::string_view file) { return absl::EndsWith(file, "server/main.cc"); }
+
+bool AsksForHelp(const std::vector<char*>& args) {
+  for (size_t i = 1; i < args.size(); ++i) {
+    const absl::string_view arg = args[i];
+    if (arg == "--help" || arg == "-help" || arg == "-h" || arg == "--helpshort") return true;
+  }
+  return false;
+}
+
+// absl's --help exits 1; asking for help is not an error.
+void PrintHelp() {
+  std::map<std::string, const absl::CommandLineFlag*> flags;  // sorted by name
+  for (const auto& [name, flag] : absl::GetAllFlags()) {
+    if (IsOurFlagFile(flag->Filename())) flags[std::string(name)] = flag;
+  }
+  std::cout << absl::ProgramUsageMessage() << "\n\nFlags (--name=value; dashes or underscores):\n";
+  for (const auto& [name, flag] : flags) {
+    std::cout << "  --" << name << "  " << flag->Help() << " (default: \"" << flag->DefaultValue()
+              << "\")\n";
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage("mspddp-server: gRPC trajectory planning service (MSPDDP)");
+  absl::SetProgramUsageMessage(
+      "mspddp-server: gRPC trajectory planning service (MSPDDP). SIGTERM/SIGINT drain it.\n"
+      "Usage: mspddp-server [--flag=value ...]");
+  absl::FlagsUsageConfig usage;
+  usage.contains_helpshort_flags = IsOurFlagFile;
+  usage.contains_help_flags = IsOurFlagFile;
+  absl::SetFlagsUsageConfig(usage);
   std::vector<std::string> storage;
   std::vector<char*> args = NormalizeFlagNames(argc, argv, &storage);
+  if (AsksForHelp(args)) {
+    PrintHelp();
+    return EXIT_SUCCESS;
+  }
   absl::ParseCommandLine(static_cast<int>(args.size()), args.data());
+  // First, so that every line (errors about the other flags too) has the format asked for.
+  const absl::StatusOr<mspddp::server::LogFormat> log_format =
+      mspddp::server::ParseLogFormat(absl::GetFlag(FLAGS_log_format));
+  if (!log_format.ok()) {
+    spdlog::error("{}", std::string(log_format.status().message()));
+    return EXIT_FAILURE;
+  }
+  mspddp::server::UseLogFormat(*log_format);
   // Debian's Abseil checks every absl::Mutex lock (gRPC's, thousands per second under load) for
   // lock-order cycles, a debugging aid seen at ~1.5 % of the server's CPU; our own locks are
   // std::mutex.
@@ -107,6 +161,8 @@ int main(int argc, char** argv) {
   config.instance_id = absl::GetFlag(FLAGS_instance_id);
   config.max_connection_age_s = absl::GetFlag(FLAGS_max_connection_age);
   config.max_connection_age_grace_s = absl::GetFlag(FLAGS_max_connection_age_grace);
+  config.metrics_listen = absl::GetFlag(FLAGS_metrics_listen);
+  config.health_listen = absl::GetFlag(FLAGS_health_listen);
   // spdlog's from_str maps any unknown name to "off": check the name first.
   const std::string log_level = absl::GetFlag(FLAGS_log_level);
   const auto level = spdlog::level::from_str(log_level);

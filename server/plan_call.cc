@@ -7,6 +7,8 @@
 #include "absl/strings/str_cat.h"
 #include "server/call_registry.h"
 #include "server/drain_policy.h"
+#include "server/log_format.h"
+#include "server/metrics.h"
 #include "server/planner_service.h"
 #include "server/tsan_annotations.h"
 #include "server/validate.h"
@@ -48,6 +50,8 @@ PlanCall::PlanCall(const Services& services, grpc::CallbackServerContext* contex
       peer_(context->peer()),
       request_id_(std::move(request_id)),
       waypoints_(request.waypoints_size()),
+      request_bytes_(request.ByteSizeLong()),
+      algorithm_(request.options().algorithm()),
       deadline_(SteadyDeadline(context->deadline())),
       outbox_(ReaderGone()) {
   const uint32_t every = request.progress_every();
@@ -78,6 +82,7 @@ void PlanCall::Start(const pb::PlanRequest& request) {
 
 void PlanCall::Run(WorkerContext& worker) {
   queue_ms_ = MsSince(accepted_);
+  queued_ = true;
   if (cancel_.load()) {
     FinishWith(StoppedStatus());
     return;
@@ -93,6 +98,7 @@ void PlanCall::Run(WorkerContext& worker) {
     FinishWith(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::string(solved.message())));
     return;
   }
+  solved_ = true;
   iterations_ = worker.result.iterations;
   solve_ms_ = worker.result.solve_time_ms;
   if (worker.result.status == SolveStatus::kStopped) {
@@ -249,12 +255,42 @@ void PlanCall::DoFinish(const grpc::Status& status) {
 }
 
 void PlanCall::LogFinish(const grpc::Status& status) const {
+  const bool logs = spdlog::should_log(spdlog::level::info);
+  if (!logs && services_.metrics == nullptr) return;
+  // What the client is told: the result's own status and iterations (a result sent is the
+  // worker's last word; a call that ends without one has no plan status).
+  const pb::PlanResult* result = result_event_ != nullptr ? &result_event_->result() : nullptr;
+  const std::string code = CodeName(status.error_code());
+  const std::string plan_status = result ? pb::PlanStatus_Name(result->status()) : "";
+  const int iterations = result ? static_cast<int>(result->iterations()) : iterations_;
+  // Serialising caches the sizes this computes: the result's size costs its write nothing more.
+  const size_t result_bytes = result ? result_event_->ByteSizeLong() : 0;
+  if (services_.metrics != nullptr) {
+    services_.metrics->CallEnded({code, pb::Algorithm_Name(algorithm_), plan_status, queued_,
+                                  solved_, queue_ms_, solve_ms_, iterations, result_bytes});
+  }
+  if (!logs) return;
+  if (CurrentLogFormat() == LogFormat::kJson) {
+    nlohmann::ordered_json fields = {{"request_id", request_id_},
+                                     {"peer", peer_},
+                                     {"waypoints", waypoints_},
+                                     {"code", code},
+                                     {"plan_status", result ? plan_status : "-"},
+                                     {"iterations", iterations},
+                                     {"queue_ms", queue_ms_},
+                                     {"solve_ms", solve_ms_},
+                                     {"request_bytes", request_bytes_},
+                                     {"result_bytes", result_bytes}};
+    if (!status.ok()) fields["message"] = status.error_message();
+    LogEvent(spdlog::level::info, "PlanTrajectory", fields);
+    return;
+  }
   spdlog::info(
       "PlanTrajectory request_id={} peer={} waypoints={} status={} plan_status={} iterations={} "
-      "queue_ms={:.1f} solve_ms={:.1f}{}{}",
-      request_id_, peer_, waypoints_, CodeName(status.error_code()),
-      result_event_ ? pb::PlanStatus_Name(result_event_->result().status()) : "-", iterations_,
-      queue_ms_, solve_ms_, status.ok() ? "" : " message=", status.error_message());
+      "queue_ms={:.1f} solve_ms={:.1f} request_bytes={} result_bytes={}{}{}",
+      request_id_, peer_, waypoints_, code, result ? plan_status : "-", iterations, queue_ms_,
+      solve_ms_, request_bytes_, result_bytes,
+      status.ok() ? "" : " message=", status.error_message());
 }
 
 }  // namespace mspddp::server

@@ -29,6 +29,7 @@ namespace mspddp::server {
 
 class CallRegistry;
 class DrainPolicy;
+class Metrics;
 class WorkerPool;
 struct ServiceOptions;
 struct WorkerContext;
@@ -44,6 +45,7 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
     WorkerPool* pool;
     CallRegistry* registry;
     DrainPolicy* drain;
+    Metrics* metrics;  // null = no metrics
   };
 
   PlanCall(const Services& services, grpc::CallbackServerContext* context,
@@ -78,12 +80,15 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
   void Linger(std::unique_lock<std::mutex>& lock);
   void EndLinger(bool fired);                 // the alarm's callback
   void DoFinish(const grpc::Status& status);  // `this` may be deleted once it returns
+  // The call's end, once, just before it finishes: its log line and its metrics.
   void LogFinish(const grpc::Status& status) const;
 
   const Services services_;
   const std::string peer_;
   const std::string request_id_;
   const int waypoints_;
+  const size_t request_bytes_;
+  const ::mspddp::planner::v1::Algorithm algorithm_;
   const std::optional<Clock::time_point> deadline_;
   int progress_every_ = 1;
   TrajectoryOutput trajectory_output_;
@@ -94,6 +99,7 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
   std::atomic<bool> cancel_{false};
   char constructed_ = 0;  // the tag of the constructor's happens-before annotation
   // Filled by the worker before its final post, read when finishing (ordered by mu_).
+  bool queued_ = false, solved_ = false;  // reached a worker; the solver ran
   int iterations_ = 0;
   double queue_ms_ = 0, solve_ms_ = 0;
 

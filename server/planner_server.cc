@@ -15,6 +15,9 @@
 #include "grpcpp/server_builder.h"
 #include "server/close_connections.h"
 #include "server/drain_policy.h"
+#include "server/health_port.h"
+#include "server/log_format.h"
+#include "server/metrics.h"
 #include "server/planner_service.h"
 #include "server/tls.h"
 #include "server/worker_pool.h"
@@ -55,6 +58,12 @@ absl::Status CheckConfig(const ServerConfig& c) {
   if (!(c.max_connection_age_grace_s >= 0 && c.max_connection_age_grace_s < 2e6)) {
     return absl::InvalidArgumentError("max_connection_age_grace_s must be in [0, 2e6)");
   }
+  if (!c.metrics_listen.empty()) {
+    if (absl::Status s = CheckListenAddress("metrics_listen", c.metrics_listen); !s.ok()) return s;
+  }
+  if (!c.health_listen.empty()) {
+    if (absl::Status s = CheckListenAddress("health_listen", c.health_listen); !s.ok()) return s;
+  }
   return absl::OkStatus();
 }
 
@@ -73,9 +82,23 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   self->pool_ = std::make_unique<WorkerPool>(workers, config.max_queue);
 
+  if (!config.metrics_listen.empty()) {
+    absl::StatusOr<std::unique_ptr<Metrics>> metrics =
+        Metrics::Start(config.metrics_listen, MSPDDP_VERSION, workers);
+    if (!metrics.ok()) return metrics.status();
+    self->metrics_ = std::move(*metrics);
+    self->metrics_port_ = self->metrics_->port();
+  }
+
   ServiceOptions options{config, MSPDDP_VERSION};
   options.config.instance_id = self->instance_id_;
-  self->service_ = std::make_unique<PlannerService>(options, self->pool_.get());
+  self->service_ =
+      std::make_unique<PlannerService>(options, self->pool_.get(), self->metrics_.get());
+  if (self->metrics_ != nullptr) {
+    self->metrics_->ServeWith([pool = self->pool_.get(), service = self->service_.get()] {
+      return Metrics::Load{pool->queued(), service->calls().in_flight(), pool->running()};
+    });
+  }
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -100,17 +123,43 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
     return absl::UnavailableError(
         absl::StrCat("cannot listen on '", config.listen_address, "' (address in use or invalid)"));
   }
+  if (!config.health_listen.empty()) {
+    absl::StatusOr<std::unique_ptr<HealthPort>> health = HealthPort::Start(config.health_listen);
+    if (!health.ok()) return health.status();
+    self->health_port_ = std::move(*health);
+  }
   self->SetServing(false);  // until every worker holds its solver
   self->pool_->WaitReady();
   self->SetServing(true);
-  spdlog::info("mspddp-server {} instance {} listening on {} port {} with {} workers, queue {}",
-               MSPDDP_VERSION, self->instance_id_,
-               config.listen_address.empty() ? "(in-process)" : config.listen_address, self->port_,
-               workers, config.max_queue);
+  const bool tls = !config.tls_cert_file.empty();
+  const std::string listen = config.listen_address.empty() ? "(in-process)" : config.listen_address;
+  LogEvent(spdlog::level::info,
+           absl::StrFormat("mspddp-server %s instance %s listening on %s port %d with %d workers, "
+                           "queue %d",
+                           MSPDDP_VERSION, self->instance_id_, listen, self->port_, workers,
+                           config.max_queue),
+           {{"version", MSPDDP_VERSION},
+            {"instance_id", self->instance_id_},
+            {"listen", listen},
+            {"port", self->port_},
+            {"tls", tls},
+            {"mutual_tls", tls && !config.tls_client_ca_file.empty()},
+            {"workers", workers},
+            {"max_queue", config.max_queue},
+            {"max_waypoints", config.limits.max_waypoints},
+            {"max_steps_per_segment", config.limits.max_steps_per_segment},
+            {"max_total_steps", config.limits.max_total_steps},
+            {"max_request_bytes", config.max_request_bytes},
+            {"grace_s", config.grace_s},
+            {"drain_linger_s", config.drain_linger_s},
+            {"max_connection_age_s", config.max_connection_age_s},
+            {"metrics_port", self->metrics_port_},
+            {"health_port", self->health_port()}});
   return self;
 }
 
 void PlannerServer::SetServing(bool serving) {
+  if (health_port_ != nullptr) health_port_->SetServing(serving);
   grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService();
   if (health == nullptr) return;
   health->SetServingStatus("", serving);
@@ -132,6 +181,14 @@ void PlannerServer::Shutdown() {
         std::chrono::duration<double>(config_.grace_s));
     const auto deadline = std::chrono::system_clock::now() + grace;
     service_->drain().BeginDrain(deadline);
+    // Health probes read NOT_SERVING (not a refused connection, which they take for a crash)
+    // for the linger before the port closes; calls go on meanwhile, within the grace.
+    if (!config_.listen_address.empty()) {
+      const auto linger = std::min<std::chrono::system_clock::duration>(
+          grace, std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                     std::chrono::duration<double>(config_.drain_linger_s)));
+      std::this_thread::sleep_for(linger);
+    }
     // The drain policy says when the connections left are idle; gRPC's own cancel at the
     // backstop ends whatever is left then.
     std::thread close_idle([&] {
@@ -140,12 +197,18 @@ void PlannerServer::Shutdown() {
     });
     server_->Shutdown(deadline + DrainPolicy::kBackstop);
     close_idle.join();
+    // Closed last: it reads NOT_SERVING until the main port has closed.
+    if (health_port_ != nullptr) health_port_->Shutdown();
     pool_->Stop();
     spdlog::info("shut down");
   });
 }
 
 void PlannerServer::Wait() { server_->Wait(); }
+
+int PlannerServer::health_port() const {
+  return health_port_ != nullptr ? health_port_->port() : 0;
+}
 
 PlannerServer::~PlannerServer() {
   if (server_ == nullptr) return;  // Start failed half-way

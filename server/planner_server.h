@@ -14,6 +14,8 @@
 
 namespace mspddp::server {
 
+class HealthPort;
+class Metrics;
 class PlannerService;
 class WorkerPool;
 
@@ -22,12 +24,15 @@ class PlannerServer {
   // InvalidArgument for a bad config, Unavailable when the address cannot be bound.
   static absl::StatusOr<std::unique_ptr<PlannerServer>> Start(const ServerConfig& config);
 
-  int port() const { return port_; }  // the bound port (0 if in-process only)
+  int port() const { return port_; }                  // the bound port (0 if in-process only)
+  int metrics_port() const { return metrics_port_; }  // 0 without metrics_listen
+  int health_port() const;                            // 0 without health_listen
   const std::string& instance_id() const { return instance_id_; }
   std::shared_ptr<grpc::Channel> InProcessChannel();  // a channel to this server without a socket
-  // NOT_SERVING, stop accepting, let in-flight calls finish within grace_s (then cancel them),
-  // close the connections left idle, then stop. Idempotent; safe from any thread but a gRPC
-  // callback.
+  // NOT_SERVING; keep the port open for drain_linger_s (within grace_s) so that health probes
+  // read NOT_SERVING rather than a refused connection; stop accepting, let in-flight calls finish
+  // within grace_s (then cancel them), close the connections left idle, then stop. Idempotent;
+  // safe from any thread but a gRPC callback.
   void Shutdown();
   void Wait();
   ~PlannerServer();  // shuts down if still running
@@ -42,9 +47,14 @@ class PlannerServer {
   ServerConfig config_;
   std::string instance_id_;
   int port_ = 0;
+  int metrics_port_ = 0;
+  // Destroyed in reverse: the servers (every call over), the metrics' exposer (its scrapes read
+  // the service and the pool), the service, the pool.
   std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<PlannerService> service_;
+  std::unique_ptr<Metrics> metrics_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<HealthPort> health_port_;  // health_listen's; null without
   std::once_flag shutdown_once_;
 };
 

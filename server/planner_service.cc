@@ -13,9 +13,10 @@ namespace pb = ::mspddp::planner::v1;
 
 }  // namespace
 
-PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool)
+PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool, Metrics* metrics)
     : options_(std::move(options)),
       pool_(pool),
+      metrics_(metrics),
       drain_(std::chrono::duration_cast<std::chrono::milliseconds>(
                  std::chrono::duration<double>(options_.config.drain_linger_s)),
              options_.config.max_connection_age_s, options_.config.max_connection_age_grace_s) {}
@@ -28,7 +29,7 @@ grpc::ServerWriteReactor<pb::PlanEvent>* PlannerService::PlanTrajectory(
     grpc::CallbackServerContext* context, const pb::PlanRequest* request) {
   std::string request_id = request->request_id().empty() ? NextRequestId() : request->request_id();
   // Deletes itself in its OnDone.
-  return new PlanCall({&options_, pool_, &calls_, &drain_}, context, *request,
+  return new PlanCall({&options_, pool_, &calls_, &drain_, metrics_}, context, *request,
                       std::move(request_id));
 }
 

@@ -18,6 +18,8 @@
 
 namespace mspddp::server {
 
+class Metrics;
+
 // What the service runs with: the server's config (its instance_id filled in) and the version.
 struct ServiceOptions {
   ServerConfig config;
@@ -26,7 +28,8 @@ struct ServiceOptions {
 
 class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::CallbackService {
  public:
-  PlannerService(ServiceOptions options, WorkerPool* pool);
+  // metrics: where calls report their end; null = none. It outlives the service.
+  PlannerService(ServiceOptions options, WorkerPool* pool, Metrics* metrics = nullptr);
 
   grpc::ServerWriteReactor<::mspddp::planner::v1::PlanEvent>* PlanTrajectory(
       grpc::CallbackServerContext* context,
@@ -45,6 +48,7 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
 
   const ServiceOptions options_;
   WorkerPool* const pool_;
+  Metrics* const metrics_;
   std::atomic<uint64_t> next_call_{1};
   CallRegistry calls_;
   DrainPolicy drain_;

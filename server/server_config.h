@@ -36,6 +36,11 @@ struct ServerConfig {
   std::string tls_cert_file;
   std::string tls_key_file;
   std::string tls_client_ca_file;
+  // Operations (docs/security.md): Prometheus metrics over HTTP at /metrics, and a plaintext port
+  // serving only grpc.health.v1 (for probes that cannot present a client certificate), each
+  // host:port with port 0 = any; "" = off.
+  std::string metrics_listen;
+  std::string health_listen;
 };
 
 }  // namespace mspddp::server

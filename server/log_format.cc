@@ -1,0 +1,106 @@
+#include "server/log_format.h"
+
+#include <atomic>
+#include <chrono>
+#include <ctime>
+#include <memory>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "grpc/support/log.h"
+#include "spdlog/formatter.h"
+#include "spdlog/spdlog.h"
+
+namespace mspddp::server {
+namespace {
+
+std::atomic<LogFormat> g_format{LogFormat::kText};
+// The fields of the LogEvent being formatted on this thread: spdlog's default logger formats in
+// the caller's thread, so the formatter finds them here.
+thread_local const nlohmann::ordered_json* t_fields = nullptr;
+
+std::string IsoTime(spdlog::log_clock::time_point time) {
+  const auto since_epoch = time.time_since_epoch();
+  const std::time_t seconds = std::chrono::duration_cast<std::chrono::seconds>(since_epoch).count();
+  const int64_t micros =
+      std::chrono::duration_cast<std::chrono::microseconds>(since_epoch).count() % 1000000;
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%S", &utc);
+  char micro_text[16];
+  std::snprintf(micro_text, sizeof(micro_text), ".%06lldZ", static_cast<long long>(micros));
+  return absl::StrCat(text, micro_text);
+}
+
+class JsonFormatter final : public spdlog::formatter {
+ public:
+  void format(const spdlog::details::log_msg& msg, spdlog::memory_buf_t& dest) override {
+    nlohmann::ordered_json line = {
+        {"time", IsoTime(msg.time)},
+        {"level", std::string(spdlog::level::to_string_view(msg.level).data(),
+                              spdlog::level::to_string_view(msg.level).size())},
+        {"msg", std::string(msg.payload.data(), msg.payload.size())}};
+    if (t_fields != nullptr && t_fields->is_object()) {
+      for (const auto& [key, value] : t_fields->items()) line[key] = value;
+    }
+    // Peers and error messages are not ours: bytes that are not UTF-8 are replaced, never thrown.
+    const std::string text =
+        line.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+    dest.append(text.data(), text.data() + text.size());
+    dest.push_back('\n');
+  }
+  std::unique_ptr<spdlog::formatter> clone() const override {
+    return std::make_unique<JsonFormatter>();
+  }
+};
+
+// gRPC's own lines (a failed bind, for one) would otherwise be its text on stderr.
+void GrpcLogToSpdlog(gpr_log_func_args* args) {
+  spdlog::level::level_enum level = spdlog::level::info;
+  if (args->severity == GPR_LOG_SEVERITY_ERROR) level = spdlog::level::err;
+  if (args->severity == GPR_LOG_SEVERITY_DEBUG) level = spdlog::level::debug;
+  LogEvent(level, args->message, {{"source", "grpc"}, {"file", args->file}, {"line", args->line}});
+}
+
+std::string TextValue(const nlohmann::ordered_json& value) {
+  return value.is_string()
+             ? value.get<std::string>()
+             : value.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
+}  // namespace
+
+absl::StatusOr<LogFormat> ParseLogFormat(absl::string_view name) {
+  if (name == "text") return LogFormat::kText;
+  if (name == "json") return LogFormat::kJson;
+  return absl::InvalidArgumentError(
+      absl::StrCat("--log_format must be text or json (got '", name, "')"));
+}
+
+void UseLogFormat(LogFormat format) {
+  g_format.store(format);
+  if (format == LogFormat::kJson) {
+    spdlog::set_formatter(std::make_unique<JsonFormatter>());
+    gpr_set_log_function(GrpcLogToSpdlog);
+  }
+}
+
+LogFormat CurrentLogFormat() { return g_format.load(); }
+
+void LogEvent(spdlog::level::level_enum level, absl::string_view message,
+              const nlohmann::ordered_json& fields) {
+  if (!spdlog::should_log(level)) return;
+  if (CurrentLogFormat() == LogFormat::kJson) {
+    t_fields = &fields;
+    spdlog::log(level, "{}", std::string_view(message.data(), message.size()));
+    t_fields = nullptr;
+    return;
+  }
+  std::string text(message);
+  for (const auto& [key, value] : fields.items())
+    absl::StrAppend(&text, " ", key, "=", TextValue(value));
+  spdlog::log(level, "{}", text);
+}
+
+}  // namespace mspddp::server
