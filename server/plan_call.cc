@@ -257,9 +257,10 @@ void PlanCall::DoFinish(const grpc::Status& status) {
 void PlanCall::LogFinish(const grpc::Status& status) const {
   const bool logs = spdlog::should_log(spdlog::level::info);
   if (!logs && services_.metrics == nullptr) return;
-  // What the client is told: the result's own status and iterations (a result sent is the
-  // worker's last word; a call that ends without one has no plan status).
-  const pb::PlanResult* result = result_event_ != nullptr ? &result_event_->result() : nullptr;
+  // What the client is told: the result's own status and iterations. A call that ends without
+  // a result, or not OK after it (its reader gone), has no plan status.
+  const pb::PlanResult* result =
+      result_event_ != nullptr && status.ok() ? &result_event_->result() : nullptr;
   const std::string code = CodeName(status.error_code());
   const std::string plan_status = result ? pb::PlanStatus_Name(result->status()) : "";
   const int iterations = result ? static_cast<int>(result->iterations()) : iterations_;

@@ -181,13 +181,15 @@ void PlannerServer::Shutdown() {
         std::chrono::duration<double>(config_.grace_s));
     const auto deadline = std::chrono::system_clock::now() + grace;
     service_->drain().BeginDrain(deadline);
-    // Health probes read NOT_SERVING (not a refused connection, which they take for a crash)
-    // for the linger before the port closes; calls go on meanwhile, within the grace.
+    // Health probes read NOT_SERVING, not a refused connection (which they take for a crash),
+    // while calls are still in flight: the port stays open for the linger, within the grace, or
+    // until the calls are over. Calls arriving meanwhile are served.
     if (!config_.listen_address.empty()) {
       const auto linger = std::min<std::chrono::system_clock::duration>(
           grace, std::chrono::duration_cast<std::chrono::system_clock::duration>(
                      std::chrono::duration<double>(config_.drain_linger_s)));
-      std::this_thread::sleep_for(linger);
+      service_->calls().WaitForQuiet(DrainPolicy::kQuiet,
+                                     std::chrono::system_clock::now() + linger);
     }
     // The drain policy says when the connections left are idle; gRPC's own cancel at the
     // backstop ends whatever is left then.

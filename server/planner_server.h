@@ -29,10 +29,10 @@ class PlannerServer {
   int health_port() const;                            // 0 without health_listen
   const std::string& instance_id() const { return instance_id_; }
   std::shared_ptr<grpc::Channel> InProcessChannel();  // a channel to this server without a socket
-  // NOT_SERVING; keep the port open for drain_linger_s (within grace_s) so that health probes
-  // read NOT_SERVING rather than a refused connection; stop accepting, let in-flight calls finish
-  // within grace_s (then cancel them), close the connections left idle, then stop. Idempotent;
-  // safe from any thread but a gRPC callback.
+  // NOT_SERVING; keep the port open for drain_linger_s (within grace_s, and while calls are in
+  // flight) so that health probes read NOT_SERVING rather than a refused connection; stop
+  // accepting, let in-flight calls finish within grace_s (then cancel them), close the connections
+  // left idle, then stop. Idempotent; safe from any thread but a gRPC callback.
   void Shutdown();
   void Wait();
   ~PlannerServer();  // shuts down if still running

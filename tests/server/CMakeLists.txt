@@ -8,6 +8,17 @@ foreach(test server_plan_test server_control_test server_validate_test
                        PROPERTIES TIMEOUT 300)
 endforeach()
 
+# The mspddp-server program itself (flags, JSON logs, health in a drain, metrics scrapes).
+foreach(test server_ops_test server_metrics_test)
+  add_executable(${test} ${test}.cc)
+  target_link_libraries(${test} PRIVATE mspddp_test_server mspddp_test_server_process
+                        GTest::gtest_main absl::strings)
+  target_compile_definitions(${test} PRIVATE MSPDDP_SERVER_BIN="$<TARGET_FILE:mspddp-server>")
+  add_dependencies(${test} mspddp-server)
+  gtest_discover_tests(${test} TEST_PREFIX "server." DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300)
+endforeach()
+
 # The Python ground-station client (Debian's /usr/bin/python3, not whatever python3 is on PATH).
 add_test(NAME server_python_scenario2
   COMMAND /usr/bin/python3 -I ${CMAKE_CURRENT_SOURCE_DIR}/python/plan_scenario2.py

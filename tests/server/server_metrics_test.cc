@@ -1,0 +1,177 @@
+// mspddp-server --metrics_listen on the real binary: real PlanTrajectory calls over loopback,
+// then a real scrape of its HTTP /metrics endpoint; the counters and histograms move by what the
+// calls did, the gauges read the load of calls in flight.
+
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "tests/support/process_util.h"
+#include "tests/support/server_process.h"
+#include "tests/support/server_util.h"
+
+namespace mspddp::server {
+namespace {
+
+namespace pb = ::mspddp::planner::v1;
+using testing::CallOutcome;
+using testing::LoopbackChannel;
+using testing::Plan;
+using testing::Scenario2Request;
+using testing::SlowRequest;
+using testing::StreamingCall;
+using testing_util::ServerProcess;
+
+// The value of the sample named exactly `series` (name and labels as exposed, labels sorted by
+// name); nullopt when the scrape has no such line.
+std::optional<double> Sample(const std::string& scrape, const std::string& series) {
+  for (absl::string_view line : absl::StrSplit(scrape, '\n')) {
+    if (line.size() > series.size() && line.substr(0, series.size()) == series &&
+        line[series.size()] == ' ') {
+      double value = 0;
+      if (absl::SimpleAtod(line.substr(series.size() + 1), &value)) return value;
+    }
+  }
+  return std::nullopt;
+}
+
+// A counter not incremented yet has no line: 0.
+double Count(const std::string& scrape, const std::string& series) {
+  return Sample(scrape, series).value_or(0);
+}
+
+std::string Scrape(int port) {
+  std::optional<std::string> body = testing_util::HttpGet(port, "/metrics");
+  EXPECT_TRUE(body) << "scrape of 127.0.0.1:" << port << " failed";
+  return body.value_or("");
+}
+
+std::optional<ServerProcess> StartWithMetrics(std::string* log) {
+  return ServerProcess::Start(MSPDDP_SERVER_BIN,
+                              {"--workers=1", "--grace=1", "--metrics_listen=127.0.0.1:0"}, log);
+}
+
+TEST(MetricsTest, CountsMoveByTheCallsMade) {
+  std::string failed_log;
+  std::optional<ServerProcess> server = StartWithMetrics(&failed_log);
+  ASSERT_TRUE(server) << failed_log;
+  ASSERT_GT(server->metrics_port(), 0) << server->startup();
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+
+  const std::string converged_series =
+      R"(mspddp_plans_total{algorithm="ALGORITHM_MSPDDP",status="PLAN_STATUS_CONVERGED"})";
+  const std::string ok_series = R"(mspddp_plan_rpcs_total{code="OK"})";
+  const std::string invalid_series = R"(mspddp_plan_rpcs_total{code="INVALID_ARGUMENT"})";
+  const std::string before = Scrape(server->metrics_port());
+  ASSERT_NE(before, "");
+
+  const CallOutcome converged = Plan(stub.get(), Scenario2Request());
+  ASSERT_TRUE(converged.status.ok()) << converged.status.error_message();
+  ASSERT_NE(converged.result(), nullptr);
+  ASSERT_EQ(converged.result()->status(), pb::PLAN_STATUS_CONVERGED);
+  pb::PlanRequest invalid = Scenario2Request();
+  invalid.mutable_goal()->set_heading_deg(-1e7);
+  const CallOutcome refused = Plan(stub.get(), invalid);
+  ASSERT_EQ(refused.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+
+  const std::string after = Scrape(server->metrics_port());
+  EXPECT_EQ(Count(after, converged_series) - Count(before, converged_series), 1) << after;
+  EXPECT_EQ(Count(after, ok_series) - Count(before, ok_series), 1) << after;
+  EXPECT_EQ(Count(after, invalid_series) - Count(before, invalid_series), 1) << after;
+  // Only the converged call reached a worker and the solver, and sent a result.
+  for (const char* histogram :
+       {"mspddp_solve_seconds_count", "mspddp_queue_seconds_count", "mspddp_solve_iterations_count",
+        "mspddp_result_size_bytes_count"}) {
+    EXPECT_EQ(Count(after, histogram) - Count(before, histogram), 1) << histogram << "\n" << after;
+  }
+  EXPECT_EQ(
+      Count(after, "mspddp_solve_iterations_sum") - Count(before, "mspddp_solve_iterations_sum"),
+      converged.result()->iterations());
+  EXPECT_EQ(
+      Count(after, "mspddp_result_size_bytes_sum") - Count(before, "mspddp_result_size_bytes_sum"),
+      static_cast<double>(converged.events.back().ByteSizeLong()));
+  EXPECT_NEAR(Count(after, "mspddp_solve_seconds_sum") - Count(before, "mspddp_solve_seconds_sum"),
+              converged.result()->solve_time_ms() / 1000, 1e-6);
+
+  pb::GetServerInfoRequest info_request;
+  pb::ServerInfo info;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub->GetServerInfo(&context, info_request, &info).ok());
+  EXPECT_EQ(Sample(after, "mspddp_build_info{version=\"" + info.version() + "\"}"), 1) << after;
+  EXPECT_EQ(Sample(after, "mspddp_workers"), 1) << after;
+  EXPECT_EQ(server->Stop(SIGTERM), 0) << server->log();
+}
+
+// One worker busy with a long call, a second call queued behind it: the gauges read them.
+TEST(MetricsTest, GaugesReadTheCallsInFlight) {
+  std::string failed_log;
+  std::optional<ServerProcess> server = StartWithMetrics(&failed_log);
+  ASSERT_TRUE(server) << failed_log;
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const std::string idle = Scrape(server->metrics_port());
+  EXPECT_EQ(Sample(idle, "mspddp_running_calls"), 0) << idle;
+  EXPECT_EQ(Sample(idle, "mspddp_busy_workers"), 0) << idle;
+
+  StreamingCall running(stub.get(), SlowRequest());
+  ASSERT_TRUE(running.WaitForProgress());
+  StreamingCall queued(stub.get(), SlowRequest());
+  ASSERT_TRUE(testing::WaitForQueued(stub.get(), 1));
+  const std::string busy = Scrape(server->metrics_port());
+  EXPECT_EQ(Sample(busy, "mspddp_queued_calls"), 1) << busy;
+  EXPECT_EQ(Sample(busy, "mspddp_running_calls"), 2) << busy;
+  EXPECT_EQ(Sample(busy, "mspddp_busy_workers"), 1) << busy;
+  running.Cancel();
+  queued.Cancel();
+  EXPECT_EQ(running.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_EQ(queued.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  // The client's cancel is local at once; the server's calls end within an iteration, and leave
+  // the running gauge at their OnDone, just after. Bounded:
+  // 500 scrapes 20 ms apart.
+  const std::string cancelled = R"(mspddp_plan_rpcs_total{code="CANCELLED"})";
+  std::string ended;
+  for (int i = 0; i < 500; ++i) {
+    ended = Scrape(server->metrics_port());
+    if (Count(ended, cancelled) - Count(idle, cancelled) >= 2 &&
+        Sample(ended, "mspddp_running_calls") == 0) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(Count(ended, cancelled) - Count(idle, cancelled), 2) << ended;
+  EXPECT_EQ(Sample(ended, "mspddp_running_calls"), 0) << ended;
+  EXPECT_EQ(Sample(ended, "mspddp_queued_calls"), 0) << ended;
+  EXPECT_EQ(server->Stop(SIGTERM), 0) << server->log();
+}
+
+// A metrics port already taken stops the program at start, naming the flag.
+TEST(MetricsTest, ATakenMetricsPortIsRefusedNamingTheFlag) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(addr);
+  ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
+  ASSERT_EQ(listen(fd, 1), 0);
+  ASSERT_EQ(getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len), 0);
+  const std::string taken = "127.0.0.1:" + std::to_string(ntohs(addr.sin_port));
+  const testing_util::ProcessResult run = testing_util::RunProcess(
+      {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:0", "--workers=1", "--metrics_listen=" + taken}, 60);
+  close(fd);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE((run.out + run.err).find("--metrics_listen"), std::string::npos) << run.out << run.err;
+}
+
+}  // namespace
+}  // namespace mspddp::server
