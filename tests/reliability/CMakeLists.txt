@@ -11,7 +11,8 @@ set(programs
 foreach(name load sigterm edge tls limits)
   set(test reliability_${name}_test)
   add_executable(${test} ${name}_test.cc)
-  target_link_libraries(${test} PRIVATE reliability_util mspddp_client_lib GTest::gtest_main)
+  target_link_libraries(${test} PRIVATE reliability_util mspddp_client_lib
+                        mspddp_test_server_process GTest::gtest_main)
   target_compile_definitions(${test} PRIVATE ${programs})
   add_dependencies(${test} mspddp-server mspddp-client)
   gtest_discover_tests(${test} TEST_PREFIX "reliability." DISCOVERY_TIMEOUT 60

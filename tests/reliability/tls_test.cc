@@ -8,9 +8,11 @@
 #include <thread>
 
 #include "client/rpc.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "server/planner_server.h"
 #include "tests/reliability/reliability_util.h"
 #include "tests/support/process_util.h"
+#include "tests/support/server_process.h"
 #include "tests/support/server_util.h"
 
 namespace mspddp::reliability {
@@ -215,6 +217,60 @@ TEST_F(TlsTest, ServerAndClientProgramsSpeakMutualTls) {
       {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:0", "--tls-cert=" + certs_->server_cert}, 60);
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE((bad.out + bad.err).find("tls_key_file"), std::string::npos) << bad.out << bad.err;
+}
+
+// The Kubernetes case: mutual TLS on the main port, probes (which present no certificate) on the
+// plaintext --health_listen port, which serves grpc.health.v1 and nothing else. The startup
+// line says TLS and mutual TLS are on.
+TEST_F(TlsTest, MutualTlsServerServesPlaintextHealthOnItsHealthPortOnly) {
+  std::string failed_log;
+  std::optional<testing_util::ServerProcess> server = testing_util::ServerProcess::Start(
+      MSPDDP_SERVER_BIN,
+      {"--workers=1", "--tls_cert=" + certs_->server_cert, "--tls_key=" + certs_->server_key,
+       "--tls_client_ca=" + certs_->ca_cert, "--health_listen=127.0.0.1:0"},
+      &failed_log);
+  ASSERT_TRUE(server) << failed_log;
+  EXPECT_EQ(server->startup().value("tls", false), true) << server->startup();
+  EXPECT_EQ(server->startup().value("mutual_tls", false), true) << server->startup();
+  ASSERT_GT(server->health_port(), 0);
+  const std::string main_target = "127.0.0.1:" + std::to_string(server->port());
+  EXPECT_EQ(PlanCode(main_target, MutualClient()), grpc::StatusCode::OK);
+  EXPECT_EQ(PlanCode(main_target, TrustingClient()), grpc::StatusCode::UNAVAILABLE);
+
+  auto plaintext = grpc::CreateChannel("127.0.0.1:" + std::to_string(server->health_port()),
+                                       grpc::InsecureChannelCredentials());
+  auto deadline = [] { return std::chrono::system_clock::now() + std::chrono::seconds(10); };
+  namespace health = ::grpc::health::v1;
+  for (const std::string service : {"", pb::TrajectoryPlanner::service_full_name()}) {
+    grpc::ClientContext context;
+    context.set_deadline(deadline());
+    health::HealthCheckRequest request;
+    request.set_service(service);
+    health::HealthCheckResponse response;
+    const grpc::Status status =
+        health::Health::NewStub(plaintext)->Check(&context, request, &response);
+    ASSERT_TRUE(status.ok()) << "'" << service << "': " << status.error_message();
+    EXPECT_EQ(response.status(), health::HealthCheckResponse::SERVING) << service;
+  }
+  {
+    grpc::ClientContext context;
+    context.set_deadline(deadline());
+    health::HealthCheckRequest request;
+    request.set_service("no.such.Service");
+    health::HealthCheckResponse response;
+    EXPECT_EQ(health::Health::NewStub(plaintext)->Check(&context, request, &response).error_code(),
+              grpc::StatusCode::NOT_FOUND);
+  }
+  // The planner is not on the plaintext port.
+  grpc::ClientContext context;
+  context.set_deadline(deadline());
+  pb::GetServerInfoRequest info_request;
+  pb::ServerInfo info;
+  EXPECT_EQ(pb::TrajectoryPlanner::NewStub(plaintext)
+                ->GetServerInfo(&context, info_request, &info)
+                .error_code(),
+            grpc::StatusCode::UNIMPLEMENTED);
+  EXPECT_EQ(server->Stop(SIGTERM), 0) << server->log();
 }
 
 }  // namespace
