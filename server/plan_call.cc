@@ -264,7 +264,8 @@ void PlanCall::LogFinish(const grpc::Status& status) const {
   const std::string code = CodeName(status.error_code());
   const std::string plan_status = result ? pb::PlanStatus_Name(result->status()) : "";
   const int iterations = result ? static_cast<int>(result->iterations()) : iterations_;
-  // Serialising caches the sizes this computes: the result's size costs its write nothing more.
+  // One more pass over the message (gRPC sizes it again to serialise it), small next to the
+  // serialisation itself.
   const size_t result_bytes = result ? result_event_->ByteSizeLong() : 0;
   if (services_.metrics != nullptr) {
     services_.metrics->CallEnded({code, pb::Algorithm_Name(algorithm_), plan_status, queued_,
