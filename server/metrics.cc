@@ -65,12 +65,13 @@ absl::StatusOr<std::unique_ptr<Metrics>> Metrics::Start(const std::string& liste
   std::unique_ptr<Metrics> self(new Metrics());
   self->registry_ = std::make_shared<prometheus::Registry>();
   prometheus::Registry& registry = *self->registry_;
-  self->plans_ = &prometheus::BuildCounter()
-                      .Name("mspddp_plans_total")
-                      .Help(
-                          "Plans sent (PlanTrajectory calls with a result), by plan status and "
-                          "algorithm")
-                      .Register(registry);
+  self->plans_ =
+      &prometheus::BuildCounter()
+           .Name("mspddp_plans_total")
+           .Help(
+               "Plans sent (PlanTrajectory calls that ended OK with a result), by plan status and "
+               "algorithm")
+           .Register(registry);
   self->rpcs_ = &prometheus::BuildCounter()
                      .Name("mspddp_plan_rpcs_total")
                      .Help("PlanTrajectory calls ended, by gRPC status code")
@@ -96,7 +97,7 @@ absl::StatusOr<std::unique_ptr<Metrics>> Metrics::Start(const std::string& liste
                                         1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 10000});
   self->result_bytes_ = &prometheus::BuildHistogram()
                              .Name("mspddp_result_size_bytes")
-                             .Help("Size of the PlanResult messages sent")
+                             .Help("Size in bytes of the message carrying each result sent")
                              .Register(registry)
                              .Add({}, prometheus::Histogram::BucketBoundaries{
                                           1e3, 1e4, 1e5, 3e5, 1e6, 3e6, 1e7, 3e7, 1e8});

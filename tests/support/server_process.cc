@@ -97,10 +97,11 @@ std::optional<std::string> HttpGet(int port, const std::string& path) {
     const std::string request = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
     if (send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
         static_cast<ssize_t>(request.size())) {
-      // HTTP/1.0: the server closes the connection after the body. Bounded by the size too.
+      // HTTP/1.0: the server closes the connection after the body. Bounded in size and time too.
+      const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
       char buffer[16384];
-      for (ssize_t n;
-           response.size() < (64u << 20) && (n = recv(fd, buffer, sizeof(buffer), 0)) > 0;) {
+      for (ssize_t n; response.size() < (64u << 20) && std::chrono::steady_clock::now() < end &&
+                      (n = recv(fd, buffer, sizeof(buffer), 0)) > 0;) {
         response.append(buffer, static_cast<size_t>(n));
       }
     }

@@ -47,7 +47,7 @@ class ServerProcess {
 std::optional<std::vector<nlohmann::json>> JsonLines(const std::string& text, std::string* bad);
 
 // The body of an HTTP/1.0 GET of `path` from 127.0.0.1:port (status 200 only); nullopt on any
-// failure. Bounded: 10 s per socket operation.
+// failure. Bounded: 10 s per socket operation, 30 s in all.
 std::optional<std::string> HttpGet(int port, const std::string& path);
 
 }  // namespace mspddp::testing_util
