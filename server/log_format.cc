@@ -72,7 +72,8 @@ std::string TextValue(const nlohmann::ordered_json& value) {
 }  // namespace
 
 absl::StatusOr<LogFormat> ParseLogFormat(absl::string_view name) {
-  if (name == "text") return LogFormat::kText;
+  // "" too: an entrypoint's unset environment variable means the default.
+  if (name == "text" || name.empty()) return LogFormat::kText;
   if (name == "json") return LogFormat::kJson;
   return absl::InvalidArgumentError(
       absl::StrCat("--log_format must be text or json (got '", name, "')"));

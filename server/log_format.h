@@ -16,7 +16,7 @@ namespace mspddp::server {
 
 enum class LogFormat { kText, kJson };
 
-// "text" or "json"; InvalidArgument naming --log_format otherwise.
+// "text" (or "", the default) or "json"; InvalidArgument naming --log_format otherwise.
 absl::StatusOr<LogFormat> ParseLogFormat(absl::string_view name);
 
 // Installs the format on spdlog's default logger (and, for JSON, routes gRPC's log through it).

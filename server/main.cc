@@ -63,7 +63,7 @@ ABSL_FLAG(std::string, metrics_listen, kDefault.metrics_listen,
 ABSL_FLAG(std::string, health_listen, kDefault.health_listen,
           "host:port of a plaintext port serving only grpc.health.v1, for probes when --listen "
           "uses (mutual) TLS; empty = off");
-ABSL_FLAG(std::string, log_format, "text", "text, or json: one JSON object a line");
+ABSL_FLAG(std::string, log_format, "text", "text (or empty), or json: one JSON object a line");
 
 namespace {
 

@@ -133,28 +133,31 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   self->SetServing(true);
   const bool tls = !config.tls_cert_file.empty();
   const std::string listen = config.listen_address.empty() ? "(in-process)" : config.listen_address;
+  // The message as before (scripts and tests wait for "listening on"); the fields it already
+  // says are repeated in JSON only, where they are what a pipeline reads.
+  nlohmann::ordered_json fields;
+  if (CurrentLogFormat() == LogFormat::kJson) {
+    fields = {{"version", MSPDDP_VERSION}, {"instance_id", self->instance_id_},
+              {"listen", listen},          {"port", self->port_},
+              {"workers", workers},        {"max_queue", config.max_queue}};
+  }
+  fields["tls"] = tls;
+  fields["mutual_tls"] = tls && !config.tls_client_ca_file.empty();
+  fields["max_waypoints"] = config.limits.max_waypoints;
+  fields["max_steps_per_segment"] = config.limits.max_steps_per_segment;
+  fields["max_total_steps"] = config.limits.max_total_steps;
+  fields["max_request_bytes"] = config.max_request_bytes;
+  fields["grace_s"] = config.grace_s;
+  fields["drain_linger_s"] = config.drain_linger_s;
+  fields["max_connection_age_s"] = config.max_connection_age_s;
+  fields["metrics_port"] = self->metrics_port_;
+  fields["health_port"] = self->health_port();
   LogEvent(spdlog::level::info,
            absl::StrFormat("mspddp-server %s instance %s listening on %s port %d with %d workers, "
                            "queue %d",
                            MSPDDP_VERSION, self->instance_id_, listen, self->port_, workers,
                            config.max_queue),
-           {{"version", MSPDDP_VERSION},
-            {"instance_id", self->instance_id_},
-            {"listen", listen},
-            {"port", self->port_},
-            {"tls", tls},
-            {"mutual_tls", tls && !config.tls_client_ca_file.empty()},
-            {"workers", workers},
-            {"max_queue", config.max_queue},
-            {"max_waypoints", config.limits.max_waypoints},
-            {"max_steps_per_segment", config.limits.max_steps_per_segment},
-            {"max_total_steps", config.limits.max_total_steps},
-            {"max_request_bytes", config.max_request_bytes},
-            {"grace_s", config.grace_s},
-            {"drain_linger_s", config.drain_linger_s},
-            {"max_connection_age_s", config.max_connection_age_s},
-            {"metrics_port", self->metrics_port_},
-            {"health_port", self->health_port()}});
+           fields);
   return self;
 }
 
@@ -183,8 +186,9 @@ void PlannerServer::Shutdown() {
     service_->drain().BeginDrain(deadline);
     // Health probes read NOT_SERVING, not a refused connection (which they take for a crash),
     // while calls are still in flight: the port stays open for the linger, within the grace, or
-    // until the calls are over. Calls arriving meanwhile are served.
-    if (!config_.listen_address.empty()) {
+    // until the calls are over. Calls arriving meanwhile are served. An idle server has nothing
+    // to drain: it closes at once.
+    if (!config_.listen_address.empty() && service_->calls().in_flight() > 0) {
       const auto linger = std::min<std::chrono::system_clock::duration>(
           grace, std::chrono::duration_cast<std::chrono::system_clock::duration>(
                      std::chrono::duration<double>(config_.drain_linger_s)));
