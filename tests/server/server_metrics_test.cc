@@ -17,6 +17,8 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
+#include "server/metrics.h"
+#include "server/planner_server.h"
 #include "tests/support/process_util.h"
 #include "tests/support/server_process.h"
 #include "tests/support/server_util.h"
@@ -171,6 +173,39 @@ TEST(MetricsTest, ATakenMetricsPortIsRefusedNamingTheFlag) {
   close(fd);
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE((run.out + run.err).find("--metrics_listen"), std::string::npos) << run.out << run.err;
+}
+
+// The same through the library (PlannerServer, as the client's embedded mode and the tests use
+// it): both operations ports open on port 0, malformed addresses are refused naming the flag.
+TEST(MetricsTest, ServerConfigOpensTheOperationsPortsOrRefusesNamingTheFlag) {
+  ServerConfig config;
+  config.workers = 1;
+  config.metrics_listen = "127.0.0.1:0";
+  config.health_listen = "127.0.0.1:0";
+  std::unique_ptr<PlannerServer> server = testing::StartLoopbackServer(config);
+  ASSERT_NE(server, nullptr);
+  EXPECT_GT(server->metrics_port(), 0);
+  EXPECT_GT(server->health_port(), 0);
+  EXPECT_NE(server->metrics_port(), server->health_port());
+  const std::string scrape = Scrape(server->metrics_port());
+  EXPECT_EQ(Sample(scrape, "mspddp_workers"), 1) << scrape;
+  server->Shutdown();
+
+  for (const char* bad : {"localhost", "127.0.0.1:65536", ":9090", "127.0.0.1:x", "127.0.0.1:-1",
+                          "127.0.0.1:9090/metrics"}) {
+    for (const std::string flag : {"metrics_listen", "health_listen"}) {
+      ServerConfig refused = config;
+      (flag == "metrics_listen" ? refused.metrics_listen : refused.health_listen) = bad;
+      refused.listen_address = "127.0.0.1:0";
+      const absl::StatusOr<std::unique_ptr<PlannerServer>> started = PlannerServer::Start(refused);
+      ASSERT_FALSE(started.ok()) << flag << "=" << bad;
+      EXPECT_EQ(started.status().code(), absl::StatusCode::kInvalidArgument) << started.status();
+      EXPECT_NE(started.status().message().find("--" + flag), absl::string_view::npos)
+          << started.status();
+    }
+  }
+  // A bracketed IPv6 host is well-formed (checked only, not bound: loopback IPv4 tests).
+  EXPECT_TRUE(CheckListenAddress("metrics_listen", "[::1]:9090").ok());
 }
 
 }  // namespace
