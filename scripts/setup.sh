@@ -9,7 +9,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   coinor-libipopt-dev
   clang-14 libclang-rt-14-dev
-  python3 python3-grpcio python3-protobuf
+  python3 python3-grpcio python3-protobuf python3-pytest python3-venv python3-pip python3-setuptools
+  python3-wheel python3-yaml
   yamllint openssl
 )
 missing=()

@@ -1,0 +1,120 @@
+#!/usr/bin/python3
+"""Generates the Python stubs of the service's protos into mspddp_planner/_gen/.
+
+Runs protoc with the gRPC Python plugin of Debian's protobuf-compiler-grpc (no grpcio-tools:
+Debian 12's python3-grpc-tools is gRPC 1.14, far older than its python3-grpcio 1.51). setup.py
+calls it at build time; run it by hand for a PYTHONPATH install (README.md):
+
+    python3 client/python/generate_stubs.py            # writes client/python/mspddp_planner/_gen
+
+The generated modules are placed under mspddp_planner._gen and their imports rewritten, so that
+none of them claims a top-level package: google.rpc would clash with googleapis-common-protos, and
+grpc.health.v1 would be hidden by grpcio's own `grpc` package (the vendored health proto becomes
+mspddp_planner._gen.grpc_health.v1). The protos keep their file names in the descriptor pool.
+"""
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DEFAULT_PROTO_ROOT = os.path.join(os.path.dirname(os.path.dirname(HERE)), "proto")
+GEN_PACKAGE = "mspddp_planner._gen"
+PLUGIN = "/usr/bin/grpc_python_plugin"
+
+# proto file (relative to an include root) -> Python package directory under _gen/
+PROTOS = {
+    "mspddp/planner/v1/planner.proto": "mspddp/planner/v1",
+    "google/rpc/status.proto": "google/rpc",
+    "google/rpc/error_details.proto": "google/rpc",
+    "grpc/health/v1/health.proto": "grpc_health/v1",
+}
+# Python package protoc names in imports -> where it lives here.
+RENAMES = {
+    "mspddp.planner.v1": GEN_PACKAGE + ".mspddp.planner.v1",
+    "google.rpc": GEN_PACKAGE + ".google.rpc",
+    "grpc.health.v1": GEN_PACKAGE + ".grpc_health.v1",
+}
+IMPORT_RE = re.compile(r"^(\s*)(from|import) (" + "|".join(re.escape(k) for k in RENAMES) +
+                       r")\b", re.MULTILINE)
+
+
+def rewrite_imports(text):
+    return IMPORT_RE.sub(lambda m: m.group(1) + m.group(2) + " " + RENAMES[m.group(3)], text)
+
+
+def find_tool(name, hint):
+    path = shutil.which(name)
+    if path is None:
+        sys.exit(f"generate_stubs: {name} not found ({hint}; scripts/setup.sh installs it)")
+    return path
+
+
+def generate(proto_root, package_dir):
+    """Writes package_dir/_gen (replacing an older one); returns the module files written."""
+    protoc = find_tool("protoc", "Debian package protobuf-compiler")
+    if not os.access(PLUGIN, os.X_OK):
+        sys.exit(f"generate_stubs: {PLUGIN} not found (Debian package protobuf-compiler-grpc)")
+    third_party = os.path.join(proto_root, "third_party")
+    for rel in PROTOS:
+        root = proto_root if rel.startswith("mspddp/") else third_party
+        if not os.path.exists(os.path.join(root, rel)):
+            sys.exit(f"generate_stubs: {rel} not found under {root} (--proto-root is the "
+                     "repository's proto/ folder)")
+    with tempfile.TemporaryDirectory() as tmp:
+        command = [protoc, "-I", proto_root, "-I", third_party]
+        if os.path.isdir("/usr/include/google/protobuf"):
+            command += ["-I", "/usr/include"]  # well-known types (any.proto, duration.proto)
+        command += ["--python_out=" + tmp, "--pyi_out=" + tmp, "--grpc_python_out=" + tmp,
+                    "--plugin=protoc-gen-grpc_python=" + PLUGIN] + list(PROTOS)
+        proc = subprocess.run(command, capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            sys.exit("generate_stubs: protoc failed:\n" + proc.stderr)
+        gen_dir = os.path.join(package_dir, "_gen")
+        if os.path.isdir(gen_dir):
+            shutil.rmtree(gen_dir)
+        written = []
+        for rel, target in PROTOS.items():
+            source_dir = os.path.join(tmp, os.path.dirname(rel))
+            stem = os.path.splitext(os.path.basename(rel))[0]
+            out_dir = os.path.join(gen_dir, target)
+            os.makedirs(out_dir, exist_ok=True)
+            for suffix in ("_pb2.py", "_pb2.pyi", "_pb2_grpc.py"):
+                source = os.path.join(source_dir, stem + suffix)
+                if not os.path.exists(source):
+                    continue
+                with open(source, encoding="utf-8") as f:
+                    text = rewrite_imports(f.read())
+                if suffix == "_pb2_grpc.py" and "Stub(" not in text:
+                    continue  # the plugin's empty module for a proto without services
+                out = os.path.join(out_dir, stem + suffix)
+                with open(out, "w", encoding="utf-8") as f:
+                    f.write(text)
+                written.append(out)
+        # Regular packages, so that setuptools finds them and nothing resolves as a namespace.
+        for dirpath, _, _ in os.walk(gen_dir):
+            init = os.path.join(dirpath, "__init__.py")
+            if not os.path.exists(init):
+                with open(init, "w", encoding="utf-8") as f:
+                    f.write("# Generated by client/python/generate_stubs.py: do not edit.\n")
+        return written
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--proto-root", default=os.environ.get("MSPDDP_PROTO_ROOT",
+                                                                DEFAULT_PROTO_ROOT),
+                        help="the repository's proto/ folder (default: %(default)s)")
+    parser.add_argument("--package-dir", default=os.path.join(HERE, "mspddp_planner"),
+                        help="the mspddp_planner package folder to write _gen/ into")
+    args = parser.parse_args()
+    written = generate(os.path.abspath(args.proto_root), os.path.abspath(args.package_dir))
+    print(f"generate_stubs: {len(written)} modules in {os.path.join(args.package_dir, '_gen')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
