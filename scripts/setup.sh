@@ -11,7 +11,7 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev
   python3 python3-grpcio python3-protobuf python3-pytest python3-venv python3-pip python3-setuptools
   python3-wheel python3-yaml
-  yamllint openssl
+  yamllint shellcheck openssl
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

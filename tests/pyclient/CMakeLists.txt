@@ -13,6 +13,7 @@ add_test(NAME pyclient_pytest
     ${PROJECT_SOURCE_DIR}/client/python/tests
     --server $<TARGET_FILE:mspddp-server>
     --missions ${PROJECT_SOURCE_DIR}/examples/missions
+    --make-certs ${PROJECT_SOURCE_DIR}/deploy/make_certs.sh
     --require-installed
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(pyclient_pytest PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED pyclient_venv)

@@ -1,6 +1,6 @@
 """Fixtures: real mspddp-server processes on 127.0.0.1 (plaintext, TLS, mutual TLS) and test
-certificates made with openssl. Options: --server (the built binary), --missions (the
-examples/missions folder), --require-installed (fail unless mspddp_planner is imported from the
+certificates made with openssl by deploy/make_certs.sh. Options: --server (the built binary),
+--missions (the examples/missions folder), --make-certs (the script), --require-installed (fail unless mspddp_planner is imported from the
 interpreter's prefix, i.e. the installed package and not a source checkout)."""
 import os
 import re
@@ -21,6 +21,8 @@ def pytest_addoption(parser):
         help="path of the mspddp-server binary")
     parser.addoption("--missions", default=os.path.join(REPO, "examples", "missions"),
                      help="folder of the mission files (PlanRequest JSON)")
+    parser.addoption("--make-certs", default=os.path.join(REPO, "deploy", "make_certs.sh"),
+                     help="the script that makes the TLS test certificates")
     parser.addoption("--require-installed", action="store_true",
                      help="mspddp_planner must be the package installed in sys.prefix")
 
@@ -110,42 +112,31 @@ def plain_server(start_server):
 
 
 @pytest.fixture(scope="session")
-def certs(tmp_path_factory):
-    """A CA, a server certificate for localhost and 127.0.0.1, a client certificate, and a
-    client certificate from another CA; paths by name, read with read()."""
+def certs(request, tmp_path_factory):
+    """Certificates made by deploy/make_certs.sh (the operator's script, deploy/README.md): a CA,
+    a server certificate for localhost and 127.0.0.1, a client certificate; and, from a second
+    run, another CA and a client certificate it signed (rogue_*). Paths by name, or read()."""
+    script = request.config.getoption("--make-certs")
     d = tmp_path_factory.mktemp("certs")
-    (d / "server.ext").write_text("subjectAltName=DNS:localhost,IP:127.0.0.1\n"
-                                  "extendedKeyUsage=serverAuth\nbasicConstraints=CA:FALSE\n")
-    (d / "client.ext").write_text("extendedKeyUsage=clientAuth\nbasicConstraints=CA:FALSE\n")
-    key = ["-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:prime256v1", "-nodes"]
-
-    def openssl(*args):
-        proc = subprocess.run(["openssl", *args], cwd=d, capture_output=True, text=True,
-                              timeout=60, check=False)
-        assert proc.returncode == 0, f"openssl {' '.join(args)} failed:\n{proc.stderr}"
-
-    for ca, cn in (("ca", "mspddp-test-ca"), ("rogue_ca", "mspddp-rogue-ca")):
-        openssl("req", "-x509", *key, "-days", "2", "-subj", "/CN=" + cn,
-                "-keyout", ca + ".key", "-out", ca + ".pem")
-    for leaf, cn, ca, ext in (("server", "localhost", "ca", "server.ext"),
-                              ("client", "ground-station", "ca", "client.ext"),
-                              ("rogue_client", "ground-station", "rogue_ca", "client.ext")):
-        openssl("req", *key, "-subj", "/CN=" + cn, "-keyout", leaf + ".key", "-out",
-                leaf + ".csr")
-        openssl("x509", "-req", "-days", "2", "-in", leaf + ".csr", "-CA", ca + ".pem",
-                "-CAkey", ca + ".key", "-CAcreateserial", "-out", leaf + ".pem",
-                "-extfile", ext)
+    for sub in ("ours", "rogue"):
+        proc = subprocess.run(["/bin/sh", script, str(d / sub), "localhost"], capture_output=True,
+                              text=True, timeout=60, check=False)
+        assert proc.returncode == 0, f"{script} failed:\n{proc.stdout}{proc.stderr}"
+    names = {"ca.pem": "ours/ca.pem", "server.pem": "ours/server.pem",
+             "server.key": "ours/server.key", "client.pem": "ours/client.pem",
+             "client.key": "ours/client.key", "rogue_ca.pem": "rogue/ca.pem",
+             "rogue_client.pem": "rogue/client.pem", "rogue_client.key": "rogue/client.key"}
 
     class Certs:
         dir = d
 
         @staticmethod
         def path(name):
-            return str(d / name)
+            return str(d / names[name])
 
         @staticmethod
         def read(name):
-            return (d / name).read_bytes()
+            return (d / names[name]).read_bytes()
 
     return Certs
 
