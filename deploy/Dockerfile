@@ -31,18 +31,20 @@ COPY --from=build /build/bin/mspddp-server /build/bin/mspddp-client /usr/local/b
 COPY deploy/entrypoint.sh /usr/local/bin/mspddp-entrypoint
 RUN chmod 0755 /usr/local/bin/mspddp-entrypoint
 
-# Server flags come from the environment (see entrypoint.sh); these are the defaults.
+# Server flags come from the environment (see entrypoint.sh: every flag has a variable; unset or
+# empty = the server's default). These are the container's defaults where they differ: bind every
+# interface, a plaintext grpc.health.v1-only port for health checks (they work with TLS on), a
+# 30 s drain, connections closed after 300 s so that clients re-resolve.
 ENV MSPDDP_LISTEN=0.0.0.0:50051 \
-    MSPDDP_WORKERS=0 \
-    MSPDDP_MAX_QUEUE=64 \
-    MSPDDP_MAX_WAYPOINTS=1000 \
-    MSPDDP_MAX_STEPS=100000 \
+    MSPDDP_HEALTH_LISTEN=0.0.0.0:8081 \
     MSPDDP_GRACE_S=30 \
     MSPDDP_MAX_CONNECTION_AGE_S=300
 
 USER 10001:10001
-EXPOSE 50051
+# 50051 the service (TLS when MSPDDP_TLS_CERT/KEY are set), 8081 health (plaintext), 9090 metrics
+# (when MSPDDP_METRICS_LISTEN is set).
+EXPOSE 50051 8081 9090
 # The client ships in the image so the health check needs no extra tool (grpc_health_probe is not in Debian).
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
-  CMD ["mspddp-client", "health", "--server", "127.0.0.1:50051"]
+  CMD ["mspddp-client", "health", "--server", "127.0.0.1:8081"]
 ENTRYPOINT ["/usr/local/bin/mspddp-entrypoint"]

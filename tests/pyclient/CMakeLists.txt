@@ -9,7 +9,7 @@ add_test(NAME pyclient_install
 set_tests_properties(pyclient_install PROPERTIES TIMEOUT 120 FIXTURES_SETUP pyclient_venv
   ENVIRONMENT "PIP_DISABLE_PIP_VERSION_CHECK=1;PIP_NO_CACHE_DIR=1")
 add_test(NAME pyclient_pytest
-  COMMAND ${pyclient_venv}/bin/python -I -m pytest -p no:cacheprovider -q -rA
+  COMMAND ${pyclient_venv}/bin/python -I -B -m pytest -p no:cacheprovider -q -rA
     ${PROJECT_SOURCE_DIR}/client/python/tests
     --server $<TARGET_FILE:mspddp-server>
     --missions ${PROJECT_SOURCE_DIR}/examples/missions
