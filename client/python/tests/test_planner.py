@@ -238,3 +238,23 @@ def test_health_proto_is_not_under_the_grpc_package():
     # The wire name is the standard one, so servers and probes agree.
     assert health.DESCRIPTOR.package == "grpc.health.v1"
     assert not hasattr(grpcio, "health") or grpcio.health is not health
+
+
+def test_the_readme_example_runs_as_written(plain_server, capsys):
+    """The Python example of the repository's README.md, against the test server."""
+    readme = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..",
+                          "README.md")
+    with open(readme, encoding="utf-8") as f:
+        text = f.read()
+    section = text[text.index("### From Python: the `mspddp_planner` package"):]
+    code = section[section.index("```python\n") + len("```python\n"):]
+    code = code[:code.index("```")]
+    assert '"localhost:50051"' in code, "the example no longer dials localhost:50051"
+    exec(compile(code.replace('"localhost:50051"', repr(plain_server.target)), "README.md",
+                 "exec"), {})
+    printed = capsys.readouterr().out.strip().splitlines()
+    durations = [float(x) for x in printed[-1].strip("[]").split(",")]
+    assert len(durations) == 3
+    for got, want in zip(durations, PAPER_DURATIONS_S):
+        assert abs(got - want) <= 1e-3, printed[-1]
+    assert len(printed) > 1, "on_progress printed nothing"
