@@ -121,7 +121,10 @@ def main():
         with open(entrypoint, "w", encoding="utf-8") as out:
             out.write(text.replace("/usr/local/bin/mspddp-server", args.server))
 
+        # Only the Deployment's variables, and the sanitizers' options of scripts/test.sh's stages
+        # (their suppression files).
         env = {"PATH": "/usr/bin:/bin"}
+        env.update({k: v for k, v in os.environ.items() if k.endswith("SAN_OPTIONS")})
         for name, value in env_k8s.items():
             if value is not None:
                 env[name] = value
