@@ -17,6 +17,13 @@ foreach(case limits full)
   set_tests_properties(deploy_entrypoint_${case} PROPERTIES TIMEOUT 120 LABELS deploy)
 endforeach()
 
+# The Dockerfile's runtime stage provides every shared library the built programs load.
+add_test(NAME deploy_runtime_libraries
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/runtime_libs_test.py
+    --dockerfile ${PROJECT_SOURCE_DIR}/deploy/Dockerfile
+    $<TARGET_FILE:mspddp-server> $<TARGET_FILE:mspddp-client>)
+set_tests_properties(deploy_runtime_libraries PROPERTIES TIMEOUT 60 LABELS deploy)
+
 add_executable(deploy_round_robin_test round_robin_test.cc)
 target_link_libraries(deploy_round_robin_test PRIVATE mspddp_service mspddp_proto absl::strings
                       GTest::gtest_main)
