@@ -20,7 +20,6 @@ Usage: entrypoint_test.py --root REPO --server BIN --client BIN --case limits|fu
 import argparse
 import json
 import os
-import re
 import shutil
 import signal
 import socket
