@@ -15,11 +15,14 @@ under a temporary folder). The entrypoint is run with the built server in place 
            client does not), grpc.health.v1 SERVING on the plaintext health port (the probes'),
            GET /metrics answers on the metrics port, JSON log lines; SIGTERM -> exit 0.
 
+The "full" case makes its certificates with deploy/README.md's openssl commands as written.
+
 Usage: entrypoint_test.py --root REPO --server BIN --client BIN --case limits|full
 """
 import argparse
 import json
 import os
+import re
 import shutil
 import signal
 import socket
@@ -79,13 +82,34 @@ def wait_health(client, target, tls_args, proc, tries=100):
     return False, out
 
 
+def readme_openssl_commands(root):
+    """The openssl walk-through of deploy/README.md (the sh block after "It runs these openssl
+    commands"), which makes certs/ in the current folder."""
+    with open(os.path.join(root, "deploy", "README.md"), encoding="utf-8") as f:
+        text = f.read()
+    section = text[text.index("It runs these openssl commands"):]
+    block = section[section.index("```sh\n") + len("```sh\n"):]
+    return block[:block.index("```")]
+
+
 def layout_secret(root, spec, container, tmp):
-    """make_certs.sh's files under the Secret's keys (README: tls.crt, tls.key, ca.crt), at the
-    Deployment's mount path under tmp. Returns (mount path -> folder, the certs folder)."""
+    """The certificates made by deploy/README.md's openssl commands, as written (make_certs.sh
+    runs the same; client/python's tests use that), under the Secret's keys as the README's
+    kubectl create secret names them, at the Deployment's mount path under tmp. Returns
+    (mount path -> folder, the certs folder)."""
     certs = os.path.join(tmp, "certs")
-    subprocess.run(["/bin/sh", os.path.join(root, "deploy", "make_certs.sh"), certs], check=True,
-                   capture_output=True, timeout=60)
-    from_file = {"tls.crt": "server.pem", "tls.key": "server.key", "ca.crt": "ca.pem"}
+    proc = subprocess.run(["/bin/sh", "-e", "-c", readme_openssl_commands(root)], cwd=tmp,
+                          capture_output=True, text=True, timeout=60, check=False)
+    if proc.returncode != 0:
+        raise RuntimeError("deploy/README.md's openssl commands failed:\n" + proc.stderr)
+    # Secret key -> file, from the README's `kubectl create secret ... --from-file=KEY=certs/FILE`.
+    with open(os.path.join(root, "deploy", "README.md"), encoding="utf-8") as f:
+        readme = f.read()
+    create = readme[readme.index("create secret generic mspddp-planner-tls"):]
+    create = create[:create.index("```")]
+    from_file = dict(re.findall(r"--from-file=([\w.]+)=certs/([\w.]+)", create))
+    if not from_file:
+        raise RuntimeError("deploy/README.md: no kubectl create secret --from-file=KEY=certs/FILE")
     mounts = {}
     volumes = {v["name"]: v for v in spec.get("volumes", [])}
     for mount in container.get("volumeMounts", []):
@@ -95,6 +119,9 @@ def layout_secret(root, spec, container, tmp):
         folder = os.path.join(tmp, mount["mountPath"].lstrip("/"))
         os.makedirs(folder, exist_ok=True)
         for item in secret.get("items", [{"key": k, "path": k} for k in from_file]):
+            if item["key"] not in from_file:
+                raise RuntimeError(f"the Deployment mounts Secret key {item['key']}, which "
+                                   "deploy/README.md's kubectl create secret does not make")
             shutil.copy(os.path.join(certs, from_file[item["key"]]),
                         os.path.join(folder, item["path"]))
         mounts[mount["mountPath"]] = folder
