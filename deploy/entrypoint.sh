@@ -10,6 +10,12 @@ set -eu
 # Set MSPDDP_HEALTH_LISTEN= (empty) to turn the health port off.
 : "${MSPDDP_LISTEN:=0.0.0.0:50051}"
 : "${MSPDDP_HEALTH_LISTEN=0.0.0.0:8081}"
+# The memory budget from the container's limit (MSPDDP_MEMORY_LIMIT_MB: the Downward API's
+# limits.memory in MiB) unless MSPDDP_MEMORY_BUDGET_MB is set: half of it, the other half for the
+# process itself and the solver workspaces the workers keep between calls (docs/security.md).
+if [ -z "${MSPDDP_MEMORY_BUDGET_MB-}" ] && [ -n "${MSPDDP_MEMORY_LIMIT_MB-}" ]; then
+  MSPDDP_MEMORY_BUDGET_MB=$((MSPDDP_MEMORY_LIMIT_MB / 2))
+fi
 user_args=$#
 for pair in \
   listen=MSPDDP_LISTEN \
@@ -19,6 +25,7 @@ for pair in \
   max_steps=MSPDDP_MAX_STEPS \
   max_total_steps=MSPDDP_MAX_TOTAL_STEPS \
   max_request_bytes=MSPDDP_MAX_REQUEST_BYTES \
+  memory_budget_mb=MSPDDP_MEMORY_BUDGET_MB \
   tls_cert=MSPDDP_TLS_CERT \
   tls_key=MSPDDP_TLS_KEY \
   tls_client_ca=MSPDDP_TLS_CLIENT_CA \

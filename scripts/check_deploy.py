@@ -238,6 +238,12 @@ def check_memory_budget(name, container, env, chk):
                        f"{name}: MSPDDP_MAX_TOTAL_STEPS not set (the memory budget: the server's "
                        "default is sized for about 650 MB a worker)"):
         return
+    # The server-wide budget comes from the container's limit (the entrypoint halves it).
+    limit_refs = [e for e in container.get("env", []) if e.get("name") == "MSPDDP_MEMORY_LIMIT_MB"]
+    field = (limit_refs[0].get("valueFrom", {}).get("resourceFieldRef", {}) if limit_refs else {})
+    chk.require(field.get("resource") == "limits.memory" and field.get("divisor") == "1Mi",
+                f"{name}: MSPDDP_MEMORY_LIMIT_MB must come from the container's limits.memory "
+                "(valueFrom.resourceFieldRef, divisor 1Mi): the server's --memory_budget_mb")
     if limit is None:
         return
     need = int(workers) * int(steps) * BYTES_PER_STEP + BASE_BYTES
@@ -417,6 +423,9 @@ def entrypoint_flags(deploy_dir):
 def check_entrypoint(deploy_dir, variables_set, chk):
     """Every MSPDDP_* variable the manifests set is read by entrypoint.sh."""
     read = set(entrypoint_flags(deploy_dir).values())
+    with open(os.path.join(deploy_dir, "entrypoint.sh"), encoding="utf-8") as f:
+        # Variables the script reads itself (${VAR-...}), not through a flag line.
+        read |= set(re.findall(r"\$\{(MSPDDP_\w+)[-:=}]", f.read()))
     for where, var in variables_set:
         if var.startswith("MSPDDP_"):
             chk.require(var in read, f"entrypoint.sh ignores {var} set by {where}")

@@ -10,6 +10,7 @@ add_library(mspddp_service
   drain_policy.cc
   log_format.cc
   metrics.cc
+  memory_budget.cc
   plan_call.cc
   planner_service.cc
   planner_server.cc

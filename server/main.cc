@@ -40,6 +40,9 @@ ABSL_FLAG(int, max_total_steps, kLimit.max_total_steps,
           "largest steps_per_segment x segments accepted (bounds one solve's memory)");
 ABSL_FLAG(int, max_request_bytes, kDefault.max_request_bytes,
           "largest request message accepted; larger ones end RESOURCE_EXHAUSTED unread");
+ABSL_FLAG(int64_t, memory_budget_mb, kDefault.memory_budget_mb,
+          "MiB the calls in flight may hold together, by each plan's estimate; a call that would "
+          "exceed it ends RESOURCE_EXHAUSTED before it is queued; 0 = no budget");
 ABSL_FLAG(std::string, tls_cert, "", "PEM server certificate chain; enables TLS (with --tls-key)");
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 ABSL_FLAG(std::string, tls_client_ca, "",
@@ -152,6 +155,12 @@ int main(int argc, char** argv) {
   config.limits.max_steps_per_segment = absl::GetFlag(FLAGS_max_steps);
   config.limits.max_total_steps = absl::GetFlag(FLAGS_max_total_steps);
   config.max_request_bytes = absl::GetFlag(FLAGS_max_request_bytes);
+  config.memory_budget_mb = absl::GetFlag(FLAGS_memory_budget_mb);
+  if (config.memory_budget_mb < 0) {
+    spdlog::error("--memory_budget_mb must be >= 0 (0: no budget), got {}",
+                  config.memory_budget_mb);
+    return EXIT_FAILURE;
+  }
   config.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
   config.tls_key_file = absl::GetFlag(FLAGS_tls_key);
   config.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);

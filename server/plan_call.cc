@@ -5,9 +5,11 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "server/call_registry.h"
 #include "server/drain_policy.h"
 #include "server/log_format.h"
+#include "server/memory_budget.h"
 #include "server/metrics.h"
 #include "server/planner_service.h"
 #include "server/tsan_annotations.h"
@@ -72,12 +74,45 @@ void PlanCall::Start(const pb::PlanRequest& request) {
   mission_ = ToMission(request);
   solve_options_ = ToSolveOptions(request.options());
   trajectory_output_ = ToTrajectoryOutput(request);
+  if (grpc::Status admitted = ReserveMemory(); !admitted.ok()) {
+    FinishWith(admitted);
+    return;
+  }
   WorkerPool* pool = services_.pool;
   if (!pool->TrySubmit([this](WorkerContext& worker) { Run(worker); })) {
     FinishWith(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                             absl::StrCat("solver queue is full (", pool->max_queue(), " waiting, ",
                                          pool->workers(), " workers); retry later")));
   }
+}
+
+grpc::Status PlanCall::ReserveMemory() {
+  const int64_t segments = static_cast<int64_t>(mission_.waypoints.size()) + 1;
+  const int64_t steps = segments * mission_.steps_per_segment;
+  const int64_t points =
+      trajectory_output_.omit ? 0 : steps / trajectory_output_.stride + segments + 1;
+  const int64_t bytes = EstimatePlanBytes(steps, points);
+  MemoryBudget* budget = services_.memory;
+  if (budget->TryReserve(bytes)) {
+    reserved_bytes_ = bytes;
+    return grpc::Status::OK;
+  }
+  constexpr double kMiB = 1024.0 * 1024.0;
+  const double need_mib = bytes / kMiB, budget_mib = budget->budget_bytes() / kMiB;
+  if (bytes > budget->budget_bytes()) {
+    return grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        absl::StrFormat(
+            "this plan needs about %.0f MiB, more than the server's whole memory budget "
+            "of %.0f MiB (--memory_budget_mb): ask for fewer steps, a "
+            "trajectory_stride or omit_trajectory",
+            need_mib, budget_mib));
+  }
+  return grpc::Status(
+      grpc::StatusCode::RESOURCE_EXHAUSTED,
+      absl::StrFormat("this plan needs about %.0f MiB and the calls in flight hold %.0f of the "
+                      "server's memory budget of %.0f MiB (--memory_budget_mb); retry later",
+                      need_mib, budget->used_bytes() / kMiB, budget_mib));
 }
 
 void PlanCall::Run(WorkerContext& worker) {
@@ -245,6 +280,7 @@ void PlanCall::OnDone() {
   HappensAfter(&constructed_);
   HappensAfter(this);  // every Finish and every other reaction
   services_.registry->Unregister(&cancel_);
+  services_.memory->Release(reserved_bytes_);
   delete this;
 }
 

@@ -29,6 +29,7 @@ namespace mspddp::server {
 
 class CallRegistry;
 class DrainPolicy;
+class MemoryBudget;
 class Metrics;
 class WorkerPool;
 struct ServiceOptions;
@@ -46,6 +47,7 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
     CallRegistry* registry;
     DrainPolicy* drain;
     Metrics* metrics;  // null = no metrics
+    MemoryBudget* memory;
   };
 
   PlanCall(const Services& services, grpc::CallbackServerContext* context,
@@ -69,6 +71,8 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
   void Start(const ::mspddp::planner::v1::PlanRequest& request);
   void Run(WorkerContext& worker);
   grpc::Status StoppedStatus() const;
+  // Reserves the plan's estimated memory in the server's budget, or says why not.
+  grpc::Status ReserveMemory();
   // The worker's posts; PostResult and FinishWith are its last touch of the call.
   void PostProgress(const IterationInfo& info);
   void PostResult();
@@ -88,6 +92,7 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
   const std::string request_id_;
   const int waypoints_;
   const size_t request_bytes_;
+  int64_t reserved_bytes_ = 0;  // of the memory budget, given back at OnDone
   const ::mspddp::planner::v1::Algorithm algorithm_;
   const std::optional<Clock::time_point> deadline_;
   int progress_every_ = 1;

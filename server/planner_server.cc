@@ -147,6 +147,7 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   fields["max_steps_per_segment"] = config.limits.max_steps_per_segment;
   fields["max_total_steps"] = config.limits.max_total_steps;
   fields["max_request_bytes"] = config.max_request_bytes;
+  fields["memory_budget_mb"] = config.memory_budget_mb;
   fields["grace_s"] = config.grace_s;
   fields["drain_linger_s"] = config.drain_linger_s;
   fields["max_connection_age_s"] = config.max_connection_age_s;

@@ -1,5 +1,6 @@
 #include "server/planner_service.h"
 
+#include <algorithm>
 #include <string>
 #include <utility>
 
@@ -19,7 +20,8 @@ PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool, Metrics
       metrics_(metrics),
       drain_(std::chrono::duration_cast<std::chrono::milliseconds>(
                  std::chrono::duration<double>(options_.config.drain_linger_s)),
-             options_.config.max_connection_age_s, options_.config.max_connection_age_grace_s) {}
+             options_.config.max_connection_age_s, options_.config.max_connection_age_grace_s),
+      memory_(std::max<int64_t>(0, options_.config.memory_budget_mb) * 1024 * 1024) {}
 
 std::string PlannerService::NextRequestId() {
   return absl::StrCat(options_.config.instance_id, "-", next_call_.fetch_add(1));
@@ -29,7 +31,7 @@ grpc::ServerWriteReactor<pb::PlanEvent>* PlannerService::PlanTrajectory(
     grpc::CallbackServerContext* context, const pb::PlanRequest* request) {
   std::string request_id = request->request_id().empty() ? NextRequestId() : request->request_id();
   // Deletes itself in its OnDone.
-  return new PlanCall({&options_, pool_, &calls_, &drain_, metrics_}, context, *request,
+  return new PlanCall({&options_, pool_, &calls_, &drain_, metrics_, &memory_}, context, *request,
                       std::move(request_id));
 }
 
@@ -44,6 +46,8 @@ grpc::ServerUnaryReactor* PlannerService::GetServerInfo(grpc::CallbackServerCont
   info->mutable_limits()->set_max_queue(pool_->max_queue());
   info->mutable_limits()->set_max_total_steps(options_.config.limits.max_total_steps);
   info->mutable_limits()->set_max_request_bytes(options_.config.max_request_bytes);
+  info->mutable_limits()->set_memory_budget_mb(
+      static_cast<uint64_t>(std::max<int64_t>(0, options_.config.memory_budget_mb)));
   info->set_workers(pool_->workers());
   info->set_instance_id(options_.config.instance_id);
   info->set_default_progress_every(options_.config.default_progress_every);

@@ -12,6 +12,7 @@
 #include "mspddp/planner/v1/planner.grpc.pb.h"
 #include "server/call_registry.h"
 #include "server/drain_policy.h"
+#include "server/memory_budget.h"
 #include "server/server_config.h"
 #include "server/validate.h"
 #include "server/worker_pool.h"
@@ -52,6 +53,7 @@ class PlannerService final : public ::mspddp::planner::v1::TrajectoryPlanner::Ca
   std::atomic<uint64_t> next_call_{1};
   CallRegistry calls_;
   DrainPolicy drain_;
+  MemoryBudget memory_;
 };
 
 }  // namespace mspddp::server

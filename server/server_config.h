@@ -3,6 +3,7 @@
 // How one server runs: every setting and its default, in one place (mspddp-server's flags take
 // their defaults from a default ServerConfig). The request limits are embedded.
 
+#include <cstdint>
 #include <string>
 
 #include "server/validate.h"
@@ -18,6 +19,10 @@ struct ServerConfig {
   // whatever the split between waypoints and steps.
   RequestLimits limits;
   int max_request_bytes = 1 << 20;  // larger requests end RESOURCE_EXHAUSTED before parsing
+  // The memory the calls in flight may hold together, by each plan's estimate
+  // (server/memory_budget.h); a call that would exceed it ends RESOURCE_EXHAUSTED before it is
+  // queued. 0 = no budget (max_total_steps and the workers still bound one solve each).
+  int64_t memory_budget_mb = 0;
   int default_progress_every = 1;
   double grace_s = 10;  // drain time on shutdown
   // During a drain, and on a connection old enough that max_connection_age may have sent it its

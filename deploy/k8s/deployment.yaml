@@ -107,6 +107,15 @@ spec:
             # scripts/check_deploy.py checks workers x max_total_steps against limits.memory.
             - name: MSPDDP_MAX_TOTAL_STEPS
               value: "600000"
+            # The server-wide memory budget (--memory_budget_mb): the entrypoint takes half of the
+            # container's limit, so that calls beyond it are refused RESOURCE_EXHAUSTED instead of
+            # the pod being OOM-killed.
+            - name: MSPDDP_MEMORY_LIMIT_MB
+              valueFrom:
+                resourceFieldRef:
+                  containerName: planner
+                  resource: limits.memory
+                  divisor: 1Mi
             - name: MSPDDP_GRACE_S
               value: "30"
             # Connections are closed after this age so clients re-resolve the headless Service and new

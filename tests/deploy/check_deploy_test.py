@@ -50,6 +50,8 @@ MUTATIONS = [
      'value: "2000000"', "memory budget"),
     ("memory limit removed", "deploy/k8s/deployment.yaml", "              memory: 512Mi\n", "",
      "resources.limits.memory not set"),
+    ("memory budget not from the limit", "deploy/k8s/deployment.yaml",
+     "resource: limits.memory", "resource: requests.memory", "MSPDDP_MEMORY_LIMIT_MB must come"),
     ("termination grace too short", "deploy/k8s/deployment.yaml", "terminationGracePeriodSeconds: 75",
      "terminationGracePeriodSeconds: 40", "terminationGracePeriodSeconds 40"),
     ("service not headless", "deploy/k8s/service.yaml", "clusterIP: None", "type: ClusterIP",

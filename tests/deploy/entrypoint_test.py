@@ -51,6 +51,13 @@ def deployment_env(root):
     return env, container, spec
 
 
+def memory_limit_mib(container):
+    """The container's limits.memory in MiB (the Deployment writes it as <n>Mi or <n>Gi)."""
+    limit = container["resources"]["limits"]["memory"]
+    units = {"Mi": 1, "Gi": 1024}
+    return int(limit[:-2]) * units[limit[-2:]]
+
+
 class Failures:
     def __init__(self):
         self.items = []
@@ -171,6 +178,8 @@ def main():
             env["MSPDDP_MAX_STEPS"] = "5000"
             env["MSPDDP_MAX_REQUEST_BYTES"] = "300000"
             env["MSPDDP_PROGRESS_EVERY"] = "7"
+            # valueFrom: resourceFieldRef limits.memory (divisor 1Mi) in the cluster.
+            env["MSPDDP_MEMORY_LIMIT_MB"] = str(memory_limit_mib(container))
             extra_args = ["--max_queue=5"]  # the container's arguments win
         else:
             mounts, certs = layout_secret(args.root, spec, container, tmp)
@@ -201,6 +210,10 @@ def main():
                     f.check(int(limits.get("max_total_steps", 0)) ==
                             int(env_k8s["MSPDDP_MAX_TOTAL_STEPS"]),
                             f"MSPDDP_MAX_TOTAL_STEPS -> {limits.get('max_total_steps')}")
+                    f.check(int(limits.get("memory_budget_mb", 0)) ==
+                            memory_limit_mib(container) // 2,
+                            f"MSPDDP_MEMORY_LIMIT_MB -> memory_budget_mb "
+                            f"{limits.get('memory_budget_mb')} (half the container's limit)")
                     f.check(limits.get("max_waypoints") == 77,
                             f"MSPDDP_MAX_WAYPOINTS -> {limits.get('max_waypoints')}")
                     f.check(limits.get("max_steps_per_segment") == 5000,
