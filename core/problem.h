@@ -51,7 +51,7 @@ struct Segment {
   State target = State::Zero();  // pose at the segment's end: its waypoint, or the goal
   State endpoint_weight = State::Constant(20.0);  // diagonal of W in 1/2 e^T W e
   // lambda in a further lambda^T e: the multiplier of an augmented Lagrangian that makes the
-  // target a hard constraint (core/hard_targets.h); zero in the paper's formulation.
+  // target a hard constraint (core/augmented_lagrangian.h); zero in the paper's formulation.
   State endpoint_multiplier = State::Zero();
   // A further cost on the segment's end state, or none; not owned (it outlives the solve).
   const StateCost<Model>* end_cost = nullptr;
