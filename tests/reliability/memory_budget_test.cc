@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <memory>
 #include <thread>
 
 #include "tests/support/server_util.h"
@@ -49,6 +50,29 @@ uint32_t StepsPerSegmentFor(double mib, int segments) {
   return static_cast<uint32_t>(mib * 1024 * 1024 / per_step / segments);
 }
 
+// A call's share is given back at OnDone, which gRPC may run just after the client has seen the
+// call's status: a call right after another is retried (bounded) while it is refused for memory.
+CallOutcome PlanWhenAdmitted(pb::TrajectoryPlanner::Stub* stub, const pb::PlanRequest& request) {
+  CallOutcome outcome;
+  for (int i = 0; i < 100; ++i) {
+    outcome = Plan(stub, request);
+    if (outcome.status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return outcome;
+}
+
+std::unique_ptr<StreamingCall> StartWhenAdmitted(pb::TrajectoryPlanner::Stub* stub,
+                                                 const pb::PlanRequest& request) {
+  for (int i = 0; i < 100; ++i) {
+    auto call = std::make_unique<StreamingCall>(stub, request, std::chrono::seconds(60));
+    if (call->WaitForProgress()) return call;
+    call->Finish();  // refused: its status read before the next try
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return nullptr;
+}
+
 TEST(MemoryBudgetTest, ServerRefusesWhatExceedsTheBudgetAndAdmitsOnceItIsGivenBack) {
   ServerConfig config;
   config.workers = 2;
@@ -76,33 +100,27 @@ TEST(MemoryBudgetTest, ServerRefusesWhatExceedsTheBudgetAndAdmitsOnceItIsGivenBa
   // Without its trajectory the same plan fits: the result's share of the estimate is gone.
   huge.set_omit_trajectory(true);
   huge.mutable_options()->set_max_iterations(1);
-  EXPECT_TRUE(Plan(stub.get(), huge).status.ok());
+  EXPECT_TRUE(PlanWhenAdmitted(stub.get(), huge).status.ok());
 
   // A slow call holding about 40 MiB: a second of the same size does not fit beside it...
   pb::PlanRequest held = SlowRequest(100000, 1000, 10);
   held.mutable_options()->set_steps_per_segment(StepsPerSegmentFor(40, 13));
   held.mutable_options()->set_tolerance(1e-300);  // runs until cancelled
-  StreamingCall first(stub.get(), held, std::chrono::seconds(60));
-  ASSERT_TRUE(first.WaitForProgress());
+  const std::unique_ptr<StreamingCall> first = StartWhenAdmitted(stub.get(), held);
+  ASSERT_NE(first, nullptr);
   const CallOutcome second = Plan(stub.get(), held);
   EXPECT_EQ(second.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(second.status.error_message().find("calls in flight hold"), std::string::npos)
       << second.status.error_message();
   // ... while a small plan does.
-  EXPECT_TRUE(Plan(stub.get(), Scenario2Request()).status.ok());
+  EXPECT_TRUE(PlanWhenAdmitted(stub.get(), Scenario2Request()).status.ok());
   // Once the first call is over its share is given back: the same plan is admitted.
-  first.Cancel();
-  EXPECT_EQ(first.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  first->Cancel();
+  EXPECT_EQ(first->Finish().status.error_code(), grpc::StatusCode::CANCELLED);
   pb::PlanRequest again = held;
   again.mutable_options()->set_max_iterations(1);
   again.mutable_options()->clear_tolerance();
-  CallOutcome admitted;
-  // OnDone (where the share is released) may run just after the client saw the status.
-  for (int i = 0; i < 100; ++i) {
-    admitted = Plan(stub.get(), again);
-    if (admitted.status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const CallOutcome admitted = PlanWhenAdmitted(stub.get(), again);
   EXPECT_TRUE(admitted.status.ok()) << admitted.status.error_message();
 }
 
