@@ -53,6 +53,10 @@ if(MSPDDP_BUILD_SERVICE)
   find_package(spdlog REQUIRED)
   find_package(prometheus-cpp CONFIG REQUIRED)  # the server's metrics (its pull exposer)
   find_package(nlohmann_json 3 REQUIRED)        # the server's JSON log lines
+  # Geographic requests' geodesy (server/geo.cc). Debian's libgeographiclib-dev ships a
+  # pkg-config file (its find module is off CMake's path): PkgConfig::GEOGRAPHICLIB.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
 endif()
 if(MSPDDP_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -5,7 +5,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libabsl-dev
-  libspdlog-dev libfmt-dev prometheus-cpp-dev nlohmann-json3-dev
+  libspdlog-dev libfmt-dev prometheus-cpp-dev nlohmann-json3-dev libgeographiclib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   coinor-libipopt-dev
   libompl-dev

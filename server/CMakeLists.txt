@@ -5,6 +5,7 @@ add_library(mspddp_service
   close_connections.cc
   connection_ages.cc
   convert.cc
+  geo.cc
   validate.cc
   worker_pool.cc
   drain_policy.cc
@@ -21,7 +22,7 @@ target_include_directories(mspddp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_service PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mspddp_service
   PUBLIC mspddp_core mspddp_proto gRPC::grpc++ absl::statusor absl::strings
-  absl::flat_hash_map nlohmann_json::nlohmann_json spdlog::spdlog
+  absl::flat_hash_map nlohmann_json::nlohmann_json spdlog::spdlog PkgConfig::GEOGRAPHICLIB
   PRIVATE gRPC::grpc++_reflection absl::str_format prometheus-cpp::pull)
 
 add_executable(mspddp-server main.cc)
