@@ -1,6 +1,7 @@
 #include "server/convert.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -17,12 +18,48 @@ namespace {
 
 Pose2D ToPose(const pb::Pose2D& pose) { return {pose.x_m(), pose.y_m(), pose.heading_deg()}; }
 
+LocalFrame HomeFrame(const pb::PlanRequest& request) {
+  const pb::GeoPose& home = request.home();
+  return LocalFrame(home.latitude_deg(), home.longitude_deg(), home.altitude_m());
+}
+
+Pose2D ToPose(const pb::PlanRequest& request, const LocalFrame& frame, const pb::GeoPose& pose) {
+  const EastNorthUp enu =
+      frame.ToEnu(pose.latitude_deg(), pose.longitude_deg(), HeightAboveHome_m(request, pose));
+  return {enu.east_m, enu.north_m, CompassToLocalHeadingDeg(pose.heading_deg())};
+}
+
+double SpeedOf(const pb::Vehicle& vehicle) {
+  return vehicle.speed_m_s() != 0 ? vehicle.speed_m_s() : Mission{}.speed_m_s;
+}
+
 // "Unset (or zero) fields mean the paper's values": a zero is never taken literally.
 void ApplyVehicle(const pb::Vehicle& vehicle, Mission* mission) {
   if (vehicle.speed_m_s() != 0) mission->speed_m_s = vehicle.speed_m_s();
-  if (vehicle.max_lateral_accel_deg_s2() != 0) {
-    mission->max_lateral_accel_deg_s2 = vehicle.max_lateral_accel_deg_s2();
+  const std::vector<TurnLimit> limits = TurnLimits(vehicle);
+  if (limits.empty()) return;
+  // The core bounds |a_y| by DegToRad(max_lateral_accel_deg_s2) m/s^2 (core/mission.cc).
+  mission->max_lateral_accel_deg_s2 = limits.front().field == "max_lateral_accel_deg_s2"
+                                          ? vehicle.max_lateral_accel_deg_s2()
+                                          : RadToDeg(limits.front().lateral_accel_m_s2);
+}
+
+// "start.x_m" -> "start_geo", "waypoints[3].heading_deg" -> "waypoints[3].geo_pose.heading_deg".
+std::optional<std::string> GeoPoseField(const std::string& mission_field) {
+  const size_t dot = mission_field.rfind('.');
+  if (dot == std::string::npos) return std::nullopt;
+  const std::string owner = mission_field.substr(0, dot);
+  const std::string member = mission_field.substr(dot + 1);
+  if (member != "x_m" && member != "y_m" && member != "heading_deg") return std::nullopt;
+  std::string geo;
+  if (owner == "start" || owner == "goal") {
+    geo = owner + "_geo";
+  } else if (absl::StartsWith(owner, "waypoints[")) {
+    geo = owner + ".geo_pose";
+  } else {
+    return std::nullopt;
   }
+  return member == "heading_deg" ? geo + ".heading_deg" : geo;
 }
 
 void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
@@ -64,13 +101,58 @@ void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
 
 }  // namespace
 
+bool IsGeographic(const pb::PlanRequest& request) {
+  if (request.has_home()) return true;
+  bool geographic = request.has_start_geo() || request.has_goal_geo();
+  bool local = request.has_start() || request.has_goal();
+  for (const auto& waypoint : request.waypoints()) {
+    geographic = geographic || waypoint.has_geo_pose();
+    local = local || waypoint.has_pose();
+  }
+  return geographic && !local;
+}
+
+double HeightAboveHome_m(const pb::PlanRequest& request, const pb::GeoPose& pose) {
+  return request.altitude_reference() == pb::ALTITUDE_REFERENCE_AMSL
+             ? pose.altitude_m() - request.home().altitude_m()
+             : pose.altitude_m();
+}
+
+std::vector<TurnLimit> TurnLimits(const pb::Vehicle& vehicle) {
+  std::vector<TurnLimit> limits;
+  if (vehicle.has_max_lateral_accel_m_s2()) {
+    limits.push_back({"max_lateral_accel_m_s2", vehicle.max_lateral_accel_m_s2()});
+  }
+  if (vehicle.has_max_bank_angle_deg()) {
+    limits.push_back({"max_bank_angle_deg",
+                      kStandardGravity_m_s2 * std::tan(DegToRad(vehicle.max_bank_angle_deg()))});
+  }
+  if (vehicle.has_min_turn_radius_m()) {
+    const double speed_m_s = SpeedOf(vehicle);
+    limits.push_back({"min_turn_radius_m", speed_m_s * speed_m_s / vehicle.min_turn_radius_m()});
+  }
+  if (vehicle.max_lateral_accel_deg_s2() != 0) {
+    limits.push_back({"max_lateral_accel_deg_s2", DegToRad(vehicle.max_lateral_accel_deg_s2())});
+  }
+  return limits;
+}
+
 Mission ToMission(const pb::PlanRequest& request) {
   Mission mission;  // the paper's defaults
-  mission.start = ToPose(request.start());
-  mission.goal = ToPose(request.goal());
-  mission.waypoints.reserve(request.waypoints_size());
-  for (const auto& waypoint : request.waypoints())
-    mission.waypoints.push_back(ToPose(waypoint.pose()));
+  if (IsGeographic(request)) {
+    const LocalFrame frame = HomeFrame(request);
+    mission.start = ToPose(request, frame, request.start_geo());
+    mission.goal = ToPose(request, frame, request.goal_geo());
+    mission.waypoints.reserve(request.waypoints_size());
+    for (const auto& waypoint : request.waypoints())
+      mission.waypoints.push_back(ToPose(request, frame, waypoint.geo_pose()));
+  } else {
+    mission.start = ToPose(request.start());
+    mission.goal = ToPose(request.goal());
+    mission.waypoints.reserve(request.waypoints_size());
+    for (const auto& waypoint : request.waypoints())
+      mission.waypoints.push_back(ToPose(waypoint.pose()));
+  }
   mission.waypoint_specs.reserve(request.waypoints_size());
   for (const auto& waypoint : request.waypoints()) {
     TargetSpec& spec = mission.waypoint_specs.emplace_back();
@@ -109,6 +191,17 @@ std::string ToRequestField(const std::string& mission_field) {
   return mission_field;  // start.*, goal.*
 }
 
+std::string ToRequestField(const std::string& mission_field, const pb::PlanRequest& request) {
+  if (mission_field == "max_lateral_accel_deg_s2") {
+    const std::vector<TurnLimit> limits = TurnLimits(request.vehicle());
+    if (!limits.empty()) return "vehicle." + limits.front().field;
+  }
+  if (IsGeographic(request)) {
+    if (std::optional<std::string> geo = GeoPoseField(mission_field)) return *geo;
+  }
+  return ToRequestField(mission_field);
+}
+
 SolveOptions ToSolveOptions(const pb::SolverOptions& options) {
   SolveOptions solve;
   if (options.has_max_iterations())
@@ -145,8 +238,42 @@ TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request) {
   TrajectoryOutput output;
   output.stride = static_cast<int>(std::clamp<uint32_t>(request.trajectory_stride(), 1u, 1u << 30));
   output.omit = request.omit_trajectory();
+  if (!IsGeographic(request)) return output;
+  GeoOutput geo{.frame = HomeFrame(request), .reference_offset_m = 0, .heights_above_home_m = {}};
+  if (request.altitude_reference() == pb::ALTITUDE_REFERENCE_AMSL) {
+    geo.reference_offset_m = request.home().altitude_m();
+  }
+  geo.heights_above_home_m.push_back(HeightAboveHome_m(request, request.start_geo()));
+  for (const auto& waypoint : request.waypoints()) {
+    geo.heights_above_home_m.push_back(HeightAboveHome_m(request, waypoint.geo_pose()));
+  }
+  geo.heights_above_home_m.push_back(HeightAboveHome_m(request, request.goal_geo()));
+  output.geo = std::move(geo);
   return output;
 }
+
+namespace {
+
+// The height above home at time t_s of `segment`, which starts at start_s: linear in time (the
+// speed is constant, so along the path) from the height of the pose it leaves to the next one's.
+double HeightAt(const GeoOutput& geo, size_t segment, double start_s, double duration_s,
+                double t_s) {
+  const std::vector<double>& h = geo.heights_above_home_m;
+  if (h.empty()) return 0;
+  if (segment + 1 >= h.size()) return h.back();
+  const double fraction = duration_s > 0 ? std::clamp((t_s - start_s) / duration_s, 0.0, 1.0) : 1;
+  return h[segment] + fraction * (h[segment + 1] - h[segment]);
+}
+
+void SetGeographic(const GeoOutput& geo, double height_above_home_m, pb::TrajectoryPoint* p) {
+  const LatLon lat_lon = geo.frame.ToLatLon(p->x_m(), p->y_m(), height_above_home_m);
+  p->set_latitude_deg(lat_lon.latitude_deg);
+  p->set_longitude_deg(lat_lon.longitude_deg);
+  p->set_altitude_m(height_above_home_m + geo.reference_offset_m);
+  p->set_course_deg(LocalToCompassHeadingDeg(p->heading_deg()));
+}
+
+}  // namespace
 
 void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
                   const TrajectoryOutput& output, pb::PlanResult* out) {
@@ -193,6 +320,12 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
   const size_t kept =
       output.stride == 1 ? points : points / output.stride + result.segments.size() + 1;
   out->mutable_trajectory()->Reserve(static_cast<int>(kept));
+  // Each segment's start time, for the altitudes of a geographic request.
+  std::vector<double> segment_start_s(result.segments.size() + 1,
+                                      points > 0 ? result.times_s[0] : 0);
+  for (size_t k = 0; k < result.segments.size(); ++k) {
+    segment_start_s[k + 1] = segment_start_s[k] + result.segments[k].duration_s;
+  }
   int step_in_segment = 0;  // of point i, counted from its segment's first point
   for (size_t i = 0; i < points; ++i, ++step_in_segment) {
     if (i > 0 && i < result.segment_of_point.size() &&
@@ -206,6 +339,17 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
     p->set_y_m(result.states[i][1]);
     p->set_heading_deg(RadToDeg(result.states[i][2]));
     if (i < result.controls.size()) p->set_lateral_accel(result.controls[i][0]);
+    if (output.geo) {
+      const size_t k = i < result.segment_of_point.size()
+                           ? static_cast<size_t>(std::max(result.segment_of_point[i], 0))
+                           : result.segments.size();
+      const bool in_segment = k < result.segments.size();
+      const double height_m =
+          in_segment ? HeightAt(*output.geo, k, segment_start_s[k], result.segments[k].duration_s,
+                                p->t_s())
+                     : HeightAt(*output.geo, output.geo->heights_above_home_m.size(), 0, 0, 0);
+      SetGeographic(*output.geo, height_m, p);
+    }
   }
 }
 

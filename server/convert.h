@@ -2,7 +2,9 @@
 
 // The one place where the wire types (mspddp.planner.v1) meet the core's types. No solver logic.
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "core/mission.h"
@@ -10,19 +12,45 @@
 #include "core/result.h"
 #include "core/solver.h"
 #include "mspddp/planner/v1/planner.pb.h"
+#include "server/geo.h"
 
 namespace mspddp::server {
 
 namespace pb = ::mspddp::planner::v1;
 
+inline constexpr double kStandardGravity_m_s2 = 9.80665;  // a_y = g tan(bank)
+
+// The geographic form (home, start_geo, goal_geo, Waypoint.geo_pose): home is set, or some
+// geographic pose is and no local one. Any other request is local.
+bool IsGeographic(const pb::PlanRequest& request);
+
+// A GeoPose's altitude_m as the height above home in metres, by request.altitude_reference.
+double HeightAboveHome_m(const pb::PlanRequest& request, const pb::GeoPose& pose);
+
+// The Vehicle's turn limits that are set, each as the lateral acceleration bound it states (m/s^2;
+// the turn radius at the mission's speed), in the order ToMission prefers them: the first is the
+// one used (the validation refuses others that disagree).
+struct TurnLimit {
+  std::string field;  // the Vehicle's field, e.g. "max_bank_angle_deg"
+  double lateral_accel_m_s2 = 0;
+};
+std::vector<TurnLimit> TurnLimits(const pb::Vehicle& vehicle);
+
 // Unset fields (and the Vehicle's zero ones, proto3 cannot tell them apart) keep Mission{}'s
-// defaults, as the proto says. Any request converts; MissionViolations judges the result.
+// defaults, as the proto says. A geographic request's poses are converted to the plane tangent at
+// home (x east, y north; server/geo.h), compass headings to the local frame's. Any request
+// converts (out of range latitudes give NaN poses); MissionViolations judges the result.
 Mission ToMission(const pb::PlanRequest& request);
 
 // The request's path of a field that MissionViolations names in the Mission:
 // "waypoints[2].x_m" -> "waypoints[2].pose.x_m", "speed_m_s" -> "vehicle.speed_m_s",
 // "min_segment_duration_s" -> "options.min_segment_duration_s"; start and goal paths stay.
 std::string ToRequestField(const std::string& mission_field);
+// The same for `request`'s form: in a geographic request a pose's position fields name its
+// GeoPose ("waypoints[2].x_m" -> "waypoints[2].geo_pose", "start.y_m" -> "start_geo") and its
+// heading the GeoPose's ("goal.heading_deg" -> "goal_geo.heading_deg"); the turn limit
+// (max_lateral_accel_deg_s2) names the Vehicle field it came from.
+std::string ToRequestField(const std::string& mission_field, const pb::PlanRequest& request);
 
 // Only the stopping rule comes from the request; callbacks, cancel and deadline are the caller's.
 SolveOptions ToSolveOptions(const pb::SolverOptions& options);
@@ -31,14 +59,28 @@ void ToProgress(const IterationInfo& info, pb::Progress* progress);
 
 pb::PlanStatus ToPlanStatus(SolveStatus status);
 
-// Which of the result's trajectory points go out (PlanRequest.trajectory_stride, omit_trajectory).
+// A geographic request's frame and altitudes, for its trajectory points' latitude, longitude,
+// altitude and course.
+struct GeoOutput {
+  LocalFrame frame;
+  // Added to a height above home for the request's altitude_reference: home's AMSL altitude for
+  // ALTITUDE_REFERENCE_AMSL, else 0.
+  double reference_offset_m = 0;
+  std::vector<double> heights_above_home_m;  // start, each waypoint, goal
+};
+
+// Which of the result's trajectory points go out (PlanRequest.trajectory_stride, omit_trajectory),
+// and for a geographic request how.
 struct TrajectoryOutput {
   int stride = 1;  // every stride-th point of each segment, and the final point
   bool omit = false;
+  std::optional<GeoOutput> geo;
 };
 TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request);
 
-// Headings go out in degrees in TrajectoryPoint and in radians in Defect, as the proto says.
+// Headings go out in degrees in TrajectoryPoint and in radians in Defect, as the proto says. With
+// output.geo each point also carries latitude/longitude, its altitude (interpolated linearly in
+// time within each segment between the altitudes of the poses it joins) and its compass course.
 // waypoint_results judge `result` against `mission` (core/verdict.h). The status, in order: a
 // stopped or failed solve FAILED, the iteration limit MAX_ITERATIONS (both keep their status
 // whatever the verdicts: the solve did not finish), a converged one WAYPOINTS_MISSED when a

@@ -9,15 +9,13 @@ namespace {
 
 absl::Status CheckRange(const char* what, double value_deg, double limit_deg) {
   if (std::isfinite(value_deg) && std::abs(value_deg) <= limit_deg) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat(what, " must be in [-", limit_deg, ", ", limit_deg, "] degrees, got ", value_deg));
+  return absl::InvalidArgumentError(absl::StrCat(what, " must be in [-", limit_deg, ", ", limit_deg,
+                                                 "] degrees, got ", value_deg));
 }
 
 }  // namespace
 
-absl::Status CheckLatitude(double latitude_deg) {
-  return CheckRange("latitude", latitude_deg, 90);
-}
+absl::Status CheckLatitude(double latitude_deg) { return CheckRange("latitude", latitude_deg, 90); }
 
 absl::Status CheckLongitude(double longitude_deg) {
   return CheckRange("longitude", longitude_deg, 180);

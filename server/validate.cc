@@ -1,7 +1,10 @@
 #include "server/validate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -9,6 +12,7 @@
 #include "core/validation.h"
 #include "google/rpc/status.pb.h"
 #include "server/convert.h"
+#include "server/geo.h"
 
 namespace mspddp::server {
 namespace {
@@ -25,24 +29,91 @@ class Violations {
     v->set_description(description);
   }
 
+  // Whether a violation names `field`, a field inside it, or a message holding it.
+  bool Covers(const std::string& field) const {
+    return std::any_of(out_->field_violations().begin(), out_->field_violations().end(),
+                       [&](const auto& v) {
+                         return v.field() == field || absl::StartsWith(v.field(), field + ".") ||
+                                absl::StartsWith(field, v.field() + ".");
+                       });
+  }
+
  private:
   google::rpc::BadRequest* out_;
 };
 
+constexpr double kMaxAltitude_m = 1e5;  // beyond any aircraft, either way
+
+// One pose in the request's form: a geographic request's local pose (or a local request's
+// geographic one) is refused by its own name, a missing one as required.
+void CheckForm(bool geographic, bool has_local, bool has_geo, const std::string& local,
+               const std::string& geo, Violations* v) {
+  if (geographic && has_local) {
+    v->Add(local, absl::StrCat("is the local form in a geographic request (home is set or every "
+                               "pose is geographic): give ",
+                               geo, " only"));
+  } else if (!geographic && has_geo) {
+    v->Add(geo,
+           "is the geographic form in a local request: a geographic request gives home and "
+           "geographic poses only (start_geo, goal_geo, waypoints[].geo_pose)");
+  } else if (geographic ? !has_geo : !has_local) {
+    v->Add(geographic ? geo : local, "is required");
+  }
+}
+
+void CheckGeoPose(const std::string& name, const pb::GeoPose& pose, Violations* v) {
+  if (absl::Status s = CheckLatitude(pose.latitude_deg()); !s.ok()) {
+    v->Add(name + ".latitude_deg", std::string(s.message()));
+  }
+  if (absl::Status s = CheckLongitude(pose.longitude_deg()); !s.ok()) {
+    v->Add(name + ".longitude_deg", std::string(s.message()));
+  }
+  if (!(std::abs(pose.altitude_m()) <= kMaxAltitude_m)) {
+    v->Add(name + ".altitude_m", absl::StrCat("must be finite and within +-", kMaxAltitude_m,
+                                              " m, got ", pose.altitude_m()));
+  }
+}
+
+// A geographic request's home, its poses' coordinates and the altitude reference.
+void CheckGeographic(const pb::PlanRequest& request, bool check_waypoints, Violations* v) {
+  if (!request.has_home()) {
+    v->Add("home", "is required by a geographic request (the origin of its local x/y plane)");
+  } else {
+    CheckGeoPose("home", request.home(), v);
+  }
+  if (!pb::AltitudeReference_IsValid(request.altitude_reference())) {
+    v->Add("altitude_reference",
+           absl::StrCat("unknown altitude reference ", request.altitude_reference(),
+                        " (relative to home or AMSL; there is no terrain reference: the planner "
+                        "has no terrain model)"));
+  }
+  if (request.has_start_geo()) CheckGeoPose("start_geo", request.start_geo(), v);
+  for (int i = 0; check_waypoints && i < request.waypoints_size(); ++i) {
+    if (request.waypoints(i).has_geo_pose()) {
+      CheckGeoPose(absl::StrCat("waypoints[", i, "].geo_pose"), request.waypoints(i).geo_pose(), v);
+    }
+  }
+  if (request.has_goal_geo()) CheckGeoPose("goal_geo", request.goal_geo(), v);
+}
+
 // proto3 gives an absent message default values: a missing pose would plan from (0, 0, 0).
 void CheckPresence(const pb::PlanRequest& request, const RequestLimits& limits, Violations* v) {
-  if (!request.has_start()) v->Add("start", "is required");
-  if (request.waypoints_size() > limits.max_waypoints) {
+  const bool geographic = IsGeographic(request);
+  CheckForm(geographic, request.has_start(), request.has_start_geo(), "start", "start_geo", v);
+  const bool too_many_waypoints = request.waypoints_size() > limits.max_waypoints;
+  if (too_many_waypoints) {
     v->Add("waypoints",
            absl::StrCat("has ", request.waypoints_size(),
                         " entries, more than this server's limit of ", limits.max_waypoints));
   } else {
     for (int i = 0; i < request.waypoints_size(); ++i) {
-      if (!request.waypoints(i).has_pose())
-        v->Add(absl::StrCat("waypoints[", i, "].pose"), "is required");
+      const std::string name = absl::StrCat("waypoints[", i, "].");
+      CheckForm(geographic, request.waypoints(i).has_pose(), request.waypoints(i).has_geo_pose(),
+                name + "pose", name + "geo_pose", v);
     }
   }
-  if (!request.has_goal()) v->Add("goal", "is required");
+  CheckForm(geographic, request.has_goal(), request.has_goal_geo(), "goal", "goal_geo", v);
+  if (geographic) CheckGeographic(request, !too_many_waypoints, v);
   if (!pb::Algorithm_IsValid(request.options().algorithm())) {
     v->Add("options.algorithm", absl::StrCat("unknown algorithm ", request.options().algorithm()));
   }
@@ -58,9 +129,49 @@ void CheckPresence(const pb::PlanRequest& request, const RequestLimits& limits, 
 void CheckMission(const pb::PlanRequest& request, const RequestLimits& limits, Violations* v) {
   // Past the limit the waypoints are already refused as a whole: not thousands of them on top.
   const bool too_many_waypoints = request.waypoints_size() > limits.max_waypoints;
+  // Without a valid home every converted position is wrong: home's violation says why.
+  const bool bad_home = IsGeographic(request) && v->Covers("home");
   for (const FieldViolation& violation : MissionViolations(ToMission(request))) {
     if (too_many_waypoints && absl::StartsWith(violation.field, "waypoints[")) continue;
-    v->Add(ToRequestField(violation.field), violation.description);
+    const std::string field = ToRequestField(violation.field, request);
+    // A field already refused (a latitude out of range, a bank angle of 95 deg) is not refused
+    // again for what it converts to.
+    if (v->Covers(field)) continue;
+    if (bad_home && field != ToRequestField(violation.field)) continue;
+    v->Add(field, violation.description);
+  }
+}
+
+// The turn limit's forms (Vehicle): each valid by itself, and any two set agreeing.
+void CheckTurnLimits(const pb::PlanRequest& request, Violations* v) {
+  const pb::Vehicle& vehicle = request.vehicle();
+  if (vehicle.has_max_lateral_accel_m_s2() && !(vehicle.max_lateral_accel_m_s2() > 0)) {
+    v->Add("vehicle.max_lateral_accel_m_s2",
+           absl::StrCat("must be > 0 m/s^2, got ", vehicle.max_lateral_accel_m_s2()));
+  }
+  if (vehicle.has_max_bank_angle_deg() &&
+      !(vehicle.max_bank_angle_deg() > 0 && vehicle.max_bank_angle_deg() < 90)) {
+    v->Add("vehicle.max_bank_angle_deg",
+           absl::StrCat("must be in (0, 90) degrees, got ", vehicle.max_bank_angle_deg()));
+  }
+  if (vehicle.has_min_turn_radius_m() &&
+      !(vehicle.min_turn_radius_m() > 0 && std::isfinite(vehicle.min_turn_radius_m()))) {
+    v->Add("vehicle.min_turn_radius_m",
+           absl::StrCat("must be a finite number > 0 m, got ", vehicle.min_turn_radius_m()));
+  }
+  const std::vector<TurnLimit> limits = TurnLimits(vehicle);
+  for (size_t i = 1; i < limits.size(); ++i) {
+    const TurnLimit& first = limits.front();
+    const TurnLimit& other = limits[i];
+    if (v->Covers("vehicle." + first.field) || v->Covers("vehicle." + other.field)) continue;
+    const double scale =
+        std::max(std::abs(first.lateral_accel_m_s2), std::abs(other.lateral_accel_m_s2));
+    if (std::abs(first.lateral_accel_m_s2 - other.lateral_accel_m_s2) <= 1e-6 * scale) continue;
+    v->Add("vehicle." + other.field, absl::StrCat("contradicts vehicle.", first.field,
+                                                  ": they bound the lateral "
+                                                  "acceleration by ",
+                                                  other.lateral_accel_m_s2, " and ",
+                                                  first.lateral_accel_m_s2, " m/s^2; set one"));
   }
 }
 
@@ -119,6 +230,7 @@ google::rpc::BadRequest ValidateRequest(const pb::PlanRequest& request,
                                      limits.max_request_id_chars));
   }
   CheckPresence(request, limits, &v);
+  CheckTurnLimits(request, &v);
   CheckMission(request, limits, &v);
   CheckLimits(request, limits, &v);
   return bad;
