@@ -74,7 +74,7 @@ struct GeoOutput {
 struct TrajectoryOutput {
   int stride = 1;  // every stride-th point of each segment, and the final point
   bool omit = false;
-  std::optional<GeoOutput> geo;
+  std::optional<GeoOutput> geo = std::nullopt;
 };
 TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request);
 

@@ -197,6 +197,116 @@ const BadCase kBadCases[] = {
      "waypoints[0].acceptance_radius_m"},
     {"infinite_goal_acceptance_radius",
      [](pb::PlanRequest* r) { r->set_goal_acceptance_radius_m(kInf); }, "goal_acceptance_radius_m"},
+    // Geographic requests (ToGeographicRequest: scenario 2 at a home near Zurich).
+    {"geo_pose_in_local_request",
+     [](pb::PlanRequest* r) {
+       *r->mutable_waypoints(1)->mutable_geo_pose() =
+           ToGeographicRequest(*r).waypoints(1).geo_pose();
+     },
+     "waypoints[1].geo_pose"},
+    {"local_pose_in_geographic_request",
+     [](pb::PlanRequest* r) {
+       const pb::Pose2D pose = r->waypoints(0).pose();
+       *r = ToGeographicRequest(*r);
+       *r->mutable_waypoints(0)->mutable_pose() = pose;
+     },
+     "waypoints[0].pose"},
+    {"local_start_in_geographic_request",
+     [](pb::PlanRequest* r) {
+       const pb::Pose2D start = r->start();
+       *r = ToGeographicRequest(*r);
+       *r->mutable_start() = start;
+     },
+     "start"},
+    {"geographic_without_home",
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->clear_home();
+     },
+     "home"},
+    {"geographic_without_goal",
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->clear_goal_geo();
+     },
+     "goal_geo"},
+    {"geographic_waypoint_without_pose",
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->mutable_waypoints(1)->clear_geo_pose();
+     },
+     "waypoints[1].geo_pose"},
+    {"latitude_out_of_range",
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->mutable_waypoints(1)->mutable_geo_pose()->set_latitude_deg(95);
+     },
+     "waypoints[1].geo_pose.latitude_deg"},
+    {"nan_goal_longitude",
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->mutable_goal_geo()->set_longitude_deg(kNaN);
+     },
+     "goal_geo.longitude_deg"},
+    {"longitude_out_of_range",
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->mutable_start_geo()->set_longitude_deg(-180.5);
+     },
+     "start_geo.longitude_deg"},
+    {"home_latitude_out_of_range",  // alone: not every pose again for its NaN conversion
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->mutable_home()->set_latitude_deg(-91);
+     },
+     "home.latitude_deg"},
+    {"infinite_start_altitude",
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->mutable_start_geo()->set_altitude_m(kInf);
+     },
+     "start_geo.altitude_m"},
+    {"nan_compass_heading",
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->mutable_waypoints(0)->mutable_geo_pose()->set_heading_deg(kNaN);
+     },
+     "waypoints[0].geo_pose.heading_deg"},
+    {"terrain_altitude_reference",  // there is none: an unknown value
+     [](pb::PlanRequest* r) {
+       *r = ToGeographicRequest(*r);
+       r->set_altitude_reference(static_cast<pb::AltitudeReference>(3));
+     },
+     "altitude_reference"},
+    // The Vehicle's turn limit in its forms.
+    {"bank_angle_90", [](pb::PlanRequest* r) { r->mutable_vehicle()->set_max_bank_angle_deg(90); },
+     "vehicle.max_bank_angle_deg"},
+    {"negative_bank_angle",
+     [](pb::PlanRequest* r) { r->mutable_vehicle()->set_max_bank_angle_deg(-20); },
+     "vehicle.max_bank_angle_deg"},
+    {"zero_turn_radius", [](pb::PlanRequest* r) { r->mutable_vehicle()->set_min_turn_radius_m(0); },
+     "vehicle.min_turn_radius_m"},
+    {"zero_lateral_accel_m_s2",
+     [](pb::PlanRequest* r) { r->mutable_vehicle()->set_max_lateral_accel_m_s2(0); },
+     "vehicle.max_lateral_accel_m_s2"},
+    // Valid by itself, beyond the core's bound once converted: named as given.
+    {"absurd_lateral_accel_m_s2",
+     [](pb::PlanRequest* r) { r->mutable_vehicle()->set_max_lateral_accel_m_s2(1e300); },
+     "vehicle.max_lateral_accel_m_s2"},
+    {"bank_angle_contradicts_lateral_accel",
+     [](pb::PlanRequest* r) {
+       r->mutable_vehicle()->set_speed_m_s(15);
+       r->mutable_vehicle()->set_max_lateral_accel_m_s2(5.66);  // 30 deg is 5.6618 m/s^2
+       r->mutable_vehicle()->set_max_bank_angle_deg(30);
+     },
+     "vehicle.max_bank_angle_deg"},
+    {"turn_radius_contradicts_deprecated_field",
+     [](pb::PlanRequest* r) {
+       r->mutable_vehicle()->set_speed_m_s(15);
+       r->mutable_vehicle()->set_min_turn_radius_m(40);
+       r->mutable_vehicle()->set_max_lateral_accel_deg_s2(30);
+     },
+     "vehicle.max_lateral_accel_deg_s2"},
 };
 
 void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name << " -> " << c.field; }

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "grpcpp/create_channel.h"
+#include "server/geo.h"
 
 namespace mspddp::server::testing {
 
@@ -39,6 +40,40 @@ pb::PlanRequest Scenario2Request() {
   request.mutable_options()->set_algorithm(pb::ALGORITHM_MSPDDP);
   request.mutable_options()->set_shooting(pb::SHOOTING_PINNED);  // the paper's formulation
   return request;
+}
+
+namespace {
+void SetGeoPose(const LocalFrame& frame, const pb::Pose2D& local, double height_above_home_m,
+                pb::GeoPose* geo) {
+  const LatLon lat_lon = frame.ToLatLon(local.x_m(), local.y_m(), height_above_home_m);
+  geo->set_latitude_deg(lat_lon.latitude_deg);
+  geo->set_longitude_deg(lat_lon.longitude_deg);
+  geo->set_altitude_m(height_above_home_m);
+  geo->set_heading_deg(LocalToCompassHeadingDeg(local.heading_deg()));
+}
+}  // namespace
+
+pb::PlanRequest ToGeographicRequest(const pb::PlanRequest& local,
+                                    const std::vector<double>& heights_above_home_m) {
+  const LocalFrame frame(kHomeLatitude_deg, kHomeLongitude_deg, kHomeAltitude_m);
+  auto height = [&](size_t i) {
+    return i < heights_above_home_m.size() ? heights_above_home_m[i] : 0.0;
+  };
+  pb::PlanRequest geo = local;
+  geo.mutable_home()->set_latitude_deg(kHomeLatitude_deg);
+  geo.mutable_home()->set_longitude_deg(kHomeLongitude_deg);
+  geo.mutable_home()->set_altitude_m(kHomeAltitude_m);
+  geo.set_altitude_reference(pb::ALTITUDE_REFERENCE_HOME);
+  SetGeoPose(frame, local.start(), height(0), geo.mutable_start_geo());
+  geo.clear_start();
+  for (int i = 0; i < geo.waypoints_size(); ++i) {
+    SetGeoPose(frame, local.waypoints(i).pose(), height(i + 1),
+               geo.mutable_waypoints(i)->mutable_geo_pose());
+    geo.mutable_waypoints(i)->clear_pose();
+  }
+  SetGeoPose(frame, local.goal(), height(local.waypoints_size() + 1), geo.mutable_goal_geo());
+  geo.clear_goal();
+  return geo;
 }
 
 uint32_t ScaledSteps(uint32_t steps_per_segment) {

@@ -26,6 +26,18 @@ std::shared_ptr<grpc::Channel> LoopbackChannel(int port);
 // The paper's scenario 2 (REPRODUCTION.md), written the way a client would.
 pb::PlanRequest Scenario2Request();
 
+// The home of the geographic tests: near Zurich (PX4's simulator home), its altitude AMSL.
+inline constexpr double kHomeLatitude_deg = 47.397;
+inline constexpr double kHomeLongitude_deg = 8.545;
+inline constexpr double kHomeAltitude_m = 488;
+
+// `local` in the geographic form at that home, as a ground station would write it: each pose as
+// the latitude/longitude of its x (east) / y (north) at its height (server/geo.h), its compass
+// heading, and altitude heights_above_home_m[i] (start, each waypoint, goal; missing ones 0),
+// relative to home; the local poses cleared.
+pb::PlanRequest ToGeographicRequest(const pb::PlanRequest& local,
+                                    const std::vector<double>& heights_above_home_m = {});
+
 // ASan slows the solver many times over (TSan much less: MSPDDP_SANITIZED is set to the factor
 // by the top CMakeLists.txt). Tests that size a solve to keep a worker busy divide its steps by
 // this, so that a sanitized solve lasts about as long as a plain one while each iteration (hence
