@@ -14,6 +14,9 @@ namespace mspddp::server {
 // result message per trajectory point it carries (in memory and serialised).
 inline constexpr int64_t kSolverBytesPerStep = 224;
 inline constexpr int64_t kResultBytesPerPoint = 112;
+// A geographic request's points carry 4 doubles more (latitude, longitude, altitude, course): 32
+// bytes in memory and 36 serialised (45 KB instead of 25 KB for scenario 2's trajectory).
+inline constexpr int64_t kGeoResultExtraBytesPerPoint = 68;
 
 int64_t EstimatePlanBytes(int64_t total_steps, int64_t result_points);
 

@@ -91,7 +91,8 @@ grpc::Status PlanCall::ReserveMemory() {
   const int64_t steps = segments * mission_.steps_per_segment;
   const int64_t points =
       trajectory_output_.omit ? 0 : steps / trajectory_output_.stride + segments + 1;
-  const int64_t bytes = EstimatePlanBytes(steps, points);
+  const int64_t bytes = EstimatePlanBytes(steps, points) +
+                        (trajectory_output_.geo ? points * kGeoResultExtraBytesPerPoint : 0);
   MemoryBudget* budget = services_.memory;
   if (budget->TryReserve(bytes)) {
     reserved_bytes_ = bytes;
