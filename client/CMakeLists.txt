@@ -2,12 +2,15 @@
 # links the real service (mspddp_service) to run it in-process. gRPC comes through mspddp_proto.
 add_library(mspddp_client_lib STATIC
   cli_args.cc
+  help_text.cc
   output.cc
   rpc.cc
   svg_plot.cc
   tls.cc
+  vehicle_flags.cc
 )
 target_include_directories(mspddp_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mspddp_client_lib PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mspddp_client_lib PUBLIC
   mspddp_proto absl::status absl::statusor absl::strings absl::str_format)
 

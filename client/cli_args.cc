@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "client/vehicle_flags.h"
 #include "google/protobuf/descriptor.h"
 
 namespace mspddp::client {
@@ -27,16 +28,6 @@ const pb::FieldDescriptor* OverridableField(const std::string& flag_name) {
   const pb::FieldDescriptor* field = SolverOptions::descriptor()->FindFieldByName(field_name);
   if (field == nullptr || field->name() == "algorithm") return nullptr;
   return field;
-}
-
-std::vector<std::string> OverrideFlagNames() {
-  std::vector<std::string> names;
-  const pb::Descriptor* d = SolverOptions::descriptor();
-  for (int i = 0; i < d->field_count(); ++i) {
-    if (d->field(i)->name() == "algorithm") continue;
-    names.push_back("--" + absl::StrReplaceAll(d->field(i)->name(), {{"_", "-"}}));
-  }
-  return names;
 }
 
 absl::StatusOr<double> ParseDouble(const std::string& flag, const std::string& text) {
@@ -108,7 +99,8 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "mission" || name == "server" || name == "output" || name == "csv" || name == "svg" ||
       name == "deadline" || name == "algorithm" || name == "progress" || name == "progress-every" ||
       name == "trajectory-stride" || name == "request-id" || name == "service" ||
-      TlsField(name, &out->tls) != nullptr || OverridableField(name) != nullptr) {
+      TlsField(name, &out->tls) != nullptr || OverridableField(name) != nullptr ||
+      FindVehicleFlag(name) != nullptr) {
     v = value();
     if (!v.ok()) return v.status();
   } else {
@@ -153,6 +145,11 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (const pb::FieldDescriptor* field = OverridableField(name)) {
     out->option_overrides.emplace_back(field->name(), *v);
   }
+  if (const VehicleFlag* vehicle_flag = FindVehicleFlag(name)) {
+    absl::StatusOr<double> value = ParseVehicleValue(*vehicle_flag, *v);
+    if (!value.ok()) return value.status();
+    out->vehicle_values.emplace_back(vehicle_flag->field, *value);
+  }
   return absl::OkStatus();
 }
 
@@ -171,12 +168,27 @@ absl::Status CheckCommandArgs(const CliArgs& args) {
 
 }  // namespace
 
+std::vector<std::string> OverrideFlagNames() {
+  std::vector<std::string> names;
+  const pb::Descriptor* d = SolverOptions::descriptor();
+  for (int i = 0; i < d->field_count(); ++i) {
+    if (d->field(i)->name() == "algorithm") continue;
+    names.push_back("--" + absl::StrReplaceAll(d->field(i)->name(), {{"_", "-"}}));
+  }
+  return names;
+}
+
 absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args) {
   CliArgs out;
   if (args.empty()) return absl::InvalidArgumentError("missing command (plan, demo, info, health)");
   out.command = args[0];
+  if (out.command == "--version" || out.command == "version") {
+    out.command = "version";
+    return out;
+  }
   if (out.command == "--help" || out.command == "-h" || out.command == "help") {
     out.command = "help";
+    if (args.size() > 1) out.help_topic = args[1];  // "help plan"
     return out;
   }
   if (out.command != "plan" && out.command != "demo" && out.command != "info" &&
@@ -186,7 +198,12 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args) {
   }
   for (size_t i = 1; i < args.size(); ++i) {
     if (args[i] == "--help" || args[i] == "-h") {
+      out.help_topic = out.command;
       out.command = "help";
+      return out;
+    }
+    if (args[i] == "--version") {
+      out.command = "version";
       return out;
     }
     if (!absl::StartsWith(args[i], "--")) {
@@ -207,6 +224,7 @@ absl::Status ApplyOverrides(const CliArgs& args, PlanRequest* request) {
   if (args.progress_every.has_value()) request->set_progress_every(*args.progress_every);
   if (args.trajectory_stride.has_value()) request->set_trajectory_stride(*args.trajectory_stride);
   if (args.request_id.has_value()) request->set_request_id(*args.request_id);
+  if (absl::Status s = ApplyVehicleValues(args.vehicle_values, request); !s.ok()) return s;
   const pb::Reflection* reflection = options->GetReflection();
   for (const auto& [field_name, text] : args.option_overrides) {
     const pb::FieldDescriptor* field = SolverOptions::descriptor()->FindFieldByName(field_name);
@@ -245,40 +263,6 @@ absl::Status ApplyOverrides(const CliArgs& args, PlanRequest* request) {
     }
   }
   return absl::OkStatus();
-}
-
-std::string UsageText() {
-  return absl::StrCat(
-      "usage:\n"
-      "  mspddp-client plan   --mission FILE [--server HOST:PORT | --embedded] [options]\n"
-      "  mspddp-client demo   --mission FILE [--server HOST:PORT | --embedded] [options]\n"
-      "                       (plans FILE with MSPDDP and MSDDP, prints both next to the paper)\n"
-      "  mspddp-client info   [--server HOST:PORT | --embedded]\n"
-      "  mspddp-client health [--server HOST:PORT | --embedded] [--service NAME]\n"
-      "\n"
-      "  --server TARGET       gRPC target, default localhost:50051; dns:///host:port balances\n"
-      "                        calls over every address with round_robin\n"
-      "  --embedded            run the planner service in-process (no server needed)\n"
-      "  --tls-ca FILE         use TLS; the server's certificate must chain to this PEM CA\n"
-      "                        (without it, but with another --tls-* flag: the system's roots)\n"
-      "  --tls-cert FILE --tls-key FILE   client certificate for mutual TLS\n"
-      "  --tls-server-name NAME   name the server's certificate must carry, if not the host\n"
-      "  --output FILE         PlanResult as protobuf JSON (proto field names)\n"
-      "  --csv FILE            trajectory as CSV\n"
-      "  --svg FILE            plot: path, heading over time, segment durations per iteration\n"
-      "  --deadline SECONDS    RPC deadline\n"
-      "  --progress MODE       auto (line on a terminal, JSON lines otherwise), line, json, none\n"
-      "  --compare-paper       print the result next to the paper's scenario 2 (Table 4)\n"
-      "  --trajectory-stride N every N-th trajectory point of each segment, and the last\n"
-      "  --algorithm mspddp|msddp   --progress-every N   --request-id ID\n"
-      "  solver options:       ",
-      absl::StrJoin(OverrideFlagNames(), " "),
-      "\n"
-      "\n"
-      "exit status: 0 converged (or healthy), 1 not converged (or not serving), 2 usage or\n"
-      "mission file error, 3 invalid request, 4 server unreachable, 5 other RPC error,\n"
-      "6 converged but a waypoint or the goal missed (see --waypoint-tolerance-m,\n"
-      "--heading-tolerance-deg)\n");
 }
 
 }  // namespace mspddp::client

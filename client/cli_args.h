@@ -18,7 +18,8 @@ namespace mspddp::client {
 enum class ProgressMode { kAuto, kLine, kJson, kNone };
 
 struct CliArgs {
-  std::string command;  // plan | demo | info | health | help
+  std::string command;     // plan | demo | info | health | help | version
+  std::string help_topic;  // with help: the command asked about ("plan --help"), or empty
   std::string mission_path;
   std::string server = "localhost:50051";
   bool embedded = false;
@@ -36,14 +37,18 @@ struct CliArgs {
   ClientTls tls;  // --tls-ca, --tls-cert, --tls-key, --tls-server-name
   // SolverOptions field name -> text value, applied by ApplyOverrides.
   std::vector<std::pair<std::string, std::string>> option_overrides;
+  // Vehicle field name -> value, from the vehicle flags (client/vehicle_flags.h).
+  std::vector<std::pair<std::string, double>> vehicle_values;
 };
 
 // Parses argv[1..]; errors name the offending flag.
 absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args);
 
-// Applies --algorithm, --progress-every, --request-id and the SolverOptions overrides to request.
+// Applies --algorithm, --progress-every, --request-id, the vehicle flags and the SolverOptions
+// overrides to request.
 absl::Status ApplyOverrides(const CliArgs& args, planner::v1::PlanRequest* request);
 
-std::string UsageText();
+// The SolverOptions flags (--steps-per-segment ...), for the help.
+std::vector<std::string> OverrideFlagNames();
 
 }  // namespace mspddp::client

@@ -12,6 +12,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "client/cli_args.h"
+#include "client/help_text.h"
 #include "client/output.h"
 #include "client/rpc.h"
 #include "client/svg_plot.h"
@@ -34,6 +35,9 @@ enum ExitCode {
   // Converged, but a waypoint or the goal is missed (PLAN_STATUS_WAYPOINTS_MISSED): not 1, so a
   // script can tell "solve again with more iterations" from "this mission cannot be met so".
   kExitWaypointsMissed = 6,
+  // An --output, --csv or --svg file could not be written (each named; the others still are):
+  // decides over 1 and 6, since the file asked for is missing whatever the plan's outcome.
+  kExitWriteFailed = 7,
 };
 
 constexpr double kInfoDeadline_s = 5.0;
@@ -135,21 +139,38 @@ void PrintResult(const PlanResult& result, ProgressMode mode) {
   }
 }
 
-absl::Status WriteOutputs(const CliArgs& args, const PlanRequest& request,
-                          const std::vector<PlotSeries>& series) {
+// Writes every file asked for; each one that cannot be written is named on stderr. false if any.
+bool WriteOutputs(const CliArgs& args, const PlanRequest& request,
+                  const std::vector<PlotSeries>& series) {
   const PlanResult& first = *series.front().result;
-  if (!args.output_path.empty()) {
-    if (absl::Status s = WriteTextFile(args.output_path, ToJson(first, true) + "\n"); !s.ok())
-      return s;
+  bool all_written = true;
+  auto write = [&](const char* flag, const std::string& path, auto render) {
+    if (path.empty()) return;
+    if (absl::Status s = WriteTextFile(path, render()); !s.ok()) {
+      Fail(kExitWriteFailed, absl::StrCat(flag, ": ", s.message()));
+      all_written = false;
+    }
+  };
+  write("--output", args.output_path, [&] { return ToJson(first, true) + "\n"; });
+  write("--csv", args.csv_path, [&] { return TrajectoryCsv(first); });
+  write("--svg", args.svg_path, [&] { return RenderSvg(request, series); });
+  return all_written;
+}
+
+// Before a plan that may take long: each output's folder can be made and the file opened.
+int CheckOutputsWritable(const CliArgs& args) {
+  bool ok = true;
+  for (const auto& [flag, path] :
+       {std::pair<const char*, const std::string&>{"--output", args.output_path},
+        {"--csv", args.csv_path},
+        {"--svg", args.svg_path}}) {
+    if (path.empty()) continue;
+    if (absl::Status s = CheckWritable(path); !s.ok()) {
+      Fail(kExitWriteFailed, absl::StrCat(flag, ": ", s.message()));
+      ok = false;
+    }
   }
-  if (!args.csv_path.empty()) {
-    if (absl::Status s = WriteTextFile(args.csv_path, TrajectoryCsv(first)); !s.ok()) return s;
-  }
-  if (!args.svg_path.empty()) {
-    if (absl::Status s = WriteTextFile(args.svg_path, RenderSvg(request, series)); !s.ok())
-      return s;
-  }
-  return absl::OkStatus();
+  return ok ? kExitOk : kExitWriteFailed;
 }
 
 // The first result that is not a converged plan meeting its mission decides the exit code.
@@ -183,11 +204,9 @@ int RunPlanCommand(const CliArgs& args, const Connection& connection, const Plan
   if (args.compare_paper) {
     std::cout << PaperComparison({{request.options().algorithm(), &run->result}});
   }
-  if (absl::Status s = WriteOutputs(args, request, {{"plan", &run->result, &run->progress}});
-      !s.ok()) {
-    return Fail(kExitUsage, std::string(s.message()));
-  }
-  return NotConvergedExit({&run->result});
+  const bool written = WriteOutputs(args, request, {{"plan", &run->result, &run->progress}});
+  const int plan_exit = NotConvergedExit({&run->result});
+  return written ? plan_exit : kExitWriteFailed;
 }
 
 // Scenario 2 as in the paper's section 5.3: the same mission with MSPDDP and with MSDDP.
@@ -209,11 +228,10 @@ int RunDemoCommand(const CliArgs& args, const Connection& connection, const Plan
       {{algorithms[0], &runs[0].result}, {algorithms[1], &runs[1].result}});
   std::vector<PlotSeries> series = {{"MSPDDP", &runs[0].result, &runs[0].progress},
                                     {"MSDDP (fixed 18 s)", &runs[1].result, &runs[1].progress}};
-  if (absl::Status s = WriteOutputs(args, mission, series); !s.ok()) {
-    return Fail(kExitUsage, std::string(s.message()));
-  }
-  if (!args.svg_path.empty()) std::cout << "plot written to " << args.svg_path << "\n";
-  return NotConvergedExit({&runs[0].result, &runs[1].result});
+  const bool written = WriteOutputs(args, mission, series);
+  if (written && !args.svg_path.empty()) std::cout << "plot written to " << args.svg_path << "\n";
+  const int plan_exit = NotConvergedExit({&runs[0].result, &runs[1].result});
+  return written ? plan_exit : kExitWriteFailed;
 }
 
 int RunInfoCommand(const Connection& connection) {
@@ -236,8 +254,18 @@ int RunHealthCommand(const CliArgs& args, const Connection& connection) {
 int Main(int argc, char** argv) {
   absl::StatusOr<CliArgs> args = ParseCliArgs(std::vector<std::string>(argv + 1, argv + argc));
   if (!args.ok()) return Fail(kExitUsage, absl::StrCat(args.status().message(), "\n", UsageText()));
+  if (args->command == "version") {
+    std::cout << VersionText();
+    return kExitOk;
+  }
   if (args->command == "help") {
-    std::cout << UsageText();
+    if (args->help_topic.empty()) {
+      std::cout << UsageText();
+      return kExitOk;
+    }
+    absl::StatusOr<std::string> help = CommandHelp(args->help_topic);
+    if (!help.ok()) return Fail(kExitUsage, std::string(help.status().message()));
+    std::cout << *help;
     return kExitOk;
   }
   PlanRequest request;
@@ -245,6 +273,7 @@ int Main(int argc, char** argv) {
     absl::StatusOr<PlanRequest> loaded = MissionFromArgs(*args);
     if (!loaded.ok()) return Fail(kExitUsage, std::string(loaded.status().message()));
     request = std::move(*loaded);
+    if (int code = CheckOutputsWritable(*args); code != kExitOk) return code;
   }
   Connection connection;
   if (absl::Status s = Connect(*args, &connection); !s.ok()) {

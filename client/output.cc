@@ -1,6 +1,9 @@
 #include "client/output.h"
 
+#include <algorithm>
 #include <array>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -23,6 +26,8 @@ const std::array<const char*, 3> kPaperMspddpDefects = {
     "(1.2e-3, -3.4e-4, 5.6e-3)", "(-2.0e-4, 8.6e-4, -5.7e-3)", "(4.6e-4, -1.5e-5, 5.9e-4)"};
 const std::array<const char*, 3> kPaperMsddpDefects = {
     "(0.0026, 0.0029, 0.0114)", "(0.0039, 0.0019, -0.0092)", "(0.0012, 0.0028, 0.0061)"};
+// More segments than this: the progress line summarises their durations.
+constexpr int kMaxDurationsListed = 6;
 const std::array<const char*, 3> kSegmentEnds = {"waypoint 1", "waypoint 2", "goal"};
 
 // Two significant digits, as the paper prints them.
@@ -37,6 +42,22 @@ std::string DefectTextPrecise(const planner::v1::Defect& d) {
 std::string DurationsText(const google::protobuf::RepeatedField<double>& durations_s) {
   return absl::StrJoin(durations_s, " ",
                        [](std::string* out, double d) { absl::StrAppendFormat(out, "%.4f", d); });
+}
+
+// Every duration for a few segments; for many (a line must fit a terminal), their count, range,
+// median and sum.
+std::string DurationsSummary(const google::protobuf::RepeatedField<double>& durations_s) {
+  if (durations_s.size() <= kMaxDurationsListed) {
+    return absl::StrCat("durations [", DurationsText(durations_s), "] s");
+  }
+  std::vector<double> sorted(durations_s.begin(), durations_s.end());
+  std::sort(sorted.begin(), sorted.end());
+  const size_t n = sorted.size();
+  const double median = n % 2 == 1 ? sorted[n / 2] : (sorted[n / 2 - 1] + sorted[n / 2]) / 2;
+  double total = 0;
+  for (double d : sorted) total += d;
+  return absl::StrFormat("%d durations %.2f..%.2f s, median %.2f s, total %.1f s", n,
+                         sorted.front(), sorted.back(), median, total);
 }
 
 void AppendAlgorithmRows(const LabeledResult& run, std::string* out) {
@@ -96,22 +117,52 @@ std::string ToJson(const google::protobuf::Message& message, bool pretty) {
   return json;
 }
 
-absl::Status WriteTextFile(const std::string& path, const std::string& text) {
+absl::Status CheckWritable(const std::string& path) {
   // Create missing parent folders so `--svg out/plot.svg` works in a fresh checkout.
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code ignored;
-  if (!parent.empty()) std::filesystem::create_directories(parent, ignored);
+  std::error_code error;
+  if (!parent.empty() && !std::filesystem::is_directory(parent, error)) {
+    std::filesystem::create_directories(parent, error);
+    if (error) {
+      return absl::UnavailableError(absl::StrCat(path, ": cannot write the file (cannot create ",
+                                                 parent.string(), ": ", error.message(), ")"));
+    }
+  }
+  if (std::filesystem::is_directory(path, error)) {
+    return absl::UnavailableError(absl::StrCat(path, ": cannot write the file (a directory)"));
+  }
+  // Opened for appending, so that an existing file keeps its content until the result is written;
+  // a new one is removed again, so that a plan that fails leaves no empty file behind.
+  const bool existed = std::filesystem::exists(path, error);
+  errno = 0;
+  std::ofstream probe(path, std::ios::binary | std::ios::app);
+  if (!probe) {
+    return absl::UnavailableError(
+        absl::StrCat(path, ": cannot write the file (", std::strerror(errno), ")"));
+  }
+  probe.close();
+  if (!existed) std::filesystem::remove(path, error);
+  return absl::OkStatus();
+}
+
+absl::Status WriteTextFile(const std::string& path, const std::string& text) {
+  if (absl::Status s = CheckWritable(path); !s.ok()) return s;
+  errno = 0;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << text;
-  out.close();
-  if (!out) return absl::UnavailableError(absl::StrCat(path, ": cannot write the file"));
+  out.close();  // flushes: a full disk shows here
+  if (!out) {
+    return absl::UnavailableError(absl::StrCat(path, ": cannot write the file (",
+                                               errno != 0 ? std::strerror(errno) : "write failed",
+                                               ")"));
+  }
   return absl::OkStatus();
 }
 
 std::string ProgressLine(const Progress& p) {
-  return absl::StrFormat("iter %4u  cost %.6f  max defect %.2e  durations [%s] s  %.0f ms",
-                         p.iteration(), p.cost(), p.max_defect(),
-                         DurationsText(p.segment_durations_s()), p.elapsed_ms());
+  return absl::StrFormat("iter %4u  cost %.6f  max defect %.2e  %s  %.0f ms", p.iteration(),
+                         p.cost(), p.max_defect(), DurationsSummary(p.segment_durations_s()),
+                         p.elapsed_ms());
 }
 
 std::string TrajectoryCsv(const PlanResult& result) {

@@ -18,9 +18,15 @@ absl::StatusOr<planner::v1::PlanRequest> LoadMission(const std::string& path);
 // Protobuf JSON with the proto field names; one line unless pretty.
 std::string ToJson(const google::protobuf::Message& message, bool pretty);
 
+// The file's folder exists (created if missing) and the file can be opened for writing; errors
+// name the path and why.
+absl::Status CheckWritable(const std::string& path);
+
+// Writes text to path (after CheckWritable); errors name the path and why.
 absl::Status WriteTextFile(const std::string& path, const std::string& text);
 
-// One line for a terminal: iteration, cost, max defect, segment durations, elapsed time.
+// One line for a terminal: iteration, cost, max defect, segment durations (summarised beyond 6
+// segments), elapsed time.
 std::string ProgressLine(const planner::v1::Progress& progress);
 
 // t_s,x_m,y_m,heading_deg,lateral_accel with a header row.

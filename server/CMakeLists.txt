@@ -27,4 +27,5 @@ target_link_libraries(mspddp_service
 add_executable(mspddp-server main.cc)
 target_link_libraries(mspddp-server PRIVATE mspddp_service spdlog::spdlog absl::flags
                       absl::flags_parse absl::flags_usage absl::synchronization absl::flags_reflection)
+target_compile_definitions(mspddp-server PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
 install(TARGETS mspddp-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -21,6 +21,10 @@
 #include "server/planner_server.h"
 #include "spdlog/spdlog.h"
 
+#ifndef MSPDDP_VERSION
+#define MSPDDP_VERSION "0.0.0"
+#endif
+
 namespace {
 
 // The flags' defaults are ServerConfig's (defined before the flags: initialised first).
@@ -97,6 +101,14 @@ bool AsksForHelp(const std::vector<char*>& args) {
   return false;
 }
 
+bool AsksForVersion(const std::vector<char*>& args) {
+  for (size_t i = 1; i < args.size(); ++i) {
+    const absl::string_view arg = args[i];
+    if (arg == "--version" || arg == "-version") return true;
+  }
+  return false;
+}
+
 // absl's --help exits 1; asking for help is not an error.
 void PrintHelp() {
   std::map<std::string, const absl::CommandLineFlag*> flags;  // sorted by name
@@ -108,6 +120,7 @@ void PrintHelp() {
     std::cout << "  --" << name << "  " << flag->Help() << " (default: \"" << flag->DefaultValue()
               << "\")\n";
   }
+  std::cout << "  --version  print \"mspddp-server " MSPDDP_VERSION "\" and exit\n";
 }
 
 }  // namespace
@@ -119,11 +132,17 @@ int main(int argc, char** argv) {
   absl::FlagsUsageConfig usage;
   usage.contains_helpshort_flags = IsOurFlagFile;
   usage.contains_help_flags = IsOurFlagFile;
+  // absl's own --version would print its "Debug build" line and no version.
+  usage.version_string = [] { return std::string("mspddp-server " MSPDDP_VERSION "\n"); };
   absl::SetFlagsUsageConfig(usage);
   std::vector<std::string> storage;
   std::vector<char*> args = NormalizeFlagNames(argc, argv, &storage);
   if (AsksForHelp(args)) {
     PrintHelp();
+    return EXIT_SUCCESS;
+  }
+  if (AsksForVersion(args)) {
+    std::cout << "mspddp-server " << MSPDDP_VERSION << "\n";
     return EXIT_SUCCESS;
   }
   absl::ParseCommandLine(static_cast<int>(args.size()), args.data());

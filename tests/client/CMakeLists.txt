@@ -12,3 +12,19 @@ target_compile_definitions(client_cli_test PRIVATE
 add_dependencies(client_cli_test mspddp-client mspddp-server)
 gtest_discover_tests(client_cli_test TEST_PREFIX client_ DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 LABELS client)
+
+# Output files, help, --version and the vehicle flags; the plots of long missions.
+foreach(test client_outputs_test client_flags_test)
+  add_executable(${test} ${test}.cc)
+  target_include_directories(${test} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${test} PRIVATE mspddp_test_process mspddp_proto absl::strings
+                        GTest::gtest_main)
+  target_compile_definitions(${test} PRIVATE
+    MSPDDP_CLIENT_BIN="$<TARGET_FILE:mspddp-client>"
+    MSPDDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MSPDDP_PYTHON="/usr/bin/python3"
+    MSPDDP_VERSION="${PROJECT_VERSION}")
+  add_dependencies(${test} mspddp-client)
+  gtest_discover_tests(${test} TEST_PREFIX client_ DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS client)
+endforeach()

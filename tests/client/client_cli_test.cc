@@ -212,12 +212,14 @@ TEST_F(ClientCliTest, CsvAndSvgAreWrittenAndWellFormed) {
   EXPECT_EQ(check.exit_code, 0) << Describe(check);
 }
 
+// Exit 7, the flag and the path named; every output flag and failure: client_outputs_test.cc.
 TEST_F(ClientCliTest, UnwritableOutputIsReported) {
   const ProcessResult r =
       Client({"plan", "--server", Target(), "--mission", Mission("scenario2_mspddp.json"),
               "--output", "/dev/null/result.json", "--progress", "none"});
-  EXPECT_EQ(r.exit_code, 2) << Describe(r);
-  EXPECT_NE(r.err.find("/dev/null/result.json: cannot write"), std::string::npos) << r.err;
+  EXPECT_EQ(r.exit_code, 7) << Describe(r);
+  EXPECT_NE(r.err.find("--output: /dev/null/result.json: cannot write"), std::string::npos)
+      << r.err;
 }
 
 TEST_F(ClientCliTest, SvgCheckerRejectsBrokenXml) {

@@ -13,7 +13,8 @@ foreach(test server_ops_test server_metrics_test)
   add_executable(${test} ${test}.cc)
   target_link_libraries(${test} PRIVATE mspddp_test_server mspddp_test_server_process
                         GTest::gtest_main absl::strings)
-  target_compile_definitions(${test} PRIVATE MSPDDP_SERVER_BIN="$<TARGET_FILE:mspddp-server>")
+  target_compile_definitions(${test} PRIVATE MSPDDP_SERVER_BIN="$<TARGET_FILE:mspddp-server>"
+                             MSPDDP_VERSION="${PROJECT_VERSION}")
   add_dependencies(${test} mspddp-server)
   gtest_discover_tests(${test} TEST_PREFIX "server." DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300)

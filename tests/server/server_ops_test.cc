@@ -1,5 +1,5 @@
-// What only the mspddp-server program does, on the real binary over loopback: --help, the
-// refusal of malformed operations flags, its JSON log lines, and its health during a drain (on
+// What only the mspddp-server program does, on the real binary over loopback: --help, --version,
+// the refusal of malformed operations flags, its JSON log lines, and its health during a drain (on
 // the main port and on --health_listen's plaintext port).
 
 #include <gtest/gtest.h>
@@ -38,6 +38,22 @@ TEST(OpsTest, HelpPrintsTheFlagsAndExitsZero) {
     EXPECT_NE(run.out.find(flag), std::string::npos) << flag << " missing from:\n" << run.out;
   }
   EXPECT_EQ(run.out.find("No flags matched"), std::string::npos) << run.out;
+}
+
+// --version prints the project's version (not Abseil's "Debug build" line) and exits 0, wherever
+// it comes among the flags; --help lists it.
+TEST(OpsTest, VersionPrintsTheProjectVersionAndExitsZero) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{MSPDDP_SERVER_BIN, "--version"},
+        {MSPDDP_SERVER_BIN, "--workers=1", "--version"}}) {
+    const testing_util::ProcessResult run = testing_util::RunProcess(args, 60);
+    EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
+    EXPECT_EQ(run.out, std::string("mspddp-server ") + MSPDDP_VERSION + "\n") << run.out << run.err;
+    EXPECT_EQ(run.err, "");
+  }
+  const testing_util::ProcessResult help =
+      testing_util::RunProcess({MSPDDP_SERVER_BIN, "--help"}, 60);
+  EXPECT_NE(help.out.find("--version"), std::string::npos) << help.out;
 }
 
 // Each malformed value stops the program at start with a message naming its flag.

@@ -1,0 +1,140 @@
+// mspddp-client's own help per command, --version, and the vehicle flags (--speed,
+// --max-lateral-accel) reaching the request, with bad values refused naming the flag.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_replace.h"
+#include "gtest/gtest.h"
+#include "mspddp/planner/v1/planner.pb.h"
+#include "tests/client/cli_runner.h"
+#include "tests/support/process_util.h"
+
+namespace mspddp::client_test {
+namespace {
+
+using planner::v1::PlanResult;
+using testing_util::ProcessResult;
+using testing_util::ReadFile;
+using testing_util::UniqueTempPath;
+
+constexpr char kGlobalUsageLine[] = "mspddp-client COMMAND --help";
+
+TEST(ClientHelpTest, EachCommandPrintsItsOwnHelp) {
+  for (const std::string command : {"plan", "demo", "info", "health"}) {
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{command, "--help"}, {command, "-h"}, {"help", command}}) {
+      const ProcessResult r = Client(args);
+      EXPECT_EQ(r.exit_code, 0) << command << "\n" << Describe(r);
+      EXPECT_EQ(r.out.rfind("usage: mspddp-client " + command, 0), 0u) << command << "\n" << r.out;
+      EXPECT_EQ(r.out.find(kGlobalUsageLine), std::string::npos) << command << "\n" << r.out;
+      EXPECT_NE(r.out.find("--server TARGET"), std::string::npos) << command << "\n" << r.out;
+    }
+  }
+  const ProcessResult unknown = Client({"help", "fly"});
+  EXPECT_EQ(unknown.exit_code, 2) << Describe(unknown);
+  EXPECT_NE(unknown.err.find("unknown command 'fly'"), std::string::npos) << unknown.err;
+  const ProcessResult global = Client({"--help"});
+  EXPECT_EQ(global.exit_code, 0) << Describe(global);
+  EXPECT_NE(global.out.find(kGlobalUsageLine), std::string::npos) << global.out;
+}
+
+// Every SolverOptions field (the descriptor's, so a new field cannot be forgotten) and every
+// vehicle flag in plan's help, with units and defaults.
+TEST(ClientHelpTest, PlanHelpListsEveryOptionWithUnitsAndDefaults) {
+  const ProcessResult r = Client({"plan", "--help"});
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const auto* options = planner::v1::SolverOptions::descriptor();
+  for (int i = 0; i < options->field_count(); ++i) {
+    if (options->field(i)->name() == "algorithm") continue;
+    const std::string flag = "--" + absl::StrReplaceAll(options->field(i)->name(), {{"_", "-"}});
+    const size_t at = r.out.find(flag + " V");
+    ASSERT_NE(at, std::string::npos) << flag << "\n" << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_EQ(line.find("see planner.proto"), std::string::npos) << "no note for " << line;
+  }
+  for (const char* text :
+       {"--speed V", "m/s", "--max-lateral-accel V", "deg/s^2", "steps per segment (default 180)",
+        "seconds (default 38)", "--deadline SECONDS", "exit status:", "7 an --output"}) {
+    EXPECT_NE(r.out.find(text), std::string::npos) << text << "\n" << r.out;
+  }
+  // The output fits a terminal of 100 columns.
+  for (const std::string& line : testing_util::Lines(r.out)) EXPECT_LE(line.size(), 100u) << line;
+}
+
+TEST(ClientVersionTest, PrintsTheProjectVersion) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--version"}, {"plan", "--version"}}) {
+    const ProcessResult r = Client(args);
+    EXPECT_EQ(r.exit_code, 0) << Describe(r);
+    EXPECT_EQ(r.out, std::string("mspddp-client ") + MSPDDP_VERSION + "\n") << Describe(r);
+  }
+}
+
+// Speeds of the trajectory: distance over time between consecutive points of one segment.
+std::vector<double> GroundSpeeds(const PlanResult& result) {
+  std::vector<double> speeds;
+  for (int i = 1; i < result.trajectory_size(); ++i) {
+    const auto& a = result.trajectory(i - 1);
+    const auto& b = result.trajectory(i);
+    if (b.t_s() - a.t_s() < 1e-9) continue;
+    speeds.push_back(std::hypot(b.x_m() - a.x_m(), b.y_m() - a.y_m()) / (b.t_s() - a.t_s()));
+  }
+  std::sort(speeds.begin(), speeds.end());
+  return speeds;
+}
+
+PlanResult PlanScenario2(const std::vector<std::string>& extra) {
+  const std::string out = UniqueTempPath(".json");
+  std::vector<std::string> args = {
+      "plan",     "--embedded", "--mission",  Mission("scenario2_mspddp.json"),
+      "--output", out,          "--progress", "none"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const ProcessResult r = Client(args);
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1 || r.exit_code == 6) << Describe(r);
+  return ParseJson<PlanResult>(ReadFile(out));
+}
+
+TEST(ClientVehicleFlagsTest, SpeedReachesTheVehicle) {
+  for (const double speed : {1.0, 1.5}) {
+    const PlanResult result = PlanScenario2({"--speed", std::to_string(speed)});
+    const std::vector<double> speeds = GroundSpeeds(result);
+    ASSERT_GT(speeds.size(), 100u);
+    // The median step (chords of arcs are a little shorter than the arcs).
+    EXPECT_NEAR(speeds[speeds.size() / 2], speed, 0.01 * speed) << "--speed " << speed;
+  }
+}
+
+TEST(ClientVehicleFlagsTest, MaxLateralAccelBoundsTheControl) {
+  auto peak = [](const PlanResult& result) {
+    double m = 0;
+    for (const auto& p : result.trajectory()) m = std::max(m, std::abs(p.lateral_accel()));
+    return m;
+  };
+  const double limit_deg_s2 = 2.0;
+  const double limit = limit_deg_s2 * std::numbers::pi / 180.0;
+  // The file's limit (30) lets scenario 2 turn harder than the flag's 2 allows.
+  ASSERT_GT(peak(PlanScenario2({})), 1.5 * limit);
+  const PlanResult bounded = PlanScenario2({"--max-lateral-accel=2"});
+  ASSERT_GT(bounded.trajectory_size(), 0);
+  EXPECT_LE(peak(bounded), limit * (1 + 1e-6));
+}
+
+TEST(ClientVehicleFlagsTest, BadValuesAreRefusedNamingTheFlag) {
+  for (const std::string flag : {"--speed", "--max-lateral-accel"}) {
+    for (const std::string value : {"0", "-1", "abc", "nan", "inf", ""}) {
+      const ProcessResult r = Client({"plan", "--embedded", "--mission",
+                                      Mission("scenario2_mspddp.json"), flag + "=" + value});
+      EXPECT_EQ(r.exit_code, 2) << flag << "=" << value << "\n" << Describe(r);
+      EXPECT_EQ(r.err.rfind("mspddp-client: " + flag + ": '" + value + "' is not a positive", 0),
+                0u)
+          << flag << "=" << value << "\n"
+          << r.err;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mspddp::client_test
