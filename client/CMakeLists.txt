@@ -5,7 +5,9 @@ add_library(mspddp_client_lib STATIC
   help_text.cc
   output.cc
   rpc.cc
+  svg_durations.cc
   svg_plot.cc
+  svg_primitives.cc
   tls.cc
   vehicle_flags.cc
 )

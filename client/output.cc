@@ -44,8 +44,8 @@ std::string DurationsText(const google::protobuf::RepeatedField<double>& duratio
                        [](std::string* out, double d) { absl::StrAppendFormat(out, "%.4f", d); });
 }
 
-// Every duration for a few segments; for many (a line must fit a terminal), their count, range,
-// median and sum.
+// Every duration for a few segments; for many (a line must fit a terminal), their count, range
+// and median.
 std::string DurationsSummary(const google::protobuf::RepeatedField<double>& durations_s) {
   if (durations_s.size() <= kMaxDurationsListed) {
     return absl::StrCat("durations [", DurationsText(durations_s), "] s");
@@ -54,10 +54,8 @@ std::string DurationsSummary(const google::protobuf::RepeatedField<double>& dura
   std::sort(sorted.begin(), sorted.end());
   const size_t n = sorted.size();
   const double median = n % 2 == 1 ? sorted[n / 2] : (sorted[n / 2 - 1] + sorted[n / 2]) / 2;
-  double total = 0;
-  for (double d : sorted) total += d;
-  return absl::StrFormat("%d durations %.2f..%.2f s, median %.2f s, total %.1f s", n,
-                         sorted.front(), sorted.back(), median, total);
+  return absl::StrFormat("%d durations %.1f..%.1f s, median %.1f", n, sorted.front(), sorted.back(),
+                         median);
 }
 
 void AppendAlgorithmRows(const LabeledResult& run, std::string* out) {
