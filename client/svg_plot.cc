@@ -77,10 +77,13 @@ struct Box {
   bool Overlaps(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
 };
 
-// Which targets get a label: start, goal, and every stride-th waypoint whose label does not
-// overlap one placed before (start and goal first).
+// Which targets get a label: all of a short mission's; of a long one's, start, goal, and every
+// stride-th waypoint whose label does not overlap one placed before (start and goal first).
 std::vector<bool> LabelledTargets(const Axes& a, const std::vector<Pose2D>& targets,
                                   const std::vector<std::string>& names) {
+  if (static_cast<int>(targets.size()) <= kMaxTargetLabels) {
+    return std::vector<bool>(targets.size(), true);
+  }
   const int waypoints = static_cast<int>(targets.size()) - 2;
   const int stride = std::max(1, (waypoints + kMaxTargetLabels - 3) / (kMaxTargetLabels - 2));
   std::vector<int> order = {0, static_cast<int>(targets.size()) - 1};
