@@ -157,8 +157,10 @@ absl::Status WriteTextFile(const std::string& path, const std::string& text) {
   return absl::OkStatus();
 }
 
+// Six significant digits for the cost: a large one (a missed target's penalty) in %f would push a
+// many-segment line past 100 columns.
 std::string ProgressLine(const Progress& p) {
-  return absl::StrFormat("iter %4u  cost %.6f  max defect %.2e  %s  %.0f ms", p.iteration(),
+  return absl::StrFormat("iter %4u  cost %.6g  max defect %.2e  %s  %.0f ms", p.iteration(),
                          p.cost(), p.max_defect(), DurationsSummary(p.segment_durations_s()),
                          p.elapsed_ms());
 }
