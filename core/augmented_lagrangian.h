@@ -32,6 +32,10 @@ struct EndConstraints {
   std::vector<State> equal;
   // Per segment: inequalities on the end state, not owned (an empty vector: none).
   std::vector<std::vector<const Inequality<Model>*>> within;
+  // Per segment: inequalities on the state at every node after the segment's first, k = 1..N
+  // (the end too; the first is the previous segment's end or the start), not owned (an empty
+  // vector: none): the zones (core/zone_constraint.h).
+  std::vector<std::vector<const Inequality<Model>*>> along;
 };
 
 struct AugmentedLagrangianOptions {
