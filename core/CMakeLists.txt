@@ -5,6 +5,7 @@ add_library(mspddp_core
   solver.cc
   verdict.cc
   zone.cc
+  zone_rules.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings)

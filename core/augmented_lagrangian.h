@@ -18,6 +18,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
+#include "core/al_terms.h"
 #include "core/inequality.h"
 #include "core/problem.h"
 #include "core/solver.h"
@@ -51,48 +52,14 @@ struct AugmentedLagrangianOptions {
 };
 
 // The multipliers the solve ended with, per segment: the equalities' (one per state component,
-// zero where there is none) and the inequalities' (>= 0, zero where inactive).
+// zero where there is none), the end inequalities' and the path inequalities' (>= 0, zero where
+// inactive; along[j][(k - 1) * n + i] for inequality i of n at node k).
 template <class Model>
 struct EndMultipliers {
   std::vector<typename Model::State> equal;
   std::vector<std::vector<double>> within;
+  std::vector<std::vector<double>> along;
 };
-
-namespace internal {
-
-// The inequalities' augmented-Lagrangian terms at one segment's end, as the solver's end cost.
-template <class Model>
-class InequalityTerms final : public StateCost<Model> {
- public:
-  using State = typename Model::State;
-  using StateMatrix = typename Model::StateMatrix;
-
-  const std::vector<const Inequality<Model>*>* inequalities = nullptr;
-  const std::vector<double>* multipliers = nullptr;
-  double penalty = 1.0;
-
-  double Add(const State& x, State* gradient, StateMatrix* hessian) const override {
-    double total = 0.0;
-    State dc;
-    StateMatrix d2c;
-    const bool derivatives = gradient != nullptr;
-    for (size_t i = 0; i < inequalities->size(); ++i) {
-      const double mu = (*multipliers)[i];
-      const double c = (*inequalities)[i]->Evaluate(x, derivatives ? &dc : nullptr,
-                                                    derivatives ? &d2c : nullptr);
-      const double shifted = std::max(0.0, mu + penalty * c);
-      total += (shifted * shifted - mu * mu) / (2.0 * penalty);
-      if (derivatives && shifted > 0.0) {
-        *gradient += shifted * dc;
-        // Positive semidefinite for a convex c (the acceptance radius): rho dc dc^T + shifted d2c.
-        *hessian += penalty * dc * dc.transpose() + shifted * d2c;
-      }
-    }
-    return total;
-  }
-};
-
-}  // namespace internal
 
 // Solves `problem` under `constraints`. The result's cost is the problem's cost without the
 // constraints' terms (equality components at zero weight), its defects are measured against the
@@ -108,7 +75,8 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
   using State = typename Model::State;
   const int segments = static_cast<int>(problem.segments.size());
   const auto count_ok = [&](size_t n) { return n == 0 || static_cast<int>(n) == segments; };
-  if (!count_ok(constraints.equal.size()) || !count_ok(constraints.within.size())) {
+  if (!count_ok(constraints.equal.size()) || !count_ok(constraints.within.size()) ||
+      !count_ok(constraints.along.size())) {
     return absl::InvalidArgumentError("constraints: need none or one entry per segment");
   }
   Problem<Model> working = problem;
@@ -122,6 +90,13 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
     terms[j].inequalities = &constraints.within[j];
     terms[j].multipliers = &m.within[j];
     working.segments[j].end_cost = &terms[j];
+  }
+  std::vector<internal::PathTerms<Model>> paths(segments);
+  for (int j = 0; j < segments; ++j) {
+    if (constraints.along.empty() || constraints.along[j].empty()) continue;
+    paths[j].inequalities = &constraints.along[j];
+    paths[j].multipliers.assign(problem.segments[j].steps * constraints.along[j].size(), 0.0);
+    working.segments[j].path_cost = &paths[j];
   }
   const auto mask = [&](int j) {
     return constraints.equal.empty() ? State::Zero().eval() : constraints.equal[j];
@@ -153,6 +128,7 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
       }
       segment.endpoint_multiplier = m.equal[j];
       terms[j].penalty = penalty;
+      paths[j].penalty = penalty;
     }
     if (absl::Status status = solver->Solve(working, inner, result); !status.ok()) return status;
     // The first inner solve's start is the plan's; later ones start where the last one ended.
@@ -165,6 +141,16 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
     result->solve_time_ms = solve_ms;  // all the inner solves', not the last one's
     result->iterations = iterations;
     violation = 0.0;
+    for (int j = 0, point = 0; j < segments; point += problem.segments[j++].steps) {
+      if (paths[j].inequalities == nullptr) continue;
+      const int steps = problem.segments[j].steps;
+      const auto node_state = [&](int k) -> const State& {
+        return k < steps ? result->states[point + k] : result->segments[j].end_state;
+      };
+      for (int k = 1; k <= steps; ++k)
+        result->cost -= paths[j].Add(k, node_state(k), nullptr, nullptr);
+      violation = std::max(violation, paths[j].Update(steps, node_state));
+    }
     for (int j = 0; j < segments; ++j) {
       const State hard = mask(j);
       // The constraints' terms are no part of the problem's cost.
@@ -208,7 +194,11 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
         absl::StrFormat("the constraints are met only to %.3g (tolerance %g) after %d iterations",
                         violation, al.tolerance, iterations);
   }
-  if (multipliers_out != nullptr) *multipliers_out = std::move(m);
+  if (multipliers_out != nullptr) {
+    m.along.resize(segments);
+    for (int j = 0; j < segments; ++j) m.along[j] = std::move(paths[j].multipliers);
+    *multipliers_out = std::move(m);
+  }
   return absl::OkStatus();
 }
 

@@ -8,6 +8,7 @@
 #include "core/planar_uav.h"
 #include "core/problem.h"
 #include "core/solver.h"
+#include "core/zone.h"
 
 namespace mspddp {
 
@@ -78,6 +79,8 @@ struct Mission {
   // waypoint_tolerance_m of its position and within heading_tolerance_deg of its heading.
   double waypoint_tolerance_m = kDefaultWaypointTolerance_m;
   double heading_tolerance_deg = kDefaultHeadingTolerance_deg;
+  // No-fly zones and geofences the whole path keeps (core/zone.h; PX4's rule), in the local plane.
+  std::vector<Zone> zones;
 };
 
 // Waypoint i's spec, or the goal's for i == waypoints.size().

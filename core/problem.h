@@ -16,6 +16,18 @@ class StateCost {
                      typename Model::StateMatrix* hessian) const = 0;
 };
 
+// A cost on the states along one segment, node by node: what an augmented Lagrangian adds for the
+// inequality constraints on the path (the zones, core/augmented_lagrangian.h).
+template <class Model>
+class PathCost {
+ public:
+  virtual ~PathCost() = default;
+  // The cost at node k = 1..steps of the segment (k = steps: its end), state x. With non-null
+  // pointers, its gradient and a positive semidefinite Hessian are added to *gradient and *hessian.
+  virtual double Add(int node, const typename Model::State& x, typename Model::State* gradient,
+                     typename Model::StateMatrix* hessian) const = 0;
+};
+
 // How the state at the start of each segment after the first (its shooting state) is treated.
 enum class ShootingMode {
   // The paper's formulation: segment j+1 starts exactly at waypoint j's pose; the mismatch between
@@ -55,6 +67,8 @@ struct Segment {
   State endpoint_multiplier = State::Zero();
   // A further cost on the segment's end state, or none; not owned (it outlives the solve).
   const StateCost<Model>* end_cost = nullptr;
+  // A further cost on every state after the segment's first, or none; not owned.
+  const PathCost<Model>* path_cost = nullptr;
   double initial_duration_s = 18.0;
   double min_duration_s = 5.0;
   double max_duration_s = 38.0;

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/zone_rules.h"
 
 namespace mspddp {
 namespace {
@@ -83,6 +84,7 @@ std::vector<FieldViolation> MissionViolations(const Mission& mission) {
              std::numeric_limits<double>::infinity(), 0, "m");
   c.Positive("heading_tolerance_deg", mission.heading_tolerance_deg,
              std::numeric_limits<double>::infinity(), 0, "deg");
+  CheckZones(mission, &c);
   return violations;
 }
 

@@ -52,7 +52,13 @@ bool InsidePolygon(const std::vector<Vec>& v, const Vec& p) {
   return inside;
 }
 
-double PolygonSignedDistance(const std::vector<Vec>& v, const Vec& p, Vec* gradient) {
+// The curvature of |p - q| for a fixed point q at distance d: (I - n n^T) / d.
+Eigen::Matrix2d PointDistanceHessian(const Vec& n, double d) {
+  return (Eigen::Matrix2d::Identity() - n * n.transpose()) / d;
+}
+
+double PolygonSignedDistance(const std::vector<Vec>& v, const Vec& p, Vec* gradient,
+                             Eigen::Matrix2d* hessian) {
   double best = std::numeric_limits<double>::infinity();
   Vec closest = v[0];
   for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
@@ -61,10 +67,15 @@ double PolygonSignedDistance(const std::vector<Vec>& v, const Vec& p, Vec* gradi
     if (d < best) best = d, closest = q;
   }
   const double sign = InsidePolygon(v, p) ? -1.0 : 1.0;
-  if (gradient != nullptr) {
-    // On the boundary itself: the outward normal of the closest edge is the limit from outside;
-    // any unit vector keeps |gradient| = 1.
-    *gradient = best > 0.0 ? Vec(sign * (p - closest) / best) : Vec(1.0, 0.0);
+  // On the boundary itself any unit vector keeps |gradient| = 1.
+  const Vec n = best > 0.0 ? Vec((p - closest) / best) : Vec(1.0, 0.0);
+  if (gradient != nullptr) *gradient = sign * n;
+  if (hessian != nullptr) {
+    // Flat where the closest point is inside an edge; a point's curvature where it is a vertex.
+    const bool at_vertex =
+        std::any_of(v.begin(), v.end(), [&](const Vec& vertex) { return vertex == closest; });
+    *hessian = at_vertex && best > 0.0 ? Eigen::Matrix2d(sign * PointDistanceHessian(n, best))
+                                       : Eigen::Matrix2d::Zero();
   }
   return sign * best;
 }
@@ -81,20 +92,25 @@ double SampledChordClearance(const Zone& zone, const Vec& a, const Vec& b) {
 
 }  // namespace
 
-double SignedDistance(const Zone& zone, const Vec& p, Vec* gradient) {
+double SignedDistance(const Zone& zone, const Vec& p, Vec* gradient, Eigen::Matrix2d* hessian) {
   if (zone.shape == Zone::Shape::kCircle) {
     const Vec d = p - zone.center_m;
     const double r = d.norm();
-    if (gradient != nullptr) *gradient = r > 0.0 ? Vec(d / r) : Vec(1.0, 0.0);
+    const Vec n = r > 0.0 ? Vec(d / r) : Vec(1.0, 0.0);
+    if (gradient != nullptr) *gradient = n;
+    if (hessian != nullptr) {
+      *hessian = r > 0.0 ? PointDistanceHessian(n, r) : Eigen::Matrix2d::Zero();
+    }
     return r - zone.radius_m;
   }
-  return PolygonSignedDistance(zone.vertices_m, p, gradient);
+  return PolygonSignedDistance(zone.vertices_m, p, gradient, hessian);
 }
 
-double Clearance(const Zone& zone, const Vec& p, Vec* gradient) {
-  const double sd = SignedDistance(zone, p, gradient);
+double Clearance(const Zone& zone, const Vec& p, Vec* gradient, Eigen::Matrix2d* hessian) {
+  const double sd = SignedDistance(zone, p, gradient, hessian);
   if (!zone.inclusion) return sd;
   if (gradient != nullptr) *gradient = -*gradient;
+  if (hessian != nullptr) *hessian = -*hessian;
   return -sd;
 }
 

@@ -23,13 +23,16 @@ struct Zone {
 };
 
 // The signed distance from p to the zone's boundary, positive outside the shape, with its
-// gradient in p (a unit vector, away from the shape; at a circle's centre any unit vector).
+// gradient in p (a unit vector, away from the shape; at a circle's centre any unit vector) and
+// its Hessian (piecewise exact: zero where the closest boundary point lies inside a polygon's
+// edge, a point's curvature where it is a vertex or on a circle).
 double SignedDistance(const Zone& zone, const Eigen::Vector2d& p,
-                      Eigen::Vector2d* gradient = nullptr);
+                      Eigen::Vector2d* gradient = nullptr, Eigen::Matrix2d* hessian = nullptr);
 
 // The distance from p to the boundary on the side the path keeps: SignedDistance for an
 // exclusion zone, its negative for an inclusion zone; negative on the wrong side.
-double Clearance(const Zone& zone, const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr);
+double Clearance(const Zone& zone, const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr,
+                 Eigen::Matrix2d* hessian = nullptr);
 
 // The least Clearance over the chord from a to b (exact; on the wrong side, at most the least of
 // sampled points and never positive).

@@ -149,7 +149,7 @@ absl::Status BackwardSegment(const Problem<Model>& problem, const Segment<Model>
                              const SegmentPass<Model>& pass, ValueExpansion<Model>* value,
                              ExpectedDecrease* expected) {
   if constexpr (SegmentBackward<Model>::kAvailable) {
-    if ((problem.state_weight.array() == 0.0).all()) {
+    if ((problem.state_weight.array() == 0.0).all() && segment.path_cost == nullptr) {
       return SegmentBackward<Model>::Run(problem, pass, value, expected) ? absl::OkStatus()
                                                                          : NotPositiveDefinite();
     }
@@ -158,9 +158,9 @@ absl::Status BackwardSegment(const Problem<Model>& problem, const Segment<Model>
   BoxQp<Model::kControlDim> qp;
   for (int k = pass.steps - 1; k >= 0; --k) {
     step.Linearize(pass.xs[k], pass.us[k], pass.xdots[k]);
-    const QExpansion<Model> q =
-        ExpandStep(problem, segment, step, pass.xs[k], pass.us[k], pass.xdots[k], *value, pass.dt_s,
-                   pass.inv_steps, pass.second_order);
+    QExpansion<Model> q = ExpandStep(problem, segment, step, pass.xs[k], pass.us[k], pass.xdots[k],
+                                     *value, pass.dt_s, pass.inv_steps, pass.second_order);
+    if (segment.path_cost != nullptr && k > 0) segment.path_cost->Add(k, pass.xs[k], &q.Qx, &q.Qxx);
     if (absl::Status status =
             StepBack(problem, q, pass.us[k], pass.regularization, &qp, &pass.ks[k], &pass.Ks[k],
                      &pass.K_thetas[k], value, expected);
@@ -227,6 +227,9 @@ absl::StatusOr<ExpectedDecrease> BackwardBlock(const Problem<Model>& problem, co
     value.g = problem.time_weight;
     if (segment.end_cost != nullptr) {
       segment.end_cost->Add(current.xs[sx + segment.steps], &value.s, &value.S);
+    }
+    if (segment.path_cost != nullptr) {
+      segment.path_cost->Add(segment.steps, current.xs[sx + segment.steps], &value.s, &value.S);
     }
     if (continuous && j + 1 < block.end) {
       const NodeValue<Model>& next = ws->node_value[j + 1];

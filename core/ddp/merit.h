@@ -47,6 +47,11 @@ void EvaluateSegment(const Problem<Model>& problem, const Layout& layout, int j,
   if (segment.end_cost != nullptr) {
     it->segment_costs[j] += segment.end_cost->Add(end, nullptr, nullptr);
   }
+  if (segment.path_cost != nullptr) {
+    for (int k = 1; k <= segment.steps; ++k) {
+      it->segment_costs[j] += segment.path_cost->Add(k, it->xs[sx + k], nullptr, nullptr);
+    }
+  }
   if (problem.shooting == ShootingMode::kContinuous && j > 0) {
     it->gaps[j] = model.Difference(it->xs[sx - 1], it->xs[sx]);
   } else {

@@ -80,6 +80,16 @@ TEST(ZoneTest, GradientsMatchFiniteDifferences) {
         continue;
       }
       EXPECT_NEAR(gradient.norm(), 1.0, 1e-12);
+      Eigen::Matrix2d hessian;
+      Clearance(zone, p, nullptr, &hessian);
+      Vec gx, gmx, gy, gmy;
+      Clearance(zone, p + dx, &gx);
+      Clearance(zone, p - dx, &gmx);
+      Clearance(zone, p + dy, &gy);
+      Clearance(zone, p - dy, &gmy);
+      Eigen::Matrix2d numeric_hessian;
+      numeric_hessian << (gx - gmx) / (2 * h), (gy - gmy) / (2 * h);
+      EXPECT_LT((numeric_hessian - hessian).norm(), 1e-4) << p.transpose();
       ++checked;
     }
   }

@@ -1,0 +1,100 @@
+#pragma once
+
+// The augmented-Lagrangian terms core/augmented_lagrangian.h hands the solver for inequalities
+// c(x) <= 0 with projected multipliers mu >= 0: (max(0, mu + rho c)^2 - mu^2) / (2 rho) each,
+// at a segment's end (InequalityTerms) or at every node along it (PathTerms).
+
+#include <algorithm>
+#include <vector>
+
+#include "core/inequality.h"
+#include "core/problem.h"
+
+namespace mspddp {
+namespace internal {
+
+// The inequalities' augmented-Lagrangian terms at one segment's end, as the solver's end cost.
+template <class Model>
+class InequalityTerms final : public StateCost<Model> {
+ public:
+  using State = typename Model::State;
+  using StateMatrix = typename Model::StateMatrix;
+
+  const std::vector<const Inequality<Model>*>* inequalities = nullptr;
+  const std::vector<double>* multipliers = nullptr;
+  double penalty = 1.0;
+
+  double Add(const State& x, State* gradient, StateMatrix* hessian) const override {
+    double total = 0.0;
+    State dc;
+    StateMatrix d2c;
+    const bool derivatives = gradient != nullptr;
+    for (size_t i = 0; i < inequalities->size(); ++i) {
+      const double mu = (*multipliers)[i];
+      const double c = (*inequalities)[i]->Evaluate(x, derivatives ? &dc : nullptr,
+                                                    derivatives ? &d2c : nullptr);
+      const double shifted = std::max(0.0, mu + penalty * c);
+      total += (shifted * shifted - mu * mu) / (2.0 * penalty);
+      if (derivatives && shifted > 0.0) {
+        *gradient += shifted * dc;
+        // Positive semidefinite for a convex c (the acceptance radius): rho dc dc^T + shifted d2c.
+        *hessian += penalty * dc * dc.transpose() + shifted * d2c;
+      }
+    }
+    return total;
+  }
+};
+
+// The inequalities' terms at every node k = 1..steps of one segment, as the solver's path cost:
+// multipliers[(k - 1) * n + i] for inequality i of n. Gauss-Newton: the Hessian is rho dc dc^T
+// alone, positive semidefinite whatever the curvature of c (a keep-out zone's is concave).
+template <class Model>
+class PathTerms final : public PathCost<Model> {
+ public:
+  using State = typename Model::State;
+  using StateMatrix = typename Model::StateMatrix;
+
+  const std::vector<const Inequality<Model>*>* inequalities = nullptr;
+  std::vector<double> multipliers;
+  double penalty = 1.0;
+
+  double Add(int node, const State& x, State* gradient, StateMatrix* hessian) const override {
+    const size_t n = inequalities->size();
+    double total = 0.0;
+    State dc;
+    const bool derivatives = gradient != nullptr;
+    for (size_t i = 0; i < n; ++i) {
+      const double mu = multipliers[(node - 1) * n + i];
+      const double c = (*inequalities)[i]->Evaluate(x, derivatives ? &dc : nullptr, nullptr);
+      const double shifted = std::max(0.0, mu + penalty * c);
+      total += (shifted * shifted - mu * mu) / (2.0 * penalty);
+      if (derivatives && shifted > 0.0) {
+        *gradient += shifted * dc;
+        *hessian += penalty * dc * dc.transpose();
+      }
+    }
+    return total;
+  }
+
+  // mu = max(0, mu + rho c) at every node; returns the largest c (the violation, <= 0 if none).
+  // `node_state(k)` is the state at node k.
+  template <class NodeState>
+  double Update(int steps, const NodeState& node_state) {
+    const size_t n = inequalities->size();
+    double violation = -1e300;
+    for (int k = 1; k <= steps; ++k) {
+      const State x = node_state(k);
+      for (size_t i = 0; i < n; ++i) {
+        const double c = (*inequalities)[i]->Evaluate(x, nullptr, nullptr);
+        double& mu = multipliers[(k - 1) * n + i];
+        mu = std::max(0.0, mu + penalty * c);
+        violation = std::max(violation, c);
+      }
+    }
+    return violation;
+  }
+};
+
+}  // namespace internal
+
+}  // namespace mspddp
