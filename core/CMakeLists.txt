@@ -6,6 +6,8 @@ add_library(mspddp_core
   verdict.cc
   zone.cc
   zone_rules.cc
+  zone_verdict.cc
+  zone_solve.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings)

@@ -61,6 +61,20 @@ struct EndMultipliers {
   std::vector<std::vector<double>> along;
 };
 
+// Makes `problem`'s first iterate the solved `result` of it: its controls, durations and (for the
+// continuous mode) shooting states.
+template <class Model>
+void WarmStart(const Result<Model>& result, Problem<Model>* problem) {
+  const int segments = static_cast<int>(problem->segments.size());
+  problem->initial_controls.assign(result.controls.begin(),
+                                   result.controls.begin() + problem->TotalSteps());
+  problem->initial_starts.resize(segments);
+  for (int j = 0, point = 0; j < segments; point += problem->segments[j++].steps) {
+    problem->segments[j].initial_duration_s = result.segments[j].duration_s;
+    problem->initial_starts[j] = result.states[point];
+  }
+}
+
 // Solves `problem` under `constraints`. The result's cost is the problem's cost without the
 // constraints' terms (equality components at zero weight), its defects are measured against the
 // original targets, and its iterations and solve time count every inner solve. Its status is the
@@ -177,16 +191,7 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
     if (violation > 0.25 * previous)
       penalty = std::min(penalty * al.penalty_factor, al.max_penalty);
     previous = violation;
-    // Warm start: the next outer iteration begins where this one ended.
-    working.initial_controls.assign(result->controls.begin(),
-                                    result->controls.begin() + problem.TotalSteps());
-    working.initial_starts.resize(segments);
-    int point = 0;
-    for (int j = 0; j < segments; ++j) {
-      working.segments[j].initial_duration_s = result->segments[j].duration_s;
-      working.initial_starts[j] = result->states[point];
-      point += problem.segments[j].steps;
-    }
+    WarmStart(*result, &working);  // the next outer iteration begins where this one ended
   }
   if (!(violation < al.tolerance) && result->status != SolveStatus::kStopped &&
       result->status != SolveStatus::kFailed) {

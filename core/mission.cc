@@ -8,6 +8,7 @@
 #include "core/biarc.h"
 #include "core/inequality.h"
 #include "core/validation.h"
+#include "core/zone_solve.h"
 
 namespace mspddp {
 namespace {
@@ -157,6 +158,10 @@ absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
       if (!spec.heading_free) constraints.equal[i][2] = 1.0;
       constrained = true;
     }
+  }
+  if (!mission.zones.empty()) {
+    return SolveWithZones(solver, *problem, std::move(constraints), mission.zones, options,
+                          AlFor(mission), result);
   }
   if (!constrained) return solver->Solve(*problem, options, result);
   return SolveWithEndConstraints(solver, *problem, constraints, options, AlFor(mission), result);

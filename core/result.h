@@ -10,6 +10,9 @@ enum class SolveStatus {
   kMaxIterations,  // the iteration limit came first
   kStopped,        // cancelled or past its deadline (see message)
   kFailed,         // the solve broke down (see message); the best iterate is returned
+  // No path keeps the zones (see message: the leg a zone cuts off); nothing was solved and the
+  // result carries no segments or trajectory.
+  kInfeasible,
 };
 
 const char* SolveStatusName(SolveStatus status);

@@ -6,7 +6,8 @@ namespace mspddp {
 
 const char* SolveStatusName(SolveStatus status) {
   // Indexed by SolveStatus (core/result.h), in its order.
-  static constexpr const char* kNames[] = {"converged", "iteration limit", "stopped", "failed"};
+  static constexpr const char* kNames[] = {"converged", "iteration limit", "stopped", "failed",
+                                                  "infeasible"};
   const auto index = static_cast<size_t>(status);
   return index < std::size(kNames) ? kNames[index] : "unknown";
 }

@@ -230,6 +230,8 @@ pb::PlanStatus ToPlanStatus(SolveStatus status) {
     case SolveStatus::kStopped:  // the service turns a stop into CANCELLED/DEADLINE_EXCEEDED
     case SolveStatus::kFailed:
       return pb::PLAN_STATUS_FAILED;
+    case SolveStatus::kInfeasible:
+      return pb::PLAN_STATUS_INFEASIBLE;
   }
   return pb::PLAN_STATUS_UNSPECIFIED;
 }
