@@ -2,6 +2,10 @@
 # links the real service (mspddp_service) to run it in-process. gRPC comes through mspddp_proto.
 add_library(mspddp_client_lib STATIC
   cli_args.cc
+  densify.cc
+  export_plan.cc
+  geo_frame.cc
+  geojson.cc
   help_text.cc
   output.cc
   rpc.cc
@@ -14,7 +18,8 @@ add_library(mspddp_client_lib STATIC
 target_include_directories(mspddp_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_client_lib PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mspddp_client_lib PUBLIC
-  mspddp_proto absl::status absl::statusor absl::strings absl::str_format)
+  mspddp_proto absl::status absl::statusor absl::strings absl::str_format
+  nlohmann_json::nlohmann_json PkgConfig::GEOGRAPHICLIB)
 
 # spdlog only to quiet the embedded service's log.
 add_executable(mspddp-client main.cc)

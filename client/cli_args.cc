@@ -97,10 +97,10 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "embedded") return boolean(&out->embedded);
   if (name == "compare-paper") return boolean(&out->compare_paper);
   if (name == "mission" || name == "server" || name == "output" || name == "csv" || name == "svg" ||
-      name == "deadline" || name == "algorithm" || name == "progress" || name == "progress-every" ||
-      name == "trajectory-stride" || name == "request-id" || name == "service" ||
-      TlsField(name, &out->tls) != nullptr || OverridableField(name) != nullptr ||
-      FindVehicleFlag(name) != nullptr) {
+      name == "export-plan" || name == "geojson" || name == "deadline" || name == "algorithm" ||
+      name == "progress" || name == "progress-every" || name == "trajectory-stride" ||
+      name == "request-id" || name == "service" || TlsField(name, &out->tls) != nullptr ||
+      OverridableField(name) != nullptr || FindVehicleFlag(name) != nullptr) {
     v = value();
     if (!v.ok()) return v.status();
   } else {
@@ -111,6 +111,8 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "output") out->output_path = *v;
   if (name == "csv") out->csv_path = *v;
   if (name == "svg") out->svg_path = *v;
+  if (name == "export-plan") out->export_plan_path = *v;
+  if (name == "geojson") out->geojson_path = *v;
   if (name == "request-id") out->request_id = *v;
   if (name == "service") out->health_service = *v;
   if (std::string* tls_field = TlsField(name, &out->tls)) *tls_field = *v;

@@ -26,6 +26,8 @@ struct CliArgs {
   std::string output_path;
   std::string csv_path;
   std::string svg_path;
+  std::string export_plan_path;  // --export-plan: QGroundControl .plan (client/export_plan.h)
+  std::string geojson_path;      // --geojson: GeoJSON FeatureCollection (client/geojson.h)
   std::optional<double> deadline_s;
   bool compare_paper = false;
   ProgressMode progress = ProgressMode::kAuto;

@@ -30,7 +30,14 @@ constexpr char kPlanFlags[] =
     "  --mission FILE         the mission: a PlanRequest in protobuf JSON (required)\n"
     "  --output FILE          PlanResult as protobuf JSON (proto field names)\n"
     "  --csv FILE             trajectory as CSV: t_s,x_m,y_m,heading_deg,lateral_accel\n"
-    "  --svg FILE             plot: path, heading over time, segment durations\n"
+    "  --svg FILE             plot: path, heading over time, segment durations; zones\n"
+    "  --export-plan FILE     QGroundControl .plan (geographic missions only, else exit 2):\n"
+    "                         NAV_WAYPOINT items along the path, a point where the heading\n"
+    "                         turned 15 deg, the path left the chord by 2 m, or after 200 m;\n"
+    "                         acceptance radius half the shorter chord, 1-255 m; altitudes\n"
+    "                         in the mission's reference; zones as the geofence\n"
+    "  --geojson FILE         GeoJSON (RFC 7946, WGS84; geographic missions only, else exit\n"
+    "                         2): trajectory with times, waypoints with met/missed, zones\n"
     "                         (a missing parent folder is created; a file that cannot be\n"
     "                         written is an error naming it, exit 7)\n"
     "  --deadline SECONDS     RPC deadline (default: none)\n"
@@ -113,8 +120,8 @@ constexpr char kExitStatus[] =
     "exit status: 0 converged (or healthy), 1 not converged (or not serving), 2 usage or\n"
     "mission file error, 3 invalid request, 4 server unreachable, 5 other RPC error,\n"
     "6 converged but a waypoint or the goal missed (see --waypoint-tolerance-m,\n"
-    "--heading-tolerance-deg), 7 an --output, --csv or --svg file could not be written\n"
-    "(each one named on stderr; the others are still written)\n";
+    "--heading-tolerance-deg), 7 an --output, --csv, --svg, --export-plan or --geojson file\n"
+    "could not be written (each one named on stderr; the others are still written)\n";
 
 std::string PlanHelp() {
   return absl::StrCat(

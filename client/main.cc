@@ -12,6 +12,8 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "client/cli_args.h"
+#include "client/export_plan.h"
+#include "client/geojson.h"
 #include "client/help_text.h"
 #include "client/output.h"
 #include "client/rpc.h"
@@ -35,8 +37,9 @@ enum ExitCode {
   // Converged, but a waypoint or the goal is missed (PLAN_STATUS_WAYPOINTS_MISSED): not 1, so a
   // script can tell "solve again with more iterations" from "this mission cannot be met so".
   kExitWaypointsMissed = 6,
-  // An --output, --csv or --svg file could not be written (each named; the others still are):
-  // decides over 1 and 6, since the file asked for is missing whatever the plan's outcome.
+  // An --output, --csv, --svg, --export-plan or --geojson file could not be written (each named;
+  // the others still are): decides over 1 and 6, since the file asked for is missing whatever the
+  // plan's outcome.
   kExitWriteFailed = 7,
 };
 
@@ -154,6 +157,20 @@ bool WriteOutputs(const CliArgs& args, const PlanRequest& request,
   write("--output", args.output_path, [&] { return ToJson(first, true) + "\n"; });
   write("--csv", args.csv_path, [&] { return TrajectoryCsv(first); });
   write("--svg", args.svg_path, [&] { return RenderSvg(request, series); });
+  // The exports can fail before writing (a result without latitude/longitude): named the same.
+  auto export_to = [&](const char* flag, const std::string& path, auto render) {
+    if (path.empty()) return;
+    absl::StatusOr<std::string> text = render();
+    absl::Status s = text.ok() ? WriteTextFile(path, *text)
+                               : absl::Status(text.status().code(),
+                                              absl::StrCat(path, ": ", text.status().message()));
+    if (!s.ok()) {
+      Fail(kExitWriteFailed, absl::StrCat(flag, ": ", s.message()));
+      all_written = false;
+    }
+  };
+  export_to("--export-plan", args.export_plan_path, [&] { return QgcPlanJson(request, first); });
+  export_to("--geojson", args.geojson_path, [&] { return PlanGeoJson(request, first); });
   return all_written;
 }
 
@@ -163,7 +180,9 @@ int CheckOutputsWritable(const CliArgs& args) {
   for (const auto& [flag, path] :
        {std::pair<const char*, const std::string&>{"--output", args.output_path},
         {"--csv", args.csv_path},
-        {"--svg", args.svg_path}}) {
+        {"--svg", args.svg_path},
+        {"--export-plan", args.export_plan_path},
+        {"--geojson", args.geojson_path}}) {
     if (path.empty()) continue;
     if (absl::Status s = CheckWritable(path); !s.ok()) {
       Fail(kExitWriteFailed, absl::StrCat(flag, ": ", s.message()));
@@ -273,6 +292,15 @@ int Main(int argc, char** argv) {
     absl::StatusOr<PlanRequest> loaded = MissionFromArgs(*args);
     if (!loaded.ok()) return Fail(kExitUsage, std::string(loaded.status().message()));
     request = std::move(*loaded);
+    // A local mission has no latitude/longitude to export: a usage error, before planning.
+    for (const auto& [flag, path] :
+         {std::pair<const char*, const std::string&>{"--export-plan", args->export_plan_path},
+          {"--geojson", args->geojson_path}}) {
+      if (path.empty()) continue;
+      if (absl::Status s = CheckPlanExportable(request); !s.ok()) {
+        return Fail(kExitUsage, absl::StrCat(flag, ": ", s.message()));
+      }
+    }
     if (int code = CheckOutputsWritable(*args); code != kExitOk) return code;
   }
   Connection connection;

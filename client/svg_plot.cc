@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "client/geo_frame.h"
 #include "client/svg_durations.h"
 #include "client/svg_primitives.h"
 
@@ -38,11 +40,113 @@ constexpr int kMaxUnlabelledMarkers = 150;
 constexpr char kHalo[] = " stroke=\"#fff\" stroke-width=\"3\" paint-order=\"stroke\"";
 constexpr double kCharWidth_px = 8.0, kTextHeight_px = 12;  // 12 px sans-serif, generously
 
-std::vector<Pose2D> Targets(const PlanRequest& request) {
-  std::vector<Pose2D> targets = {request.start()};
-  for (const auto& w : request.waypoints()) targets.push_back(w.pose());
-  targets.push_back(request.goal());
-  return targets;
+// Zones: exclusion filled translucent red with a solid outline, inclusion (fences) a dashed green
+// outline, each one's margin a thin dotted outline offset by it (outwards from an exclusion zone,
+// inwards in a fence), the name as a label.
+constexpr char kExclusionColor[] = "#d62728", kInclusionColor[] = "#2ca02c";
+constexpr char kExclusionStyle[] =
+    "fill=\"#d62728\" fill-opacity=\"0.18\" stroke=\"#d62728\" "
+    "stroke-width=\"1.5\"";
+constexpr char kInclusionStyle[] =
+    "fill=\"none\" stroke=\"#2ca02c\" stroke-width=\"1.8\" "
+    "stroke-dasharray=\"8,4\"";
+constexpr char kMarginDash[] = "stroke-width=\"0.8\" stroke-dasharray=\"1.5,2.5\"";
+constexpr int kZoneRingVertices = 64;
+
+// A zone as the plot draws it, in the path panel's plane.
+struct PlotZone {
+  const planner::v1::Zone* zone = nullptr;
+  bool is_circle = false;
+  svg::Range x, y;               // the zone's extent with its margin
+  PlanePoint center;             // a circle's
+  double radius_m = 0;           // a circle's
+  std::vector<PlanePoint> ring;  // a polygon's vertices
+};
+
+std::vector<PlotZone> PlotZones(const PlanRequest& request) {
+  std::unique_ptr<GeoFrame> frame;
+  if (request.has_home()) frame = std::make_unique<GeoFrame>(request.home());
+  std::vector<PlotZone> zones;
+  for (const auto& zone : request.zones()) {
+    PlotZone z;
+    z.zone = &zone;
+    z.is_circle = ZoneCircleInPlane(zone, frame.get(), &z.center, &z.radius_m);
+    const double grow_m = zone.inclusion() ? 0.0 : std::max(zone.margin_m(), 0.0);
+    if (z.is_circle) {
+      z.x.Add(z.center.x_m - z.radius_m - grow_m), z.x.Add(z.center.x_m + z.radius_m + grow_m);
+      z.y.Add(z.center.y_m - z.radius_m - grow_m), z.y.Add(z.center.y_m + z.radius_m + grow_m);
+    } else {
+      z.ring = ZoneRingInPlane(zone, frame.get(), kZoneRingVertices);
+      for (const PlanePoint& p : OffsetRing(z.ring, grow_m)) z.x.Add(p.x_m), z.y.Add(p.y_m);
+    }
+    if (z.x.lo <= z.x.hi) zones.push_back(std::move(z));
+  }
+  return zones;
+}
+
+std::string PathData(const Axes& a, const std::vector<PlanePoint>& ring) {
+  std::string d;
+  for (size_t i = 0; i < ring.size(); ++i) {
+    absl::StrAppendFormat(&d, "%s%.1f,%.1f ", i == 0 ? "M" : "L", a.Px(ring[i].x_m),
+                          a.Py(ring[i].y_m));
+  }
+  return d + "Z";
+}
+
+void AppendZones(const Axes& a, const std::vector<PlotZone>& zones, std::string* svg) {
+  for (const PlotZone& z : zones) {
+    const bool inclusion = z.zone->inclusion();
+    const char* color = inclusion ? kInclusionColor : kExclusionColor;
+    const double margin_m = std::max(z.zone->margin_m(), 0.0);
+    const double offset_m = inclusion ? -margin_m : margin_m;
+    const std::string id = absl::StrFormat(" data-zone=\"%s\"", Escape(z.zone->name()));
+    if (z.is_circle) {
+      const double px = a.Px(z.center.x_m), py = a.Py(z.center.y_m);
+      absl::StrAppendFormat(svg,
+                            "<ellipse class=\"zone\"%s cx=\"%.1f\" cy=\"%.1f\" rx=\"%.1f\" "
+                            "ry=\"%.1f\" %s/>\n",
+                            id, px, py, z.radius_m * a.PixelsPerX(), z.radius_m * a.PixelsPerY(),
+                            inclusion ? kInclusionStyle : kExclusionStyle);
+      if (margin_m > 0 && z.radius_m + offset_m > 0) {
+        absl::StrAppendFormat(svg,
+                              "<ellipse class=\"zone-margin\" cx=\"%.1f\" cy=\"%.1f\" "
+                              "rx=\"%.1f\" ry=\"%.1f\" fill=\"none\" stroke=\"%s\" %s/>\n",
+                              px, py, (z.radius_m + offset_m) * a.PixelsPerX(),
+                              (z.radius_m + offset_m) * a.PixelsPerY(), color, kMarginDash);
+      }
+    } else {
+      absl::StrAppendFormat(svg, "<path class=\"zone\"%s d=\"%s\" %s/>\n", id, PathData(a, z.ring),
+                            inclusion ? kInclusionStyle : kExclusionStyle);
+      if (margin_m > 0) {
+        absl::StrAppendFormat(svg,
+                              "<path class=\"zone-margin\" d=\"%s\" fill=\"none\" "
+                              "stroke=\"%s\" %s/>\n",
+                              PathData(a, OffsetRing(z.ring, offset_m)), color, kMarginDash);
+      }
+    }
+  }
+}
+
+// Names after the path is drawn, over it: an exclusion zone's at its centre, a fence's inside its
+// top.
+void AppendZoneLabels(const Axes& a, const std::vector<PlotZone>& zones, std::string* svg) {
+  for (const PlotZone& z : zones) {
+    if (z.zone->name().empty()) continue;
+    double x_m = z.center.x_m, y_m = z.center.y_m;
+    if (!z.is_circle) {
+      x_m = y_m = 0;
+      for (const PlanePoint& p : z.ring) x_m += p.x_m / z.ring.size(), y_m += p.y_m / z.ring.size();
+    }
+    double px = a.Px(x_m), py = a.Py(y_m) + 4;
+    if (z.zone->inclusion()) py = a.Py(z.y.hi) + 16;
+    const double half_width_px = kCharWidth_px * z.zone->name().size() / 2;
+    px = std::clamp(px, a.left + half_width_px + 2, a.left + a.width - half_width_px - 2);
+    absl::StrAppendFormat(svg,
+                          "<text class=\"zone-label\" x=\"%.1f\" y=\"%.1f\" "
+                          "text-anchor=\"middle\" fill=\"%s\"%s>%s</text>\n",
+                          px, py, z.zone->inclusion() ? "#1a6b1a" : "#8b1a1a", kHalo,
+                          Escape(z.zone->name()));
+  }
 }
 
 // A heading (degrees counter-clockwise from +x) as a direction on screen.
@@ -121,8 +225,12 @@ void AppendTrajectories(const Axes& a, const std::vector<PlotSeries>& series, st
 void AppendPathPanel(const PlanRequest& request, const std::vector<PlotSeries>& series, double left,
                      std::string* svg) {
   Range xr, yr;
-  const std::vector<Pose2D> targets = Targets(request);
+  const std::vector<Pose2D> targets = TargetsInPlane(request);
   for (const Pose2D& t : targets) xr.Add(t.x_m()), yr.Add(t.y_m());
+  const std::vector<PlotZone> zones = PlotZones(request);
+  for (const PlotZone& z : zones) {
+    xr.Add(z.x.lo), xr.Add(z.x.hi), yr.Add(z.y.lo), yr.Add(z.y.hi);
+  }
   for (const PlotSeries& s : series) {
     for (const auto& p : s.result->trajectory()) xr.Add(p.x_m()), yr.Add(p.y_m());
   }
@@ -132,7 +240,9 @@ void AppendPathPanel(const PlanRequest& request, const std::vector<PlotSeries>& 
   if (many) absl::StrAppend(&title, ": ", waypoints, " waypoints");
   const Axes a = PathAxes(xr, yr, left, &title);
   AppendFrame(a, title, "x (m)", "y (m)", svg);
+  AppendZones(a, zones, svg);
   AppendTrajectories(a, series, svg);
+  AppendZoneLabels(a, zones, svg);
   std::vector<std::string> names(targets.size());
   for (size_t i = 0; i < targets.size(); ++i) {
     names[i] = i == 0 ? "start" : i + 1 == targets.size() ? "goal" : absl::StrCat("WP", i);
@@ -194,7 +304,36 @@ void AppendHeadingPanel(const std::vector<PlotSeries>& series, double left, std:
   }
 }
 
-void AppendLegend(const std::vector<PlotSeries>& series, std::string* svg) {
+void AppendLegend(const PlanRequest& request, const std::vector<PlotSeries>& series,
+                  std::string* svg) {
+  // The zones' key after the series': each kind of zone present, and the margin if any.
+  bool exclusion = false, inclusion = false, margin = false;
+  for (const auto& zone : request.zones()) {
+    (zone.inclusion() ? inclusion : exclusion) = true;
+    margin = margin || zone.margin_m() > 0;
+  }
+  double x = kMarginL + 160 * series.size();
+  const double y = kHeight - 18;
+  if (exclusion) {
+    absl::StrAppendFormat(svg,
+                          "<rect x=\"%.1f\" y=\"%.1f\" width=\"30\" height=\"10\" %s/>"
+                          "<text x=\"%.1f\" y=\"%.1f\">exclusion zone</text>\n",
+                          x, y - 9, kExclusionStyle, x + 36, y);
+    x += 150;
+  }
+  if (inclusion) {
+    absl::StrAppendFormat(svg,
+                          "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" %s/>"
+                          "<text x=\"%.1f\" y=\"%.1f\">inclusion zone (fence)</text>\n",
+                          x, y - 4, x + 30, y - 4, kInclusionStyle, x + 36, y);
+    x += 210;
+  }
+  if (margin) {
+    absl::StrAppendFormat(svg,
+                          "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
+                          "stroke=\"#555\" %s/><text x=\"%.1f\" y=\"%.1f\">zone margin</text>\n",
+                          x, y - 4, x + 30, y - 4, kMarginDash, x + 36, y);
+  }
   for (size_t k = 0; k < series.size(); ++k) {
     const double x = kMarginL + 160 * k, y = kHeight - 18;
     absl::StrAppendFormat(svg,
@@ -221,7 +360,7 @@ std::string RenderSvg(const PlanRequest& request, const std::vector<PlotSeries>&
   AppendPathPanel(request, series, kMarginL, &svg);
   AppendHeadingPanel(series, kMarginL + kPanelW + svg::kGap, &svg);
   svg::AppendDurationPanel(series, kMarginL + 2 * (kPanelW + svg::kGap), &svg);
-  AppendLegend(series, &svg);
+  AppendLegend(request, series, &svg);
   svg += "</svg>\n";
   return svg;
 }

@@ -28,3 +28,20 @@ foreach(test client_outputs_test client_flags_test client_svg_test)
   gtest_discover_tests(${test} TEST_PREFIX client_ DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300 LABELS client)
 endforeach()
+
+# --export-plan and --geojson (units of client/densify, export_plan, geojson, and the CLI), and the
+# plot's zones: link the client library itself.
+foreach(test client_export_test client_zones_svg_test)
+  add_executable(${test} ${test}.cc)
+  target_include_directories(${test} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${test} PRIVATE mspddp_client_lib mspddp_test_process mspddp_proto
+                        nlohmann_json::nlohmann_json PkgConfig::GEOGRAPHICLIB absl::strings
+                        GTest::gtest_main)
+  target_compile_definitions(${test} PRIVATE
+    MSPDDP_CLIENT_BIN="$<TARGET_FILE:mspddp-client>"
+    MSPDDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MSPDDP_PYTHON="/usr/bin/python3")
+  add_dependencies(${test} mspddp-client)
+  gtest_discover_tests(${test} TEST_PREFIX client_ DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS client)
+endforeach()
