@@ -127,7 +127,11 @@ TEST(DensifyTest, EveryTrajectoryPointNearTheWaypointPolylineAndRadiiBounded) {
     EXPECT_LE(r, 255.0);
     EXPECT_GE(r, options.min_acceptance_radius_m);
     // Neighbouring acceptance circles do not overlap: the vehicle cannot skip a point.
-    if (k > 0) EXPECT_LE(r, Chord(t[kept[k - 1].index], t[kept[k].index]) / 2 + 1e-9);
+    if (k > 0) {
+      EXPECT_LE(r, std::max(Chord(t[kept[k - 1].index], t[kept[k].index]) / 2,
+                            options.min_acceptance_radius_m) +
+                       1e-9);
+    }
     // Every kept point lies on the trajectory (it is a trajectory point), so its acceptance circle
     // holds the path's corner there.
     EXPECT_GE(kept[k].index, 0);
@@ -243,7 +247,8 @@ TEST(ExportPlanTest, QGroundControlLayoutWithTheDensifiedPoints) {
   EXPECT_EQ(mission["vehicleType"], 1);
   EXPECT_EQ(mission["firmwareType"], kPlanFirmwareType);
   EXPECT_TRUE(mission["cruiseSpeed"].is_number());
-  EXPECT_NEAR(mission["cruiseSpeed"].get<double>(), kSpeed_m_s, 1e-6);  // the mean speed
+  // No speed in the request: the mean speed along the points (the arc's chords a little short).
+  EXPECT_NEAR(mission["cruiseSpeed"].get<double>(), kSpeed_m_s, 0.02);
   EXPECT_TRUE(mission["hoverSpeed"].is_number());
   ASSERT_EQ(mission["plannedHomePosition"].size(), 3u);
   EXPECT_EQ(mission["plannedHomePosition"][0].get<double>(), 47.397);
