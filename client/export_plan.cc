@@ -95,7 +95,11 @@ absl::StatusOr<std::string> QgcPlanJson(const PlanRequest& request, const PlanRe
   const bool amsl = request.altitude_reference() == planner::v1::ALTITUDE_REFERENCE_AMSL;
   json items = json::array();
   int jump_id = 1;
-  for (const DensePoint& d : DensifyPath(trajectory, SegmentEndIndices(result), options)) {
+  const std::vector<DensePoint> dense = DensifyPath(trajectory, SegmentEndIndices(result), options);
+  // The start is where the vehicle is when the mission begins (often at home, at 0 m relative
+  // altitude): not an item to fly to.
+  for (size_t k = dense.size() > 1 ? 1 : 0; k < dense.size(); ++k) {
+    const DensePoint& d = dense[k];
     const TrajectoryPoint& p = trajectory[d.index];
     items.push_back({
         {"AMSLAltAboveTerrain", p.altitude_m()},

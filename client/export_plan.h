@@ -6,7 +6,8 @@
 // GeoFenceController write and read.
 //
 // The mission's items are NAV_WAYPOINT (16) SimpleItems at the trajectory points client/densify.h
-// keeps (the start first, every waypoint and the goal among them): params [hold 0, acceptance
+// keeps after the start (the start is where the vehicle is when the mission begins, often home at
+// 0 m: not an item; every waypoint and the goal are among them): params [hold 0, acceptance
 // radius (m, <= 255), pass-through 0, yaw null (free), latitude, longitude, altitude], the
 // altitude in the request's reference: frame 3 (GLOBAL_RELATIVE_ALT) and AltitudeMode 1 (relative)
 // for relative-to-home, frame 0 (GLOBAL) and AltitudeMode 2 (absolute) for AMSL. Coordinates are

@@ -255,12 +255,16 @@ TEST(ExportPlanTest, QGroundControlLayoutWithTheDensifiedPoints) {
   EXPECT_EQ(mission["plannedHomePosition"][1].get<double>(), 8.545);
   EXPECT_EQ(mission["plannedHomePosition"][2].get<double>(), 488.0);
   const std::vector<TrajectoryPoint> t(c.result.trajectory().begin(), c.result.trajectory().end());
-  const std::vector<DensePoint> dense = DensifyPath(t, SegmentEndIndices(c.result));
+  std::vector<DensePoint> dense = DensifyPath(t, SegmentEndIndices(c.result));
+  // Every densified point but the start (where the vehicle is when the mission begins).
+  ASSERT_EQ(dense.front().index, 0);
+  dense.erase(dense.begin());
   const json& items = mission["items"];
   ASSERT_EQ(items.size(), dense.size());
   for (size_t k = 0; k < items.size(); ++k) {
     const json& item = items[k];
     const TrajectoryPoint& p = t[dense[k].index];
+    EXPECT_EQ(item["params"][1].get<double>(), dense[k].acceptance_radius_m);
     EXPECT_EQ(item["type"], "SimpleItem");
     EXPECT_EQ(item["command"], 16);
     EXPECT_EQ(item["frame"], 3);
@@ -426,14 +430,26 @@ TEST(ClientExportCliTest, GeographicSurveyWritesPlanAndGeoJson) {
   const nlohmann::json plan = nlohmann::json::parse(ReadFile(plan_path));
   EXPECT_EQ(plan["fileType"], "Plan");
   const nlohmann::json& items = plan["mission"]["items"];
-  // Start, two waypoints and the goal at least, and more along the turns.
-  EXPECT_GT(items.size(), 4u);
+  // Two waypoints and the goal at least, and more along the turns.
+  EXPECT_GT(items.size(), 3u);
   EXPECT_EQ(plan["mission"]["cruiseSpeed"].get<double>(), 15.0);
-  // The first item at the start (home), the last at the goal.
-  EXPECT_NEAR(items.front()["params"][4].get<double>(), 47.397, 1e-7);
-  EXPECT_NEAR(items.front()["params"][5].get<double>(), 8.545, 1e-7);
-  EXPECT_NEAR(items.back()["params"][4].get<double>(), 47.401451784, 1e-4);
-  EXPECT_NEAR(items.back()["params"][5].get<double>(), 8.550563592, 1e-4);
+  // The first item near the start (home; the start itself is not an item), the last the goal
+  // (met to well under a metre: 1e-5 deg).
+  EXPECT_NEAR(items.front()["params"][4].get<double>(), 47.397, 2e-3);
+  EXPECT_NEAR(items.front()["params"][5].get<double>(), 8.545, 3e-3);
+  EXPECT_NEAR(items.back()["params"][4].get<double>(), 47.401451784, 1e-5);
+  EXPECT_NEAR(items.back()["params"][5].get<double>(), 8.550563592, 1e-5);
+  EXPECT_NEAR(items.back()["params"][6].get<double>(), 50.0, 0.01);
+  // Each of the mission's waypoints is an item (met to well under a metre).
+  for (const auto& [lat, lon] : std::vector<std::pair<double, double>>{
+           {47.398618866, 8.54658951}, {47.399428217, 8.549569897}}) {
+    EXPECT_TRUE(std::any_of(items.begin(), items.end(),
+                            [&](const nlohmann::json& item) {
+                              return std::abs(item["params"][4].get<double>() - lat) < 1e-5 &&
+                                     std::abs(item["params"][5].get<double>() - lon) < 1e-5;
+                            }))
+        << lat << ", " << lon;
+  }
   for (const auto& item : items) {
     EXPECT_EQ(item["command"], 16);
     EXPECT_EQ(item["frame"], 3);
