@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace mspddp::client {
 namespace {
@@ -97,6 +98,24 @@ std::vector<DensePoint> DensifyPath(const std::vector<TrajectoryPoint>& t,
       length_m = 0;
     }
   }
+  // A point the rules kept just before a forced one (closer than min_spacing_m to it) is dropped
+  // where the chord past it still keeps the cross-track tolerance: no near-duplicate items, with a
+  // tiny acceptance radius, next to each waypoint.
+  std::vector<DensePoint> thinned;
+  for (size_t k = 0; k < kept.size(); ++k) {
+    const bool inner = k > 0 && k + 1 < kept.size();
+    if (inner && !forced[kept[k].index] && forced[kept[k + 1].index] &&
+        Distance(t[kept[k].index], t[kept[k + 1].index]) < options.min_spacing_m) {
+      const int a = thinned.back().index, b = kept[k + 1].index;
+      bool within = true;
+      for (int i = a + 1; i < b && within; ++i) {
+        within = DistanceToChord(t[i], t[a], t[b]) <= options.max_cross_track_m;
+      }
+      if (within) continue;
+    }
+    thinned.push_back(kept[k]);
+  }
+  kept = std::move(thinned);
   // Acceptance radii: half the shorter neighbouring chord, clamped.
   for (size_t k = 0; k < kept.size(); ++k) {
     double chord_m = std::numeric_limits<double>::infinity();

@@ -10,9 +10,11 @@
 //     chord K-current (the straight line a vehicle flies between two waypoints), or
 //   - the path is longer than max_spacing_m (default 200 m);
 // and the first point, every segment's end (the mission's waypoints and the goal) and the last
-// point are always kept. So on a circular arc of radius R the spacing is about
-// R * max_heading_change (a 40 m turn: 10 m), on a straight max_spacing_m, and every trajectory
-// point lies within max_cross_track_m of the waypoint polyline.
+// point are always kept; a point kept by the rules closer than min_spacing_m (default 5 m) before
+// a segment's end is dropped again where the chord past it keeps max_cross_track_m. So on a
+// circular arc of radius R the spacing is about R * max_heading_change (a 40 m turn: 10 m), on a
+// straight max_spacing_m, and every trajectory point lies within max_cross_track_m of the waypoint
+// polyline.
 //
 // Each kept point's acceptance radius is half the shorter of the chords to its neighbours
 // (so that neighbouring acceptance circles do not overlap and none is skipped), clamped to
@@ -29,6 +31,7 @@ struct DensifyOptions {
   double max_heading_change_deg = 15.0;
   double max_cross_track_m = 2.0;
   double max_spacing_m = 200.0;
+  double min_spacing_m = 5.0;
   double min_acceptance_radius_m = 1.0;
   double max_acceptance_radius_m = 255.0;
 };
