@@ -15,7 +15,8 @@
 //   and counter-clockwise (RFC 7946's right-hand rule), with name, inclusion, margin_m, shape
 //   ("circle" with radius_m, or "polygon"), and the plan's kept and min_clearance_m where the
 //   result has zone_results.
-// Only a geographic request can be written (a local one has no place on Earth): as
+// Rings and lines are not split at the antimeridian (a mission crossing 180 deg shows wrongly on a
+// web map). Only a geographic request can be written (a local one has no place on Earth): as
 // --export-plan, CheckPlanExportable (client/export_plan.h) refuses the others.
 
 #include <string>

@@ -411,6 +411,23 @@ TEST(GeoFrameTest, PlaneAndGeoRoundTrip) {
   }
 }
 
+// The plot's margin outline: a square grown and shrunk by 1 m, either winding.
+TEST(GeoFrameTest, OffsetRingGrowsOutwardsWhateverTheWinding) {
+  std::vector<PlanePoint> ccw = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  std::vector<PlanePoint> cw(ccw.rbegin(), ccw.rend());
+  for (const auto& ring : {ccw, cw}) {
+    for (double offset_m : {1.0, -1.0}) {
+      const std::vector<PlanePoint> out = OffsetRing(ring, offset_m);
+      ASSERT_EQ(out.size(), ring.size());
+      for (size_t i = 0; i < ring.size(); ++i) {
+        // Each corner moves diagonally away from (or towards) the centre (5, 5) by offset_m.
+        EXPECT_NEAR(std::abs(out[i].x_m - 5), 5 + offset_m, 1e-9);
+        EXPECT_NEAR(std::abs(out[i].y_m - 5), 5 + offset_m, 1e-9);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mspddp::client
 
