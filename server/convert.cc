@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
 #include "core/verdict.h"
+#include "core/zone_verdict.h"
 
 namespace mspddp::server {
 namespace {
@@ -46,6 +47,23 @@ void ApplyVehicle(const pb::Vehicle& vehicle, Mission* mission) {
 
 // "start.x_m" -> "start_geo", "waypoints[3].heading_deg" -> "waypoints[3].geo_pose.heading_deg".
 std::optional<std::string> GeoPoseField(const std::string& mission_field) {
+  // Whole poses (the zone rules name them) and zones' points.
+  if (mission_field == "start" || mission_field == "goal") return mission_field + "_geo";
+  if (absl::StartsWith(mission_field, "waypoints[") && absl::EndsWith(mission_field, "].pose")) {
+    return mission_field.substr(0, mission_field.size() - 4) + "geo_pose";
+  }
+  if (absl::StartsWith(mission_field, "zones[")) {
+    const size_t center = mission_field.find(".circle.center.");
+    if (center != std::string::npos) return mission_field.substr(0, center) + ".circle.center_geo";
+    const size_t vertex = mission_field.find(".polygon.vertices[");
+    if (vertex != std::string::npos) {
+      const size_t close = mission_field.find(']', vertex);
+      return absl::StrCat(mission_field.substr(0, vertex), ".polygon.vertices_geo",
+                          mission_field.substr(vertex + 17, close - vertex - 16));
+    }
+    if (absl::EndsWith(mission_field, ".polygon.vertices")) return mission_field + "_geo";
+    return std::nullopt;
+  }
   const size_t dot = mission_field.rfind('.');
   if (dot == std::string::npos) return std::nullopt;
   const std::string owner = mission_field.substr(0, dot);
@@ -97,6 +115,36 @@ void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
   if (options.has_heading_tolerance_deg()) {
     mission->heading_tolerance_deg = options.heading_tolerance_deg();
   }
+}
+
+Eigen::Vector2d ToPoint(const pb::Point2D& point) { return {point.x_m(), point.y_m()}; }
+
+// A geographic point on the local plane: its east and north of home at home's height (a zone is
+// a region of the plane; its altitude is not the planner's).
+Eigen::Vector2d ToPoint(const LocalFrame& frame, const pb::GeoPose& pose) {
+  const EastNorthUp enu = frame.ToEnu(pose.latitude_deg(), pose.longitude_deg(), 0.0);
+  return {enu.east_m, enu.north_m};
+}
+
+Zone ToZone(const pb::Zone& zone, const LocalFrame* frame) {
+  Zone out;
+  out.inclusion = zone.inclusion();
+  out.margin_m = zone.margin_m();
+  out.name = zone.name();
+  if (zone.has_circle()) {
+    out.center_m = frame != nullptr ? ToPoint(*frame, zone.circle().center_geo())
+                                    : ToPoint(zone.circle().center());
+    out.radius_m = zone.circle().radius_m();
+  } else {
+    out.shape = Zone::Shape::kPolygon;
+    if (frame != nullptr) {
+      for (const auto& v : zone.polygon().vertices_geo())
+        out.vertices_m.push_back(ToPoint(*frame, v));
+    } else {
+      for (const auto& v : zone.polygon().vertices()) out.vertices_m.push_back(ToPoint(v));
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -165,6 +213,12 @@ Mission ToMission(const pb::PlanRequest& request) {
   if (request.has_goal_hard()) mission.goal_spec.hard = request.goal_hard();
   if (request.has_vehicle()) ApplyVehicle(request.vehicle(), &mission);
   ApplyOptions(request.options(), &mission);
+  std::optional<LocalFrame> frame;
+  if (IsGeographic(request)) frame.emplace(HomeFrame(request));
+  mission.zones.reserve(request.zones_size());
+  for (const auto& zone : request.zones()) {
+    mission.zones.push_back(ToZone(zone, frame ? &*frame : nullptr));
+  }
   return mission;
 }
 
@@ -308,6 +362,18 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
     } else {
       out->set_message(absl::StrCat(result.message, "; ", *miss));
     }
+  }
+  const std::vector<ZoneVerdict> zones = JudgeZones(mission.zones, result);
+  for (const ZoneVerdict& v : zones) {
+    pb::ZoneResult* z = out->add_zone_results();
+    z->set_min_clearance_m(v.min_clearance_m);
+    z->set_kept(v.kept);
+  }
+  if (std::optional<std::string> breach = FirstBreach(mission.zones, zones)) {
+    // A path through a zone is never to be flown, whatever else the solve achieved.
+    out->set_status(pb::PLAN_STATUS_INFEASIBLE);
+    out->set_message(out->message().empty() ? *breach
+                                            : absl::StrCat(*breach, "; ", out->message()));
   }
   for (const auto& segment : result.segments) {
     pb::Segment* s = out->add_segments();

@@ -43,6 +43,10 @@ class Violations {
 };
 
 constexpr double kMaxAltitude_m = 1e5;  // beyond any aircraft, either way
+// Zones are evaluated at every node of a plan: 64 zones of 4096 vertices in all cost a 10-waypoint
+// plan about as much as its dynamics.
+constexpr int kMaxZones = 64;
+constexpr int kMaxZoneVertices = 4096;
 
 // One pose in the request's form: a geographic request's local pose (or a local request's
 // geographic one) is refused by its own name, a missing one as required.
@@ -96,6 +100,50 @@ void CheckGeographic(const pb::PlanRequest& request, bool check_waypoints, Viola
   if (request.has_goal_geo()) CheckGeoPose("goal_geo", request.goal_geo(), v);
 }
 
+// Each zone's points in the request's form, and few enough of them: the solver evaluates every
+// zone at every node of the plan, so their count is its cost.
+void CheckZoneForms(const pb::PlanRequest& request, bool geographic, Violations* v) {
+  if (request.zones_size() > kMaxZones) {
+    v->Add("zones", absl::StrCat("has ", request.zones_size(),
+                                 " entries, more than this server's limit of ", kMaxZones));
+    return;
+  }
+  int vertices = 0;
+  for (int i = 0; i < request.zones_size(); ++i) {
+    const pb::Zone& zone = request.zones(i);
+    const std::string name = absl::StrCat("zones[", i, "]");
+    if (zone.has_circle()) {
+      const pb::Circle& circle = zone.circle();
+      CheckForm(geographic, circle.has_center(), circle.has_center_geo(), name + ".circle.center",
+                name + ".circle.center_geo", v);
+      if (geographic && circle.has_center_geo()) {
+        CheckGeoPose(name + ".circle.center_geo", circle.center_geo(), v);
+      }
+    } else if (zone.has_polygon()) {
+      const pb::Polygon& polygon = zone.polygon();
+      vertices += polygon.vertices_size() + polygon.vertices_geo_size();
+      const std::string local = name + ".polygon.vertices", geo = name + ".polygon.vertices_geo";
+      if (geographic && polygon.vertices_size() > 0) {
+        v->Add(local,
+               absl::StrCat("is the local form in a geographic request: give ", geo, " only"));
+      } else if (!geographic && polygon.vertices_geo_size() > 0) {
+        v->Add(geo, "is the geographic form in a local request: give vertices (x_m, y_m)");
+      }
+      for (int k = 0; geographic && k < polygon.vertices_geo_size(); ++k) {
+        CheckGeoPose(absl::StrCat(geo, "[", k, "]"), polygon.vertices_geo(k), v);
+      }
+    } else {
+      v->Add(name, "needs a shape: a circle or a polygon");
+    }
+  }
+  if (vertices > kMaxZoneVertices) {
+    v->Add("zones", absl::StrCat("have ", vertices,
+                                 " polygon vertices in all, more than this "
+                                 "server's limit of ",
+                                 kMaxZoneVertices));
+  }
+}
+
 // proto3 gives an absent message default values: a missing pose would plan from (0, 0, 0).
 void CheckPresence(const pb::PlanRequest& request, const RequestLimits& limits, Violations* v) {
   const bool geographic = IsGeographic(request);
@@ -114,6 +162,7 @@ void CheckPresence(const pb::PlanRequest& request, const RequestLimits& limits, 
   }
   CheckForm(geographic, request.has_goal(), request.has_goal_geo(), "goal", "goal_geo", v);
   if (geographic) CheckGeographic(request, !too_many_waypoints, v);
+  CheckZoneForms(request, geographic, v);
   if (!pb::Algorithm_IsValid(request.options().algorithm())) {
     v->Add("options.algorithm", absl::StrCat("unknown algorithm ", request.options().algorithm()));
   }
