@@ -3,7 +3,14 @@
 add_library(mspddp_client_lib STATIC
   cli_args.cc
   help_text.cc
+  json_fields.cc
+  mission_file.cc
+  mission_items.cc
+  mission_util.cc
+  mp_waypoints.cc
   output.cc
+  qgc_fence.cc
+  qgc_plan.cc
   rpc.cc
   svg_durations.cc
   svg_plot.cc
@@ -14,7 +21,8 @@ add_library(mspddp_client_lib STATIC
 target_include_directories(mspddp_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_client_lib PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mspddp_client_lib PUBLIC
-  mspddp_proto absl::status absl::statusor absl::strings absl::str_format)
+  mspddp_proto absl::status absl::statusor absl::strings absl::str_format
+  nlohmann_json::nlohmann_json)
 
 # spdlog only to quiet the embedded service's log.
 add_executable(mspddp-client main.cc)

@@ -6,11 +6,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "client/mission_file.h"
 #include "google/protobuf/util/json_util.h"
 
 namespace mspddp::client {
@@ -91,15 +93,11 @@ void AppendAlgorithmRows(const LabeledResult& run, std::string* out) {
 }  // namespace
 
 absl::StatusOr<planner::v1::PlanRequest> LoadMission(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat("mission ", path, ": cannot open the file"));
-  std::stringstream text;
-  text << in.rdbuf();
-  planner::v1::PlanRequest request;
-  const auto status = google::protobuf::util::JsonStringToMessage(text.str(), &request);
-  if (!status.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "mission ", path, ": not a PlanRequest in protobuf JSON: ", status.ToString()));
+  // Any kind of mission file, told apart by content (client/mission_file.h).
+  std::vector<std::string> warnings;
+  absl::StatusOr<planner::v1::PlanRequest> request = ReadMissionFile(path, &warnings);
+  for (const std::string& warning : warnings) {
+    std::cerr << "mspddp-client: warning: mission " << path << ": " << warning << "\n";
   }
   return request;
 }

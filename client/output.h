@@ -12,7 +12,9 @@
 
 namespace mspddp::client {
 
-// A PlanRequest in protobuf JSON (snake_case or lowerCamel names); errors name the file.
+// A mission file: a PlanRequest in protobuf JSON (snake_case or lowerCamel names), a
+// QGroundControl .plan or a Mission Planner .waypoints file (see ReadMissionFile); errors name the
+// file, warnings go to stderr.
 absl::StatusOr<planner::v1::PlanRequest> LoadMission(const std::string& path);
 
 // Protobuf JSON with the proto field names; one line unless pretty.
