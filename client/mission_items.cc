@@ -221,10 +221,12 @@ absl::StatusOr<PlanRequest> BuildGeoRequest(const MissionHeader& header,
     goal = waypoints.back();
     waypoints.pop_back();
   }
-  if (!start.has_value()) start = home;  // from home, at home's altitude
+  // Without a takeoff: from home at home's altitude, which either reference can state.
+  const bool start_counts = start.has_value();
+  if (!start.has_value()) start = home;
   if (!skipped.empty()) warnings->push_back(SkippedWarning(skipped));
 
-  bool all_amsl = start->amsl && goal->amsl;
+  bool all_amsl = (start->amsl || !start_counts) && goal->amsl;
   for (const Point& w : waypoints) all_amsl = all_amsl && w.amsl;
   const double home_amsl_m = header.home_altitude_amsl_m;
 
