@@ -4,6 +4,7 @@ add_library(mspddp_client_lib STATIC
   cli_args.cc
   help_text.cc
   json_fields.cc
+  mission_altitude.cc
   mission_file.cc
   mission_items.cc
   mission_util.cc
