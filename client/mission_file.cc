@@ -33,7 +33,7 @@ absl::StatusOr<planner::v1::PlanRequest> FromProtobufJson(absl::string_view text
 }
 
 // nlohmann's message without its "[json.exception.parse_error.101] " prefix.
-std::string ParseErrorText(const nlohmann::json::parse_error& e) {
+std::string ParseErrorText(const nlohmann::json::exception& e) {
   absl::string_view what = e.what();
   if (const size_t end = what.find("] "); absl::StartsWith(what, "[") && end != what.npos) {
     what.remove_prefix(end + 2);
@@ -62,7 +62,7 @@ absl::StatusOr<planner::v1::PlanRequest> ReadMissionText(absl::string_view text,
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range: 1e400
     return absl::InvalidArgumentError(
         absl::StrCat("mission ", path, ": not valid JSON: ", ParseErrorText(e)));
   }

@@ -189,6 +189,8 @@ TEST(MissionFileRefusalsTest, ProjectJsonStillReadAndOtherFilesNamed) {
                                 "not a PlanRequest in protobuf JSON"));
   EXPECT_TRUE(absl::StrContains(Refusal("{\"fileType\": \"Plan\",\n \"mission\": [1,}"),
                                 "not valid JSON: parse error at line 2, column"));
+  EXPECT_TRUE(absl::StrContains(Refusal(Plan({Item(16, 3, "[0, 0, 0, null, 47, 8, 1e400]")})),
+                                "not valid JSON: number overflow parsing '1e400'"));
   EXPECT_TRUE(absl::StrContains(Refusal(R"({"fileType": "GeoFence"})"),
                                 "fileType \"GeoFence\" is not supported"));
   EXPECT_TRUE(absl::StrContains(Refusal("<kml></kml>"), "neither JSON"));
