@@ -167,6 +167,12 @@ absl::StatusOr<PlanRequest> BuildGeoRequest(const MissionHeader& header,
   // Without a takeoff: from home at home's altitude, which either reference can state.
   const bool start_counts = start.has_value();
   if (!start.has_value()) start = home;
+  if (waypoints.empty() && DistanceM(start->latitude_deg, start->longitude_deg, goal->latitude_deg,
+                                     goal->longitude_deg) <= kSamePointM) {
+    return Refuse(header.items_field,
+                  "the goal is where the plan starts and there is no waypoint between: nothing "
+                  "to plan");
+  }
   if (!skipped.empty()) warnings->push_back(SkippedWarning(skipped));
 
   bool all_amsl = (start->amsl || !start_counts) && goal->amsl;

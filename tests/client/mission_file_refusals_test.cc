@@ -114,6 +114,8 @@ TEST(MissionFileRefusalsTest, UnsupportedItemsAndTooFewPointsAreRefused) {
                 {"mission.items[1]: command 19 (NAV_LOITER_TIME) is not supported"});
   ExpectRefusal(Plan({Item(178, 2, "[1, 15, -1, 0, 0, 0, 0]")}),
                 {"mission.items: no NAV_WAYPOINT, LAND or RTL item: a plan needs at least a goal"});
+  ExpectRefusal(Plan({Item(22, 3, "[0,0,0,null,0,0,30]"), Item(20, 2, "[0,0,0,0,0,0,0]")}),
+                {"mission.items: the goal is where the plan starts and there is no waypoint"});
   ExpectRefusal(Plan({Wp(0.001, 0), Item(21, 3, "[0,0,0,null,47.002,8,0]"), Wp(0.003, 0)}),
                 {"mission.items[2]: command 16 (NAV_WAYPOINT) after the NAV_LAND at "
                  "mission.items[1]"});
