@@ -1,5 +1,6 @@
 #include "client/mission_items.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
