@@ -24,7 +24,7 @@ PlanarUav::State ToState(const Pose2D& pose) {
 // With a time weight, along the shortest path at the turn-rate limit instead (the first iterate's
 // path then, InitialGuess::kShortestPath).
 double PathDuration(const Mission& m, const PlanarUav& model, const PlanarUav::State& from,
-                    const PlanarUav::State& to) {
+                    const PlanarUav::State& to, const DurationBounds& bounds) {
   double duration_s = kPaperSegmentDuration_s;
   if (m.time_weight > 0.0) {
     duration_s = PlanarUav::ShortestPathGuess::Length(model, from, to,
@@ -34,8 +34,8 @@ double PathDuration(const Mission& m, const PlanarUav& model, const PlanarUav::S
                  FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2])) {
     duration_s = biarc->length_m() / m.speed_m_s;
   }
-  if (!std::isfinite(duration_s)) duration_s = m.max_segment_duration_s;
-  return std::clamp(duration_s, m.min_segment_duration_s, m.max_segment_duration_s);
+  if (!std::isfinite(duration_s)) duration_s = bounds.max_s;
+  return std::clamp(duration_s, bounds.min_s, bounds.max_s);
 }
 
 // The unit vector from a to b, or zero when they coincide.
@@ -69,6 +69,24 @@ AugmentedLagrangianOptions AlFor(const Mission& mission) {
 }
 
 }  // namespace
+
+DurationBounds LegDurationBounds(const Mission& mission, const PlanarUav::State& from,
+                                 const PlanarUav::State& to) {
+  // Below 0.1 s a leg is a point: its segment still needs a positive duration.
+  constexpr double kShortest_s = 0.1;
+  PlanarUav model;
+  model.speed_m_s = mission.speed_m_s;
+  const double accel = DegToRad(mission.max_lateral_accel_deg_s2);
+  const double v = mission.speed_m_s;
+  const double straight_s = (to.head<2>() - from.head<2>()).norm() / v;
+  const double circle_s = 2.0 * M_PI * v / accel;
+  double shortest_s = PlanarUav::ShortestPathGuess::Length(model, from, to, accel) / v;
+  if (!std::isfinite(shortest_s)) shortest_s = straight_s + circle_s;
+  DurationBounds bounds;
+  bounds.min_s = std::max(0.5 * straight_s, kShortest_s);
+  bounds.max_s = std::max(2.0 * shortest_s + circle_s, 2.0 * bounds.min_s);
+  return bounds;
+}
 
 const TargetSpec& SpecOf(const Mission& mission, size_t i) {
   if (i == mission.waypoints.size()) return mission.goal_spec;
@@ -122,10 +140,19 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
     }
     const PlanarUav::State& from =
         problem.segments.empty() ? problem.start : problem.segments.back().target;
+    DurationBounds bounds{mission.min_segment_duration_s, mission.max_segment_duration_s};
+    if (mission.leg_duration_bounds) {
+      bounds = LegDurationBounds(mission, from, segment.target);
+      // A given initial duration widens its leg's bounds rather than being refused by them.
+      if (initial_s) {
+        bounds.min_s = std::min(bounds.min_s, *initial_s);
+        bounds.max_s = std::max(bounds.max_s, *initial_s);
+      }
+    }
     segment.initial_duration_s =
-        initial_s.value_or(PathDuration(mission, problem.model, from, segment.target));
-    segment.min_duration_s = mission.min_segment_duration_s;
-    segment.max_duration_s = mission.max_segment_duration_s;
+        initial_s.value_or(PathDuration(mission, problem.model, from, segment.target, bounds));
+    segment.min_duration_s = bounds.min_s;
+    segment.max_duration_s = bounds.max_s;
     segment.duration_free = mission.free_durations;
     problem.segments.push_back(segment);
   };

@@ -61,6 +61,9 @@ struct Mission {
   std::optional<double> initial_segment_duration_s;
   double min_segment_duration_s = 5.0;
   double max_segment_duration_s = 38.0;
+  // Each segment's duration bounds from its own leg instead of the two above (the paper's 5-38 s
+  // suit 15 m legs at 1 m/s, not 400 m legs at 15 m/s): LegDurationBounds.
+  bool leg_duration_bounds = false;
   double waypoint_weight = 20.0;  // W = weight * I on each segment's end mismatch
   double control_weight = 1.0;    // R
   // Cost per second of flight (minimum time against control effort); 0: the paper's cost.
@@ -91,6 +94,17 @@ bool TargetIsHard(const Mission& mission, size_t i);
 // The initial duration every segment starts from when one applies to all: the given one, or for
 // MSDDP the paper's fixed kPaperSegmentDuration_s. Unset: each segment's own (its biarc's).
 std::optional<double> InitialSegmentDuration(const Mission& mission);
+
+// A segment's duration bounds from its leg, from `from` to `to` (states: x, y, heading rad), for
+// Mission::leg_duration_bounds: at least half the straight flight time (an acceptance radius or a
+// free heading can shorten the leg, never halve it) and at most twice the shortest flyable path's
+// time at the turn limit (core/dubins.h) plus one full turn circle (room for a loop).
+struct DurationBounds {
+  double min_s = 0.0;
+  double max_s = 0.0;
+};
+DurationBounds LegDurationBounds(const Mission& mission, const PlanarUav::State& from,
+                                 const PlanarUav::State& to);
 
 // InvalidArgument listing MissionViolations (core/validation.h), each named by its field (e.g.
 // "waypoints[2].x_m"), when the mission breaks a rule.

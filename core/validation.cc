@@ -36,7 +36,7 @@ void CheckDurations(const Mission& m, Checker* c) {
                         " s), got ", m.min_segment_duration_s));
     return;
   }
-  if (initial_s && initial_ok &&
+  if (initial_s && initial_ok && !m.leg_duration_bounds &&
       (*initial_s < m.min_segment_duration_s || *initial_s > m.max_segment_duration_s)) {
     c->Add("initial_segment_duration_s",
            absl::StrCat("must lie in [min_segment_duration_s, max_segment_duration_s] = [",

@@ -30,14 +30,15 @@ Pose2D ToPose(const pb::PlanRequest& request, const LocalFrame& frame, const pb:
   return {enu.east_m, enu.north_m, CompassToLocalHeadingDeg(pose.heading_deg())};
 }
 
-double SpeedOf(const pb::Vehicle& vehicle) {
-  return vehicle.speed_m_s() != 0 ? vehicle.speed_m_s() : Mission{}.speed_m_s;
+double SpeedOf(const pb::Vehicle& vehicle, double default_speed_m_s) {
+  return vehicle.speed_m_s() != 0 ? vehicle.speed_m_s() : default_speed_m_s;
 }
 
 // "Unset (or zero) fields mean the paper's values": a zero is never taken literally.
 void ApplyVehicle(const pb::Vehicle& vehicle, Mission* mission) {
+  const double default_speed_m_s = mission->speed_m_s;
   if (vehicle.speed_m_s() != 0) mission->speed_m_s = vehicle.speed_m_s();
-  const std::vector<TurnLimit> limits = TurnLimits(vehicle);
+  const std::vector<TurnLimit> limits = TurnLimits(vehicle, default_speed_m_s);
   if (limits.empty()) return;
   // The core bounds |a_y| by DegToRad(max_lateral_accel_deg_s2) m/s^2 (core/mission.cc).
   mission->max_lateral_accel_deg_s2 = limits.front().field == "max_lateral_accel_deg_s2"
@@ -96,6 +97,9 @@ void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
   if (options.has_max_segment_duration_s()) {
     mission->max_segment_duration_s = options.max_segment_duration_s();
   }
+  // Unset bounds follow each leg (LegDurationBounds): the paper's 5-38 s fit only its own scale.
+  mission->leg_duration_bounds = mission->free_durations && !options.has_min_segment_duration_s() &&
+                                 !options.has_max_segment_duration_s();
   if (options.has_waypoint_weight()) mission->waypoint_weight = options.waypoint_weight();
   if (options.has_control_weight()) mission->control_weight = options.control_weight();
   // proto3 cannot tell an unset hard_waypoints from false: a set waypoint_weight says the caller
@@ -166,7 +170,11 @@ double HeightAboveHome_m(const pb::PlanRequest& request, const pb::GeoPose& pose
              : pose.altitude_m();
 }
 
-std::vector<TurnLimit> TurnLimits(const pb::Vehicle& vehicle) {
+double DefaultSpeed_m_s(const pb::PlanRequest& request) {
+  return IsGeographic(request) ? kGeographicSpeed_m_s : Mission{}.speed_m_s;
+}
+
+std::vector<TurnLimit> TurnLimits(const pb::Vehicle& vehicle, double default_speed_m_s) {
   std::vector<TurnLimit> limits;
   if (vehicle.has_max_lateral_accel_m_s2()) {
     limits.push_back({"max_lateral_accel_m_s2", vehicle.max_lateral_accel_m_s2()});
@@ -176,7 +184,7 @@ std::vector<TurnLimit> TurnLimits(const pb::Vehicle& vehicle) {
                       kStandardGravity_m_s2 * std::tan(DegToRad(vehicle.max_bank_angle_deg()))});
   }
   if (vehicle.has_min_turn_radius_m()) {
-    const double speed_m_s = SpeedOf(vehicle);
+    const double speed_m_s = SpeedOf(vehicle, default_speed_m_s);
     limits.push_back({"min_turn_radius_m", speed_m_s * speed_m_s / vehicle.min_turn_radius_m()});
   }
   if (vehicle.max_lateral_accel_deg_s2() != 0) {
@@ -211,6 +219,12 @@ Mission ToMission(const pb::PlanRequest& request) {
   mission.goal_spec.heading_free = request.goal_heading_free();
   mission.goal_spec.acceptance_radius_m = request.goal_acceptance_radius_m();
   if (request.has_goal_hard()) mission.goal_spec.hard = request.goal_hard();
+  if (IsGeographic(request)) {
+    // A geographic mission is a ground station's: a small fixed-wing's figures where unset.
+    mission.speed_m_s = kGeographicSpeed_m_s;
+    mission.max_lateral_accel_deg_s2 =
+        RadToDeg(kStandardGravity_m_s2 * std::tan(DegToRad(kGeographicBankAngle_deg)));
+  }
   if (request.has_vehicle()) ApplyVehicle(request.vehicle(), &mission);
   ApplyOptions(request.options(), &mission);
   std::optional<LocalFrame> frame;
@@ -247,7 +261,7 @@ std::string ToRequestField(const std::string& mission_field) {
 
 std::string ToRequestField(const std::string& mission_field, const pb::PlanRequest& request) {
   if (mission_field == "max_lateral_accel_deg_s2") {
-    const std::vector<TurnLimit> limits = TurnLimits(request.vehicle());
+    const std::vector<TurnLimit> limits = TurnLimits(request.vehicle(), DefaultSpeed_m_s(request));
     if (!limits.empty()) return "vehicle." + limits.front().field;
   }
   if (IsGeographic(request)) {

@@ -20,6 +20,12 @@ namespace pb = ::mspddp::planner::v1;
 
 inline constexpr double kStandardGravity_m_s2 = 9.80665;  // a_y = g tan(bank)
 
+// A geographic request's vehicle where it sets none: a small fixed-wing survey aircraft's cruise
+// airspeed and bank limit (PX4's FW_AIRSPD_TRIM 15 m/s; a 30 deg bank, 5.66 m/s^2, a 40 m turn
+// radius at 15 m/s). A local request keeps the paper's 1 m/s and 30 "deg/s^2".
+inline constexpr double kGeographicSpeed_m_s = 15.0;
+inline constexpr double kGeographicBankAngle_deg = 30.0;
+
 // The geographic form (home, start_geo, goal_geo, Waypoint.geo_pose): home is set, or some
 // geographic pose is and no local one. Any other request is local.
 bool IsGeographic(const pb::PlanRequest& request);
@@ -34,7 +40,11 @@ struct TurnLimit {
   std::string field;  // the Vehicle's field, e.g. "max_bank_angle_deg"
   double lateral_accel_m_s2 = 0;
 };
-std::vector<TurnLimit> TurnLimits(const pb::Vehicle& vehicle);
+std::vector<TurnLimit> TurnLimits(const pb::Vehicle& vehicle, double default_speed_m_s);
+
+// The airspeed a request without vehicle.speed_m_s flies at: kGeographicSpeed_m_s for a
+// geographic request, the paper's 1 m/s for a local one.
+double DefaultSpeed_m_s(const pb::PlanRequest& request);
 
 // Unset fields (and the Vehicle's zero ones, proto3 cannot tell them apart) keep Mission{}'s
 // defaults, as the proto says. A geographic request's poses are converted to the plane tangent at

@@ -208,7 +208,7 @@ void CheckTurnLimits(const pb::PlanRequest& request, Violations* v) {
     v->Add("vehicle.min_turn_radius_m",
            absl::StrCat("must be a finite number > 0 m, got ", vehicle.min_turn_radius_m()));
   }
-  const std::vector<TurnLimit> limits = TurnLimits(vehicle);
+  const std::vector<TurnLimit> limits = TurnLimits(vehicle, DefaultSpeed_m_s(request));
   for (size_t i = 1; i < limits.size(); ++i) {
     const TurnLimit& first = limits.front();
     const TurnLimit& other = limits[i];

@@ -14,6 +14,7 @@
 #include "client/export_plan.h"
 #include "client/geo_frame.h"
 #include "client/geojson.h"
+#include "client/mission_file.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "tests/client/cli_runner.h"
@@ -313,6 +314,55 @@ TEST(ExportPlanTest, AmslMissionIsWrittenInTheGlobalFrame) {
     EXPECT_EQ(item["frame"], 0);
     EXPECT_EQ(item["AltitudeMode"], 2);
     EXPECT_GT(item["params"][6].get<double>(), 488.0);
+  }
+}
+
+// The exported plan read back by the importer (client/mission_file.h): its items' coordinates to
+// 1e-7 deg and altitudes to 1 cm, in either altitude reference. The importer makes the last item
+// the goal (there is no LAND) and starts at home.
+TEST(ExportPlanTest, ImportedAgainGivesBackEveryItem) {
+  for (const auto reference :
+       {planner::v1::ALTITUDE_REFERENCE_HOME, planner::v1::ALTITUDE_REFERENCE_AMSL}) {
+    const GeoCase c = MakeGeoCase(reference);
+    const absl::StatusOr<std::string> text = QgcPlanJson(c.request, c.result);
+    ASSERT_TRUE(text.ok()) << text.status();
+    const json items = json::parse(*text)["mission"]["items"];
+    std::vector<std::string> warnings;
+    const absl::StatusOr<PlanRequest> back = ReadMissionText(*text, "exported.plan", &warnings);
+    ASSERT_TRUE(back.ok()) << back.status();
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    ASSERT_EQ(static_cast<size_t>(back->waypoints_size()) + 1, items.size());
+    EXPECT_EQ(back->altitude_reference() == planner::v1::ALTITUDE_REFERENCE_AMSL,
+              reference == planner::v1::ALTITUDE_REFERENCE_AMSL);
+    EXPECT_EQ(back->home().latitude_deg(), c.request.home().latitude_deg());
+    for (size_t k = 0; k < items.size(); ++k) {
+      const planner::v1::GeoPose& pose =
+          k + 1 < items.size() ? back->waypoints(static_cast<int>(k)).geo_pose() : back->goal_geo();
+      EXPECT_NEAR(pose.latitude_deg(), items[k]["params"][4].get<double>(), 1e-7) << k;
+      EXPECT_NEAR(pose.longitude_deg(), items[k]["params"][5].get<double>(), 1e-7) << k;
+      EXPECT_NEAR(pose.altitude_m(), items[k]["params"][6].get<double>(), 0.01) << k;
+      if (k + 1 < items.size()) {
+        EXPECT_TRUE(back->waypoints(static_cast<int>(k)).heading_free()) << k;
+        EXPECT_EQ(back->waypoints(static_cast<int>(k)).acceptance_radius_m(),
+                  items[k]["params"][1].get<double>());
+      }
+    }
+    // The trajectory points they came from, too (what the export promised to carry).
+    const std::vector<TrajectoryPoint> t(c.result.trajectory().begin(),
+                                         c.result.trajectory().end());
+    std::vector<DensePoint> dense = DensifyPath(t, SegmentEndIndices(c.result));
+    const TrajectoryPoint& last = t[dense.back().index];
+    EXPECT_NEAR(back->goal_geo().latitude_deg(), last.latitude_deg(), 1e-7);
+    EXPECT_NEAR(back->goal_geo().longitude_deg(), last.longitude_deg(), 1e-7);
+    EXPECT_NEAR(back->goal_geo().altitude_m(), last.altitude_m(), 0.01);
+    ASSERT_EQ(back->zones_size(), c.request.zones_size());
+    // The file lists the fence's polygons before its circles.
+    for (const auto& zone : back->zones()) {
+      if (!zone.has_circle()) continue;
+      EXPECT_EQ(zone.circle().center_geo().latitude_deg(),
+                c.request.zones(0).circle().center_geo().latitude_deg());
+      EXPECT_EQ(zone.circle().radius_m(), c.request.zones(0).circle().radius_m());
+    }
   }
 }
 

@@ -140,7 +140,10 @@ const BadCase kBadCases[] = {
      [](pb::PlanRequest* r) { r->mutable_options()->set_max_segment_duration_s(kInf); },
      "options.max_segment_duration_s"},
     {"initial_outside_bounds",
-     [](pb::PlanRequest* r) { r->mutable_options()->set_initial_segment_duration_s(50); },
+     [](pb::PlanRequest* r) {
+       r->mutable_options()->set_max_segment_duration_s(38);  // unset, each leg's would widen
+       r->mutable_options()->set_initial_segment_duration_s(50);
+     },
      "options.initial_segment_duration_s"},
     {"msddp_default_initial_outside_bounds",
      [](pb::PlanRequest* r) {

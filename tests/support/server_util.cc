@@ -60,6 +60,13 @@ pb::PlanRequest ToGeographicRequest(const pb::PlanRequest& local,
     return i < heights_above_home_m.size() ? heights_above_home_m[i] : 0.0;
   };
   pb::PlanRequest geo = local;
+  // The same vehicle: a geographic request without one would fly a fixed-wing's defaults.
+  if (geo.vehicle().speed_m_s() == 0) geo.mutable_vehicle()->set_speed_m_s(1.0);
+  if (geo.vehicle().max_lateral_accel_deg_s2() == 0 &&
+      !geo.vehicle().has_max_lateral_accel_m_s2() && !geo.vehicle().has_max_bank_angle_deg() &&
+      !geo.vehicle().has_min_turn_radius_m()) {
+    geo.mutable_vehicle()->set_max_lateral_accel_deg_s2(30.0);
+  }
   geo.mutable_home()->set_latitude_deg(kHomeLatitude_deg);
   geo.mutable_home()->set_longitude_deg(kHomeLongitude_deg);
   geo.mutable_home()->set_altitude_m(kHomeAltitude_m);
