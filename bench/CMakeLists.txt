@@ -3,7 +3,7 @@
 # CMakeLists.txt looks it up).
 
 # Reproducible missions for the scaling benchmarks, the Ipopt peer and tests/core: always defined.
-add_library(mspddp_bench_missions missions.cc)
+add_library(mspddp_bench_missions missions.cc zone_missions.cc)
 target_link_libraries(mspddp_bench_missions PUBLIC mspddp_core)
 if(NOT MSPDDP_BUILD_BENCH)
   return()

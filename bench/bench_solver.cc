@@ -20,6 +20,7 @@
 
 #include "bench/alloc_counter.h"
 #include "bench/missions.h"
+#include "bench/zone_missions.h"
 #include "core/mission.h"
 #include "core/solver.h"
 
@@ -165,6 +166,12 @@ void RegisterAll() {
   RegisterFormulations("formulation/scenario2", PaperScenario2(true));
   RegisterFormulations("formulation/zigzag_10", ZigzagMission(10, true, 180));
   RegisterFormulations("formulation/zigzag_100", ZigzagMission(100, true, 180));
+  // Zones (issue 15): the whole SolveMission, first iterate around the zones included.
+  benchmark::RegisterBenchmark("zones/scenario2_4zones", BM_SolveMission, Scenario2WithZones())
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("zones/zigzag_100_fence_20discs", BM_SolveMission,
+                               FencedZigzag(100, 20))
+      ->Unit(benchmark::kMillisecond);
   Register("scenario2/msddp", PaperScenario2(false));
   // The paper's start, 18 s for every segment (the default starts from each leg's biarc).
   Mission from_18s = PaperScenario2(true);

@@ -65,7 +65,9 @@ class PathTerms final : public PathCost<Model> {
     const bool derivatives = gradient != nullptr;
     for (size_t i = 0; i < n; ++i) {
       const double mu = multipliers[(node - 1) * n + i];
-      const double c = (*inequalities)[i]->Evaluate(x, derivatives ? &dc : nullptr, nullptr);
+      const Inequality<Model>& inequality = *(*inequalities)[i];
+      if (mu == 0.0 && inequality.UpperBound(x) < 0.0) continue;  // inactive: the term is zero
+      const double c = inequality.Evaluate(x, derivatives ? &dc : nullptr, nullptr);
       const double shifted = std::max(0.0, mu + penalty * c);
       total += (shifted * shifted - mu * mu) / (2.0 * penalty);
       if (derivatives && shifted > 0.0) {
@@ -76,7 +78,8 @@ class PathTerms final : public PathCost<Model> {
     return total;
   }
 
-  // mu = max(0, mu + rho c) at every node; returns the largest c (the violation, <= 0 if none).
+  // mu = max(0, mu + rho c) at every node; returns the largest c where it is evaluated (the
+  // violation where positive; nodes whose UpperBound shows them inactive are not evaluated).
   // `node_state(k)` is the state at node k.
   template <class NodeState>
   double Update(int steps, const NodeState& node_state) {
@@ -85,8 +88,10 @@ class PathTerms final : public PathCost<Model> {
     for (int k = 1; k <= steps; ++k) {
       const State x = node_state(k);
       for (size_t i = 0; i < n; ++i) {
-        const double c = (*inequalities)[i]->Evaluate(x, nullptr, nullptr);
         double& mu = multipliers[(k - 1) * n + i];
+        // Inactive and staying so: mu stays 0, and a negative c raises no violation.
+        if (mu == 0.0 && (*inequalities)[i]->UpperBound(x) < 0.0) continue;
+        const double c = (*inequalities)[i]->Evaluate(x, nullptr, nullptr);
         mu = std::max(0.0, mu + penalty * c);
         violation = std::max(violation, c);
       }

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 
 namespace mspddp {
 
@@ -16,6 +17,11 @@ class Inequality {
   // c(x); with non-null pointers also its gradient and Hessian (overwritten).
   virtual double Evaluate(const typename Model::State& x, typename Model::State* gradient,
                           typename Model::StateMatrix* hessian) const = 0;
+  // A cheap bound c(x) <= UpperBound(x): where it is negative and the multiplier zero, the
+  // augmented Lagrangian's term is zero and c need not be evaluated (a zone far from the node).
+  virtual double UpperBound(const typename Model::State& /*x*/) const {
+    return std::numeric_limits<double>::infinity();
+  }
 };
 
 // The position (the first `Dims` components) within radius_m of a centre: an acceptance radius.

@@ -6,6 +6,7 @@
 // inside at least one of them).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -22,7 +23,21 @@ class KeepZone final : public Inequality<Model> {
 
   // Exclusion: c = margin + extra_m - Clearance. Inclusion (several zones): c = extra_m -
   // max over the zones of (Clearance - margin), the zone that holds the point best deciding.
-  explicit KeepZone(std::vector<const Zone*> zones) : zones_(std::move(zones)) {}
+  explicit KeepZone(std::vector<const Zone*> zones) : zones_(std::move(zones)) {
+    if (zones_.size() != 1 || zones_[0]->inclusion) return;
+    const Zone& zone = *zones_[0];
+    if (zone.shape == Zone::Shape::kCircle) {
+      bound_center_m_ = zone.center_m, bound_radius_m_ = zone.radius_m;
+      return;
+    }
+    bound_center_m_.setZero();
+    for (const auto& v : zone.vertices_m) bound_center_m_ += v;
+    bound_center_m_ /= static_cast<double>(zone.vertices_m.size());
+    bound_radius_m_ = 0.0;
+    for (const auto& v : zone.vertices_m) {
+      bound_radius_m_ = std::max(bound_radius_m_, (v - bound_center_m_).norm());
+    }
+  }
 
   // Metres added to every margin: what the chord check tightens by where the path between nodes
   // comes closer than the nodes (core/zone_guard.h).
@@ -53,8 +68,18 @@ class KeepZone final : public Inequality<Model> {
     return extra_m - best;
   }
 
+  // An exclusion zone's clearance is at least the distance to a disc round it (the circle
+  // itself, a polygon's vertices' bounding disc); the fences' union has no such bound.
+  double UpperBound(const State& x) const override {
+    if (bound_radius_m_ < 0.0) return std::numeric_limits<double>::infinity();
+    const double clearance_m = (x.template head<2>() - bound_center_m_).norm() - bound_radius_m_;
+    return zones_[0]->margin_m + extra_m - clearance_m;
+  }
+
  private:
   std::vector<const Zone*> zones_;
+  Eigen::Vector2d bound_center_m_ = Eigen::Vector2d::Zero();
+  double bound_radius_m_ = -1.0;  // < 0: no bound
 };
 
 // The constraints of `zones` (not owned: they must outlive the result): one per exclusion zone in

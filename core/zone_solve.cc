@@ -23,6 +23,20 @@ double Shortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones
   return shortfall;
 }
 
+// Whether segment j's path can come near the zone of `keep` (the fences' union: always). A path
+// of length at most V * max_duration_s from the segment's start to its target stays within
+// V * max_duration_s / 2 of the chord between them; twice that leaves room for a start that has
+// not yet closed its gap. Most zones of a long survey lie far from most legs, and each zone
+// costs every node of every segment it is given to.
+bool Reaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep) {
+  const Zone& zone = *keep.zones().front();
+  if (zone.inclusion) return true;
+  const Segment<PlanarUav>& segment = problem.segments[j];
+  const double reach_m = problem.model.speed_m_s * segment.max_duration_s;
+  const Eigen::Vector2d start = SegmentStart(problem, j).head<2>();
+  return ChordClearance(zone, start, segment.target.head<2>()) <= reach_m + zone.margin_m;
+}
+
 }  // namespace
 
 absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>& problem,
@@ -32,8 +46,10 @@ absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>&
   const size_t segments = problem.segments.size();
   std::vector<KeepZone<PlanarUav>> keeps = ZoneConstraints<PlanarUav>(zones);
   constraints.along.assign(segments, {});
-  for (auto& along : constraints.along) {
-    for (const auto& keep : keeps) along.push_back(&keep);
+  for (size_t j = 0; j < segments; ++j) {
+    for (const auto& keep : keeps) {
+      if (Reaches(problem, static_cast<int>(j), keep)) constraints.along[j].push_back(&keep);
+    }
   }
   if (constraints.equal.empty()) constraints.equal.assign(segments, PlanarUav::State::Zero());
   if (constraints.within.empty()) constraints.within.resize(segments);
