@@ -4,6 +4,9 @@ add_library(mspddp_core
   field_violation.cc
   solver.cc
   verdict.cc
+  zone_clear.cc
+  zone_path.cc
+  zone_guess.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings)

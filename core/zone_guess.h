@@ -1,0 +1,64 @@
+#pragma once
+
+// The first iterate around zones (issue 15): the DDP keeps the side of a zone its first iterate
+// passes, so each leg starts from the shortest path around the inflated zones (core/zone_path.h)
+// flown by the planar UAV. Per leg: a departure point ahead of the start along its heading and an
+// approach point before the target along its heading (none where the heading is free), the
+// shortest path between them around the zones inflated by inflate_m, tracked by a saturated pure
+// pursuit (lookahead L, |a_y| <= a_max) flown directly on the solver's N forward-Euler steps
+// (PlanarUav::Rollout) with dt = T / N, T found by a few secant steps on the progress along the
+// path at the end. The rollout must keep every zone's margin at every node and along every chord
+// (SegmentClear, inflate 0) and end within kGuessEndTolerance_m (+1% of the turn radius) of the
+// target; otherwise the next attempt: inflate_m in {1, 1.5, 2.5, 0.5, 0.25, 0} turn radii
+// R = V^2 / a_max, each with (L, departure) in {(R/2, R), (R, R), (R/2, 2R)}, and for each
+// inflation the alternative paths (PathAlternatives) after the shortest.
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/mission.h"
+#include "core/planar_uav.h"
+#include "core/zone.h"
+
+namespace mspddp {
+
+inline constexpr double kGuessEndTolerance_m = 2.0;
+
+struct LegGuess {
+  double duration_s = 0.0;
+  std::vector<double> controls;  // a_y per Euler step (the model's units), steps of them
+};
+
+// Tracks the polyline (its first point the start's position) from `from` to `to_m`, arriving
+// along to_heading_rad where given (the polyline then ends with an approach along it), with
+// lookahead_m; speed_m_s, max_accel (|u| bound, the model's units: DegToRad of deg/s^2 as
+// BuildProblem), steps. No zone check.
+LegGuess TrackPolyline(const PlanarUav::State& from, const Eigen::Vector2d& to_m,
+                       std::optional<double> to_heading_rad,
+                       const std::vector<Eigen::Vector2d>& polyline, double speed_m_s,
+                       double max_accel, int steps, double lookahead_m);
+
+// The Euler rollout's positions (steps + 1 of them) of the controls over duration_s.
+std::vector<Eigen::Vector2d> RolloutPositions(const PlanarUav::State& from, double speed_m_s,
+                                              double duration_s,
+                                              const std::vector<double>& controls);
+
+// A clear, flyable first iterate for one leg, by the attempts above. NotFound where the zones
+// cut the leg off (ShortestPathAround's message, without inflation) or no attempt stays clear.
+absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUav::State& from,
+                                  const Eigen::Vector2d& to_m, std::optional<double> to_heading_rad,
+                                  double speed_m_s, double max_accel, int steps);
+
+struct ZoneGuess {
+  std::vector<double> durations_s;           // per segment (not clamped to the bounds)
+  std::vector<PlanarUav::Control> controls;  // one per step over all segments
+};
+
+// GuessLeg for every segment of BuildProblem(mission) (its start and targets, free headings as
+// there: each leg from the previous target's pose). Errors name the leg: "leg 2 (waypoints[1] ->
+// waypoints[2]): no path from ...: cut off by zones[0] 'name'"; BuildProblem's InvalidArgument.
+absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::vector<Zone>& zones);
+
+}  // namespace mspddp
