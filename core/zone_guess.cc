@@ -142,7 +142,7 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
   const double tolerance_m = kGuessEndTolerance_m + 0.01 * radius_m;
   const Vector2d heading_out(std::cos(from[2]), std::sin(from[2]));
   for (double inflate : {1.0, 1.5, 2.5, 0.5, 0.25, 0.0}) {
-    for (double depart : {1.0, 2.0}) {
+    for (double depart : {1.0, 2.0, 0.5, 0.0}) {
       const Vector2d departure = start + depart * radius_m * heading_out;
       Vector2d approach = to_m;
       if (to_heading_rad) {

@@ -1,0 +1,200 @@
+// The first iterate around zones (core/zone_guess.h): the solver's own Euler rollout of the
+// returned controls over the returned durations keeps every zone's margin at every node and at
+// points sampled every 2 cm of every chord (a distance written here, not the planner's), ends
+// within kGuessEndTolerance_m of each target, and respects |u| <= a_max; blocked legs are named.
+#include "core/zone_guess.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "core/angles.h"
+
+namespace mspddp {
+namespace {
+
+using Eigen::Vector2d;
+
+double SegmentDistance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
+  const Vector2d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+
+// Positive outside the shape.
+double Signed(const Zone& z, const Vector2d& p) {
+  if (z.shape == Zone::Shape::kCircle) return (p - z.center_m).norm() - z.radius_m;
+  double least = 1e300;
+  bool inside = false;
+  const auto& v = z.vertices_m;
+  for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
+    least = std::min(least, SegmentDistance(p, v[j], v[i]));
+    const bool crosses = (v[i].y() > p.y()) != (v[j].y() > p.y());
+    if (crosses &&
+        p.x() < v[j].x() + (p.y() - v[j].y()) * (v[i].x() - v[j].x()) / (v[i].y() - v[j].y())) {
+      inside = !inside;
+    }
+  }
+  return inside ? -least : least;
+}
+
+bool Keeps(const std::vector<Zone>& zones, const Vector2d& p) {
+  bool fenced = false, in_fence = false;
+  for (const Zone& z : zones) {
+    const double clearance_m = (z.inclusion ? -1.0 : 1.0) * Signed(z, p) - z.margin_m;
+    if (!z.inclusion && clearance_m < -1e-6) return false;
+    fenced = fenced || z.inclusion;
+    in_fence = in_fence || (z.inclusion && clearance_m >= -1e-6);
+  }
+  return !fenced || in_fence;
+}
+
+Zone Circle(Vector2d center, double radius_m, double margin_m, std::string name) {
+  Zone z;
+  z.center_m = center;
+  z.radius_m = radius_m;
+  z.margin_m = margin_m;
+  z.name = std::move(name);
+  return z;
+}
+
+Zone Polygon(std::vector<Vector2d> vertices, bool inclusion, double margin_m, std::string name) {
+  Zone z;
+  z.shape = Zone::Shape::kPolygon;
+  z.vertices_m = std::move(vertices);
+  z.inclusion = inclusion;
+  z.margin_m = margin_m;
+  z.name = std::move(name);
+  return z;
+}
+
+// Checks the guess as the solver would fly it; returns the number of violations.
+void ExpectClearGuess(const Mission& mission, const std::vector<Zone>& zones,
+                      const ZoneGuess& guess) {
+  const auto problem = BuildProblem(mission);
+  ASSERT_TRUE(problem.ok());
+  ASSERT_EQ(guess.durations_s.size(), problem->segments.size());
+  ASSERT_EQ(guess.controls.size(), static_cast<size_t>(problem->TotalSteps()));
+  const double max_accel = DegToRad(mission.max_lateral_accel_deg_s2);
+  size_t offset = 0;
+  for (size_t j = 0; j < problem->segments.size(); ++j) {
+    const auto& segment = problem->segments[j];
+    std::vector<double> controls;
+    for (int k = 0; k < segment.steps; ++k) controls.push_back(guess.controls[offset + k][0]);
+    offset += segment.steps;
+    for (double u : controls) ASSERT_LE(std::abs(u), max_accel + 1e-12);
+    ASSERT_GT(guess.durations_s[j], 0.0);
+    const auto from = j == 0 ? problem->start : problem->segments[j - 1].target;
+    const std::vector<Vector2d> p =
+        RolloutPositions(from, mission.speed_m_s, guess.durations_s[j], controls);
+    const double radius_m = mission.speed_m_s * mission.speed_m_s / max_accel;
+    EXPECT_LE((p.back() - segment.target.head<2>()).norm(), kGuessEndTolerance_m + 0.01 * radius_m)
+        << "leg " << j;
+    for (size_t k = 1; k < p.size(); ++k) {
+      const int samples = 1 + static_cast<int>((p[k] - p[k - 1]).norm() / 0.02);
+      for (int s = 0; s <= samples; ++s) {
+        ASSERT_TRUE(Keeps(zones, p[k - 1] + (p[k] - p[k - 1]) * s / samples))
+            << "leg " << j << " step " << k;
+      }
+    }
+  }
+}
+
+// The issue's closed form: the tangents from (-8, 0) to a 3 m circle at the origin leave at
+// 22.024 deg; the guess passes the circle (here on the left) and arrives at (8, 0).
+TEST(ZoneGuess, IssueCircleBetweenStartAndGoal) {
+  Mission mission;
+  mission.start = {-8.0, 0.0, 22.024};
+  mission.goal = {8.0, 0.0, -22.024};
+  const std::vector<Zone> zones = {Circle(Vector2d::Zero(), 3.0, 0.0, "disk")};
+  const auto guess = GuessAroundZones(mission, zones);
+  ASSERT_TRUE(guess.ok()) << guess.status();
+  ExpectClearGuess(mission, zones, *guess);
+  EXPECT_GT(guess->durations_s[0], 17.1388);  // the optimum's, around the bare circle
+  EXPECT_LT(guess->durations_s[0], 40.0);
+}
+
+TEST(ZoneGuess, PaperScenario2WithZones) {
+  Mission mission = PaperScenario2(true);
+  const std::vector<Zone> zones = {
+      Circle(Vector2d(4.5, 5.0), 1.5, 0.3, "c0"), Circle(Vector2d(16.0, 16.0), 1.5, 0.3, "c1"),
+      Polygon({{24, 22}, {27, 23}, {26, 26}}, false, 0.3, "tri"),
+      Polygon({{-5, -5}, {35, -5}, {35, 40}, {-5, 40}}, true, 0.5, "fence")};
+  const auto guess = GuessAroundZones(mission, zones);
+  ASSERT_TRUE(guess.ok()) << guess.status();
+  ExpectClearGuess(mission, zones, *guess);
+}
+
+TEST(ZoneGuess, HeadingFreeWaypointInsideAnLShapedFence) {
+  Mission mission;
+  mission.start = {35.0, 5.0, 180.0};
+  mission.waypoints = {{5.0, 5.0, 0.0}};
+  TargetSpec free;
+  free.heading_free = true;
+  mission.waypoint_specs = {free};
+  mission.goal = {5.0, 35.0, 90.0};
+  mission.speed_m_s = 2.0;
+  const std::vector<Zone> zones = {
+      Polygon({{0, 0}, {40, 0}, {40, 10}, {10, 10}, {10, 40}, {0, 40}}, true, 1.0, "L")};
+  const auto guess = GuessAroundZones(mission, zones);
+  ASSERT_TRUE(guess.ok()) << guess.status();
+  ExpectClearGuess(mission, zones, *guess);
+}
+
+TEST(ZoneGuess, BlockedLegIsNamed) {
+  Mission mission = PaperScenario2(true);
+  const std::vector<Zone> zones = {
+      Polygon({{-5, -5}, {35, -5}, {35, 40}, {-5, 40}}, true, 0.0, "fence"),
+      Polygon({{-6, 25}, {36, 25}, {36, 27}, {-6, 27}}, false, 0.0, "wall")};
+  const auto guess = GuessAroundZones(mission, zones);
+  ASSERT_EQ(guess.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(guess.status().message().find("leg 2 (waypoints[1] -> goal)"), std::string::npos)
+      << guess.status();
+  EXPECT_NE(guess.status().message().find("cut off by zones[1] 'wall'"), std::string::npos)
+      << guess.status();
+}
+
+// 50 seeded missions with 1-4 random circles and star-shaped polygons: a clear guess or
+// NotFound, never a guess through a zone.
+TEST(ZoneGuess, RandomMissionsAreClearOrNotFound) {
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> coord(5.0, 35.0), size(1.5, 4.0), unit(0.0, 1.0);
+  int clear = 0;
+  for (int seed = 0; seed < 50; ++seed) {
+    Mission mission;
+    mission.start = {0.0, 0.0, 360.0 * unit(rng)};
+    mission.waypoints = {{coord(rng), coord(rng), 360.0 * unit(rng)}};
+    mission.goal = {40.0, 40.0, 360.0 * unit(rng)};
+    std::vector<Zone> zones;
+    const int count = 1 + static_cast<int>(unit(rng) * 4.0);
+    for (int i = 0; i < count; ++i) {
+      const Vector2d c(coord(rng), coord(rng));
+      if (unit(rng) < 0.5) {
+        zones.push_back(Circle(c, size(rng), 0.3 * unit(rng), "c"));
+        continue;
+      }
+      std::vector<Vector2d> v;
+      const int n = 3 + static_cast<int>(unit(rng) * 5.0);
+      for (int k = 0; k < n; ++k) {
+        const double angle = 2.0 * std::numbers::pi * (k + 0.8 * unit(rng)) / n;
+        v.push_back(c + size(rng) * Vector2d(std::cos(angle), std::sin(angle)));
+      }
+      zones.push_back(Polygon(v, false, 0.3 * unit(rng), "p"));
+    }
+    const auto guess = GuessAroundZones(mission, zones);
+    if (!guess.ok()) {
+      EXPECT_EQ(guess.status().code(), absl::StatusCode::kNotFound) << seed << guess.status();
+      continue;
+    }
+    ++clear;
+    ExpectClearGuess(mission, zones, *guess);
+  }
+  std::printf("%d of 50 random missions have a clear guess\n", clear);
+  EXPECT_GE(clear, 25);
+}
+
+}  // namespace
+}  // namespace mspddp
