@@ -140,33 +140,45 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
   if (!bare.ok()) return bare.status();
   const double radius_m = speed_m_s * speed_m_s / max_accel;
   const double tolerance_m = kGuessEndTolerance_m + 0.01 * radius_m;
-  const Vector2d heading_out(std::cos(from[2]), std::sin(from[2]));
-  for (double inflate : {1.0, 1.5, 2.5, 0.5, 0.25, 0.0}) {
-    for (double depart : {1.0, 2.0, 0.5, 0.0}) {
-      const Vector2d departure = start + depart * radius_m * heading_out;
-      Vector2d approach = to_m;
-      if (to_heading_rad) {
-        approach -=
-            depart * radius_m * Vector2d(std::cos(*to_heading_rad), std::sin(*to_heading_rad));
+  // The first clear guess on target flying start + path with either lookahead.
+  const auto fly = [&](const std::vector<Vector2d>& path) -> std::optional<LegGuess> {
+    std::vector<Vector2d> polyline = {start};
+    polyline.insert(polyline.end(), path.begin(), path.end());
+    for (double lookahead : {0.5, 1.0}) {
+      LegGuess guess = TrackPolyline(from, to_m, to_heading_rad, polyline, speed_m_s, max_accel,
+                                     steps, lookahead * radius_m);
+      const std::vector<Vector2d> positions =
+          RolloutPositions(from, speed_m_s, guess.duration_s, guess.controls);
+      if ((positions.back() - to_m).norm() <= tolerance_m && RolloutClear(zones, positions)) {
+        return guess;
       }
-      if (!SegmentClear(zones, start, departure, 0.0) ||
-          !SegmentClear(zones, approach, to_m, 0.0)) {
-        continue;
-      }
-      absl::StatusOr<std::vector<std::vector<Vector2d>>> paths =
-          PathAlternatives(zones, departure, approach, inflate * radius_m, 3);
-      if (!paths.ok()) continue;
-      for (const std::vector<Vector2d>& path : *paths) {
-        std::vector<Vector2d> polyline = {start};
-        polyline.insert(polyline.end(), path.begin(), path.end());
-        for (double lookahead : {0.5, 1.0}) {
-          LegGuess guess = TrackPolyline(from, to_m, to_heading_rad, polyline, speed_m_s, max_accel,
-                                         steps, lookahead * radius_m);
-          const std::vector<Vector2d> positions =
-              RolloutPositions(from, speed_m_s, guess.duration_s, guess.controls);
-          if ((positions.back() - to_m).norm() <= tolerance_m && RolloutClear(zones, positions)) {
-            return guess;
-          }
+    }
+    return std::nullopt;
+  };
+  // Departure and approach lengths in turn radii, and the departure's bearing off the start
+  // heading: sideways when the turn towards the path would clip a zone close ahead.
+  constexpr std::pair<double, double> kDepartures[] = {{1.0, 0.0}, {2.0, 0.0}, {0.5, 0.0},
+                                                       {0.0, 0.0}, {1.0, 1.0}, {1.0, -1.0}};
+  for (int pass = 0; pass < 2; ++pass) {  // the shortest paths, then their alternatives
+    for (double inflate : {1.0, 1.5, 2.5, 0.5, 0.25, 0.0}) {
+      for (const auto& [depart, bearing_rad] : kDepartures) {
+        const double out_rad = from[2] + bearing_rad;
+        const Vector2d departure =
+            start + depart * radius_m * Vector2d(std::cos(out_rad), std::sin(out_rad));
+        Vector2d approach = to_m;
+        if (to_heading_rad) {
+          approach -=
+              depart * radius_m * Vector2d(std::cos(*to_heading_rad), std::sin(*to_heading_rad));
+        }
+        if (!SegmentClear(zones, start, departure, 0.0) ||
+            !SegmentClear(zones, approach, to_m, 0.0)) {
+          continue;
+        }
+        absl::StatusOr<std::vector<std::vector<Vector2d>>> paths =
+            PathAlternatives(zones, departure, approach, inflate * radius_m, pass == 0 ? 1 : 3);
+        if (!paths.ok()) continue;
+        for (size_t i = pass; i < paths->size(); ++i) {
+          if (std::optional<LegGuess> guess = fly((*paths)[i])) return *std::move(guess);
         }
       }
     }
@@ -174,7 +186,7 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
   return absl::NotFoundError(absl::StrCat(
       "no clear first iterate found: every tracked path around the zones (inflated by 0 to 2.5 "
       "turn radii of ",
-      radius_m, " m) left a margin or missed the target"));
+      radius_m, " m) and its alternatives left a margin or missed the target"));
 }
 
 absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::vector<Zone>& zones) {

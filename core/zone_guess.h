@@ -10,8 +10,9 @@
 // path at the end. The rollout must keep every zone's margin at every node and along every chord
 // (SegmentClear, inflate 0) and end within kGuessEndTolerance_m (+1% of the turn radius) of the
 // target; otherwise the next attempt: inflate_m in {1, 1.5, 2.5, 0.5, 0.25, 0} turn radii
-// R = V^2 / a_max, each with departure and approach lengths in {1, 2, 0.5, 0} R and lookahead L
-// in {R/2, R}, and for each
+// R = V^2 / a_max, each with departure and approach lengths in {1, 2, 0.5, 0} R (and a departure
+// 1 R out at +-1 rad off the start heading, which turns the vehicle away from a zone its turn
+// towards the path would clip), lookahead L in {R/2, R}, and for each
 // inflation the alternative paths (PathAlternatives) after the shortest.
 
 #include <Eigen/Core>

@@ -7,8 +7,8 @@
 #include <optional>
 
 #include "absl/status/status.h"
-#include "absl/strings/str_cat.h"
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/zone_clear.h"
 
@@ -176,6 +176,10 @@ std::string ZoneName(const std::vector<Zone>& zones, size_t i) {
   return absl::StrCat("zones[", i, "] '", zones[i].name, "'");
 }
 
+std::string Plus(double inflate_m) {
+  return inflate_m > 0.0 ? absl::StrCat(" + ", inflate_m, " m") : "";
+}
+
 absl::Status CheckEndpoint(const std::vector<Zone>& zones, const Vector2d& p, const char* which,
                            double inflate_m) {
   bool fenced = false, inside = false;
@@ -192,15 +196,14 @@ absl::Status CheckEndpoint(const std::vector<Zone>& zones, const Vector2d& p, co
     inside = inside || (z.inclusion && ok);
     if (!z.inclusion && !ok) {
       return absl::NotFoundError(absl::StrCat(which, " ", Point(p), " is inside ",
-                                              ZoneName(zones, i), " inflated by its margin + ",
-                                              inflate_m, " m"));
+                                              ZoneName(zones, i), " inflated by its margin",
+                                              Plus(inflate_m)));
     }
   }
   if (fenced && !inside) {
     return absl::NotFoundError(absl::StrCat(which, " ", Point(p),
-                                            " is outside every inclusion zone shrunk by its "
-                                            "margin + ",
-                                            inflate_m, " m"));
+                                            " is outside every inclusion zone shrunk by its margin",
+                                            Plus(inflate_m)));
   }
   return absl::OkStatus();
 }
@@ -260,6 +263,9 @@ absl::StatusOr<std::vector<Vector2d>> ShortestPathAround(const std::vector<Zone>
                                                          double inflate_m) {
   absl::StatusOr<std::vector<std::vector<Vector2d>>> paths =
       PathAlternatives(zones, from, to, inflate_m, 1);
+  if (absl::IsNotFound(paths.status()) && absl::StartsWith(paths.status().message(), "no path")) {
+    return CutOff(zones, from, to, inflate_m);
+  }
   if (!paths.ok()) return paths.status();
   return paths->front();
 }
@@ -272,9 +278,6 @@ absl::StatusOr<std::vector<std::vector<Vector2d>>> PathAlternatives(const std::v
   const std::vector<Node> nodes = Candidates(zones, from, to, inflate_m);
   absl::StatusOr<std::vector<int>> best =
       Shortest(zones, nodes, std::vector<bool>(nodes.size(), false), inflate_m);
-  if (absl::IsNotFound(best.status()) && absl::StrContains(best.status().message(), "no path")) {
-    return CutOff(zones, from, to, inflate_m);
-  }
   if (!best.ok()) return best.status();
   std::vector<std::vector<int>> found = {*best};
   for (size_t i = 0; i < zones.size() && max_count > 1; ++i) {

@@ -44,7 +44,8 @@ absl::StatusOr<std::vector<Eigen::Vector2d>> ShortestPathAround(const std::vecto
 // fails, try the next alternative": for each zone the shortest path bends around, the shortest
 // path that does not bend at the corners it used there, which passes that zone on its other side
 // (or around a further zone): a different homotopy class in practice, one Dijkstra per zone.
-// Distinct paths only. Errors as ShortestPathAround.
+// Distinct paths only. Errors as ShortestPathAround, except that "no path" does not search for
+// the zone that cuts the leg off (one search per zone).
 absl::StatusOr<std::vector<std::vector<Eigen::Vector2d>>> PathAlternatives(
     const std::vector<Zone>& zones, const Eigen::Vector2d& from, const Eigen::Vector2d& to,
     double inflate_m, int max_count);

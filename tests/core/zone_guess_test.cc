@@ -157,8 +157,8 @@ TEST(ZoneGuess, BlockedLegIsNamed) {
       << guess.status();
 }
 
-// 50 seeded missions with 1-4 random circles and star-shaped polygons: a clear guess or
-// NotFound, never a guess through a zone.
+// 50 seeded missions with 1-4 random circles and star-shaped polygons, every other one inside a
+// square fence: a clear guess or NotFound, never a guess through a zone (or out of the fence).
 TEST(ZoneGuess, RandomMissionsAreClearOrNotFound) {
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> coord(5.0, 35.0), size(1.5, 4.0), unit(0.0, 1.0);
@@ -184,16 +184,25 @@ TEST(ZoneGuess, RandomMissionsAreClearOrNotFound) {
       }
       zones.push_back(Polygon(v, false, 0.3 * unit(rng), "p"));
     }
+    if (seed % 2 == 1) {  // a fence about the mission, 1-6 m beyond the farthest point
+      const double beyond_m = 1.0 + 5.0 * unit(rng);
+      zones.push_back(Polygon({{-beyond_m, -beyond_m},
+                               {40.0 + beyond_m, -beyond_m},
+                               {40.0 + beyond_m, 40.0 + beyond_m},
+                               {-beyond_m, 40.0 + beyond_m}},
+                              true, 0.5, "fence"));
+    }
     const auto guess = GuessAroundZones(mission, zones);
     if (!guess.ok()) {
       EXPECT_EQ(guess.status().code(), absl::StatusCode::kNotFound) << seed << guess.status();
+      std::printf("seed %d: %s\n", seed, std::string(guess.status().message()).c_str());
       continue;
     }
     ++clear;
     ExpectClearGuess(mission, zones, *guess);
   }
   std::printf("%d of 50 random missions have a clear guess\n", clear);
-  EXPECT_GE(clear, 25);
+  EXPECT_GE(clear, 40);
 }
 
 }  // namespace
