@@ -71,7 +71,7 @@ Zone Polygon(std::vector<Vector2d> vertices, bool inclusion, double margin_m, st
   return z;
 }
 
-// Checks the guess as the solver would fly it; returns the number of violations.
+// Checks the guess as the solver would fly it.
 void ExpectClearGuess(const Mission& mission, const std::vector<Zone>& zones,
                       const ZoneGuess& guess) {
   const auto problem = BuildProblem(mission);
