@@ -4,6 +4,7 @@ add_library(mspddp_core
   field_violation.cc
   solver.cc
   verdict.cc
+  zone.cc
   zone_clear.cc
   zone_path.cc
   zone_guess.cc
