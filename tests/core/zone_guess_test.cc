@@ -1,6 +1,6 @@
 // The first iterate around zones (core/zone_guess.h): the solver's own Euler rollout of the
-// returned controls over the returned durations keeps every zone's margin at every node and at
-// points sampled every 2 cm of every chord (a distance written here, not the planner's), ends
+// returned controls over the returned durations keeps every zone's margin at every node
+// (MissionClearance) and along every chord (ChordClearance: core/zone.cc, not the planner's), ends
 // within kGuessEndTolerance_m of each target, and respects |u| <= a_max; blocked legs are named.
 #include "core/zone_guess.h"
 
@@ -12,42 +12,22 @@
 #include <random>
 
 #include "core/angles.h"
+#include "core/zone.h"
 
 namespace mspddp {
 namespace {
 
 using Eigen::Vector2d;
 
-double SegmentDistance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
-  const Vector2d ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return (a + t * ab - p).norm();
-}
-
-// Positive outside the shape.
-double Signed(const Zone& z, const Vector2d& p) {
-  if (z.shape == Zone::Shape::kCircle) return (p - z.center_m).norm() - z.radius_m;
-  double least = 1e300;
-  bool inside = false;
-  const auto& v = z.vertices_m;
-  for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
-    least = std::min(least, SegmentDistance(p, v[j], v[i]));
-    const bool crosses = (v[i].y() > p.y()) != (v[j].y() > p.y());
-    if (crosses &&
-        p.x() < v[j].x() + (p.y() - v[j].y()) * (v[i].x() - v[j].x()) / (v[i].y() - v[j].y())) {
-      inside = !inside;
-    }
-  }
-  return inside ? -least : least;
-}
-
-bool Keeps(const std::vector<Zone>& zones, const Vector2d& p) {
+// PX4's rule along the chord ab by core/zone.cc's exact chord clearance: every exclusion zone
+// kept by its margin, and one fence that holds the whole chord (these missions have at most one).
+bool ChordKeeps(const std::vector<Zone>& zones, const Vector2d& a, const Vector2d& b) {
   bool fenced = false, in_fence = false;
   for (const Zone& z : zones) {
-    const double clearance_m = (z.inclusion ? -1.0 : 1.0) * Signed(z, p) - z.margin_m;
-    if (!z.inclusion && clearance_m < -1e-6) return false;
+    const double clearance_m = ChordClearance(z, a, b) - z.margin_m;
+    if (!z.inclusion && clearance_m < -1e-9) return false;
     fenced = fenced || z.inclusion;
-    in_fence = in_fence || (z.inclusion && clearance_m >= -1e-6);
+    in_fence = in_fence || (z.inclusion && clearance_m >= -1e-9);
   }
   return !fenced || in_fence;
 }
@@ -93,11 +73,10 @@ void ExpectClearGuess(const Mission& mission, const std::vector<Zone>& zones,
     const double radius_m = mission.speed_m_s * mission.speed_m_s / max_accel;
     EXPECT_LE((p.back() - segment.target.head<2>()).norm(), kGuessEndTolerance_m + 0.01 * radius_m)
         << "leg " << j;
-    for (size_t k = 1; k < p.size(); ++k) {
-      const int samples = 1 + static_cast<int>((p[k] - p[k - 1]).norm() / 0.02);
-      for (int s = 0; s <= samples; ++s) {
-        ASSERT_TRUE(Keeps(zones, p[k - 1] + (p[k] - p[k - 1]) * s / samples))
-            << "leg " << j << " step " << k;
+    for (size_t k = 0; k < p.size(); ++k) {
+      ASSERT_GE(MissionClearance(zones, p[k]), -1e-9) << "leg " << j << " node " << k;
+      if (k > 0) {
+        ASSERT_TRUE(ChordKeeps(zones, p[k - 1], p[k])) << "leg " << j << " chord " << k;
       }
     }
   }

@@ -9,7 +9,7 @@
 #include <numbers>
 #include <random>
 
-#include "core/zone_clear.h"
+#include "core/zone.h"
 
 namespace mspddp {
 namespace {
@@ -175,7 +175,8 @@ TEST(ZonePath, AlternativePassesTheOtherSide) {
 }
 
 // Random zones: every path found keeps every zone by its inflated margin at points sampled
-// every centimetre of every chord (the zones' own distance, not the planner's chord test).
+// every centimetre of every chord and by the exact chord clearance (core/zone.cc's, not the
+// planner's chord test).
 TEST(ZonePath, RandomPathsStayClear) {
   std::mt19937 rng(15);
   std::uniform_real_distribution<double> coord(-20.0, 20.0), size(1.0, 5.0), unit(0.0, 1.0);
@@ -207,11 +208,14 @@ TEST(ZonePath, RandomPathsStayClear) {
     ++found;
     for (size_t k = 1; k < path->size(); ++k) {
       const Vector2d a = (*path)[k - 1], b = (*path)[k];
+      for (const Zone& z : zones) {
+        ASSERT_GE(ChordClearance(z, a, b), z.margin_m + inflate_m - 1e-6) << seed;
+      }
       const int samples = 1 + static_cast<int>((b - a).norm() / 0.01);
       for (int s = 0; s <= samples; ++s) {
         const Vector2d p = a + (b - a) * s / samples;
         for (const Zone& z : zones) {
-          ASSERT_GE(ShapeSignedDistance(z, p), z.margin_m + inflate_m - 1e-6) << seed;
+          ASSERT_GE(SignedDistance(z, p), z.margin_m + inflate_m - 1e-6) << seed;
         }
       }
     }
