@@ -6,6 +6,7 @@ add_library(mspddp_core
   verdict.cc
   zone.cc
   zone_clear.cc
+  zone_corners.cc
   zone_path.cc
   zone_guess.cc
 )
