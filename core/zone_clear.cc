@@ -43,29 +43,37 @@ double SegmentSegmentDistance(const Vector2d& a, const Vector2d& b, const Vector
                    PointSegmentDistance(c, a, b), PointSegmentDistance(d, a, b)});
 }
 
-// The least distance from the segment ab to the zone's boundary.
+// The least distance from the segment ab to a circle's boundary.
 double SegmentBoundaryDistance(const Zone& zone, const Vector2d& a, const Vector2d& b) {
-  if (zone.shape == Zone::Shape::kCircle) {
-    const double near_m = PointSegmentDistance(zone.center_m, a, b);
-    const double far_m = std::max((a - zone.center_m).norm(), (b - zone.center_m).norm());
-    if (near_m >= zone.radius_m) return near_m - zone.radius_m;
-    if (far_m <= zone.radius_m) return zone.radius_m - far_m;
-    return 0.0;
-  }
-  double least_m = std::numeric_limits<double>::infinity();
-  const std::vector<Vector2d>& v = zone.vertices_m;
-  for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
-    least_m = std::min(least_m, SegmentSegmentDistance(a, b, v[j], v[i]));
-  }
-  return least_m;
+  const double near_m = PointSegmentDistance(zone.center_m, a, b);
+  const double far_m = std::max((a - zone.center_m).norm(), (b - zone.center_m).norm());
+  if (near_m >= zone.radius_m) return near_m - zone.radius_m;
+  if (far_m <= zone.radius_m) return zone.radius_m - far_m;
+  return 0.0;
 }
 
 // Whether the whole segment keeps to the zone's side by offset_m: it stays offset_m from the
-// boundary without touching it, on the right side.
+// boundary without touching it, on the right side. Polygons: bounding boxes apart by more than
+// the offset settle it; else edge by edge, stopping at the first too close.
 bool SegmentOnSide(const Zone& zone, const Vector2d& a, const Vector2d& b, double offset_m) {
-  const double distance_m = SegmentBoundaryDistance(zone, a, b);
-  if (!(distance_m > 0.0) || distance_m < offset_m - kZoneTolerance_m) return false;
-  return (ShapeSignedDistance(zone, a) > 0.0) != zone.inclusion;
+  const double need_m = std::max(offset_m - kZoneTolerance_m, 0.0);
+  if (zone.shape == Zone::Shape::kCircle) {
+    const double distance_m = SegmentBoundaryDistance(zone, a, b);
+    if (!(distance_m > 0.0) || distance_m < need_m) return false;
+    return (ShapeSignedDistance(zone, a) > 0.0) != zone.inclusion;
+  }
+  const std::vector<Vector2d>& v = zone.vertices_m;
+  Vector2d lo = v[0], hi = v[0];
+  for (const Vector2d& p : v) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Vector2d seg_lo = a.cwiseMin(b), seg_hi = a.cwiseMax(b);
+  if (((seg_lo - hi).array() > need_m).any() || ((lo - seg_hi).array() > need_m).any()) {
+    return !zone.inclusion;  // apart: outside
+  }
+  for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
+    const double distance_m = SegmentSegmentDistance(a, b, v[j], v[i]);
+    if (!(distance_m > 0.0) || distance_m < need_m) return false;
+  }
+  return InsidePolygon(v, a) == zone.inclusion;
 }
 
 // Parameters t in (0, 1) where a + t (b - a) meets the circle of radius_m about c.

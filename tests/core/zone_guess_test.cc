@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -182,6 +183,40 @@ TEST(ZoneGuess, RandomMissionsAreClearOrNotFound) {
   }
   std::printf("%d of 50 random missions have a clear guess\n", clear);
   EXPECT_GE(clear, 40);
+}
+
+// A lawnmower survey (100 waypoints) inside a fence with 20 circles and polygons between the
+// lanes' ends: every leg clear; prints the guess's time.
+TEST(ZoneGuess, SurveyWithTwentyZones) {
+  Mission mission;
+  mission.speed_m_s = 5.0;
+  mission.steps_per_segment = 60;
+  mission.max_lateral_accel_deg_s2 = 60.0;  // turn radius 23.9 m
+  mission.start = {0.0, -20.0, 90.0};
+  for (int lane = 0; lane < 50; ++lane) {
+    const double x_m = 60.0 * lane, heading_deg = lane % 2 == 0 ? 90.0 : 270.0;
+    mission.waypoints.push_back({x_m, lane % 2 == 0 ? 0.0 : 300.0, heading_deg});
+    mission.waypoints.push_back({x_m, lane % 2 == 0 ? 300.0 : 0.0, heading_deg});
+  }
+  mission.goal = {3000.0, 150.0, 0.0};
+  std::vector<Zone> zones = {
+      Polygon({{-100, -100}, {3100, -100}, {3100, 400}, {-100, 400}}, true, 5.0, "fence")};
+  for (int i = 0; i < 20; ++i) {
+    const Vector2d c(30.0 + 150.0 * i, i % 2 == 0 ? 150.0 : 100.0);
+    if (i % 2 == 0) {
+      zones.push_back(Circle(c, 12.0, 2.0, "c"));
+    } else {
+      zones.push_back(Polygon({c + Vector2d(-10, -10), c + Vector2d(10, -10), c + Vector2d(0, 15)},
+                              false, 2.0, "tri"));
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const auto guess = GuessAroundZones(mission, zones);
+  const double elapsed_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(guess.ok()) << guess.status();
+  std::printf("101 legs around 20 zones: %.1f ms\n", elapsed_ms);
+  ExpectClearGuess(mission, zones, *guess);
 }
 
 }  // namespace
