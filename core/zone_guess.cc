@@ -135,9 +135,13 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
                                   const Vector2d& to_m, std::optional<double> to_heading_rad,
                                   double speed_m_s, double max_accel, int steps) {
   const Vector2d start = from.head<2>();
-  // Whether the zones cut the leg off at all, and the error that says so.
-  absl::StatusOr<std::vector<Vector2d>> bare = ShortestPathAround(zones, start, to_m, 0.0);
-  if (!bare.ok()) return bare.status();
+  // Whether the zones cut the leg off at all, and the error that says so: asked once, when an
+  // inflated search finds no path (or at the end).
+  bool asked = false;
+  const auto cut_off = [&]() -> absl::Status {
+    asked = true;
+    return ShortestPathAround(zones, start, to_m, 0.0).status();
+  };
   const double radius_m = speed_m_s * speed_m_s / max_accel;
   const double tolerance_m = kGuessEndTolerance_m + 0.01 * radius_m;
   // The first clear guess on target flying start + path with either lookahead.
@@ -176,13 +180,17 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
         }
         absl::StatusOr<std::vector<std::vector<Vector2d>>> paths =
             PathAlternatives(zones, departure, approach, inflate * radius_m, pass == 0 ? 1 : 3);
-        if (!paths.ok()) continue;
+        if (!paths.ok()) {
+          if (absl::Status bare = asked ? absl::OkStatus() : cut_off(); !bare.ok()) return bare;
+          continue;
+        }
         for (size_t i = pass; i < paths->size(); ++i) {
           if (std::optional<LegGuess> guess = fly((*paths)[i])) return *std::move(guess);
         }
       }
     }
   }
+  if (absl::Status bare = asked ? absl::OkStatus() : cut_off(); !bare.ok()) return bare;
   return absl::NotFoundError(absl::StrCat(
       "no clear first iterate found: every tracked path around the zones (inflated by 0 to 2.5 "
       "turn radii of ",
