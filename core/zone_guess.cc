@@ -1,12 +1,14 @@
 #include "core/zone_guess.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/dubins.h"
 #include "core/zone_clear.h"
 #include "core/zone_path.h"
 
@@ -88,6 +90,36 @@ bool RolloutClear(const std::vector<Zone>& zones, const std::vector<Vector2d>& p
   return true;
 }
 
+// The Dubins path of radius_m from `from` to `to` sampled every radius_m / 8 (without `from`),
+// exactly along its arcs; empty where there is none.
+std::vector<Vector2d> DubinsPoints(const Vector2d& from, double from_rad, const Vector2d& to,
+                                   double to_rad, double radius_m) {
+  const std::optional<DubinsPath> path =
+      ShortestDubinsPath(from.x(), from.y(), from_rad, to.x(), to.y(), to_rad, radius_m);
+  std::vector<Vector2d> out;
+  if (!path) return out;
+  Vector2d p = from;
+  double heading_rad = from_rad;
+  for (int piece = 0; piece < 3; ++piece) {
+    const int steps = static_cast<int>(std::ceil(8.0 * path->length_m[piece] / radius_m));
+    const double ds_m = steps > 0 ? path->length_m[piece] / steps : 0.0;
+    const double curvature = path->turn[piece] / radius_m;
+    for (int k = 0; k < steps; ++k) {
+      const double next_rad = heading_rad + curvature * ds_m;
+      if (curvature == 0.0) {
+        p += ds_m * Vector2d(std::cos(heading_rad), std::sin(heading_rad));
+      } else {
+        p += Vector2d(std::sin(next_rad) - std::sin(heading_rad),
+                      std::cos(heading_rad) - std::cos(next_rad)) /
+             curvature;
+      }
+      heading_rad = next_rad;
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
 std::string Label(const Mission& mission, size_t i) {
   return i < mission.waypoints.size() ? absl::StrCat("waypoints[", i, "]") : "goal";
 }
@@ -144,35 +176,51 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
   };
   const double radius_m = speed_m_s * speed_m_s / max_accel;
   const double tolerance_m = kGuessEndTolerance_m + 0.01 * radius_m;
-  // The first clear guess on target flying start + path with either lookahead.
-  const auto fly = [&](const std::vector<Vector2d>& path) -> std::optional<LegGuess> {
+  // The clear guess on target with the least heading error at the end, over both lookaheads;
+  // one within kGuessHeadingTolerance_rad (or any, the heading free) ends the search.
+  std::optional<LegGuess> best;
+  double best_error_rad = 0.0;
+  const auto fly = [&](const std::vector<Vector2d>& path, bool dubins) {
     std::vector<Vector2d> polyline = {start};
     polyline.insert(polyline.end(), path.begin(), path.end());
+    if (dubins) {  // arrive along the Dubins path from the approach point's incoming heading
+      const Vector2d in = path.back() - polyline[polyline.size() - 2];
+      const std::vector<Vector2d> arc = DubinsPoints(path.back(), std::atan2(in.y(), in.x()), to_m,
+                                                     *to_heading_rad, 1.2 * radius_m);
+      if (!(in.norm() > 0.0) || arc.empty()) return false;
+      polyline.insert(polyline.end(), arc.begin(), arc.end() - 1);
+    }
     for (double lookahead : {0.5, 1.0}) {
       LegGuess guess = TrackPolyline(from, to_m, to_heading_rad, polyline, speed_m_s, max_accel,
                                      steps, lookahead * radius_m);
       const std::vector<Vector2d> positions =
           RolloutPositions(from, speed_m_s, guess.duration_s, guess.controls);
-      if ((positions.back() - to_m).norm() <= tolerance_m && RolloutClear(zones, positions)) {
-        return guess;
+      if ((positions.back() - to_m).norm() > tolerance_m || !RolloutClear(zones, positions)) {
+        continue;
       }
+      double heading_rad = from[2];
+      for (double u : guess.controls) heading_rad += u / speed_m_s * guess.duration_s / steps;
+      const double error_rad =
+          to_heading_rad ? std::abs(WrapAngle(heading_rad - *to_heading_rad)) : 0.0;
+      if (!best || error_rad < best_error_rad) best = std::move(guess), best_error_rad = error_rad;
+      if (best_error_rad <= kGuessHeadingTolerance_rad) return true;
     }
-    return std::nullopt;
+    return false;
   };
-  // Departure and approach lengths in turn radii, and the departure's bearing off the start
-  // heading: sideways when the turn towards the path would clip a zone close ahead.
-  constexpr std::pair<double, double> kDepartures[] = {{1.0, 0.0}, {2.0, 0.0}, {0.5, 0.0},
-                                                       {0.0, 0.0}, {1.0, 1.0}, {1.0, -1.0}};
+  // Departure length in turn radii, its bearing off the start heading (sideways when the turn
+  // towards the path would clip a zone close ahead), and the approach length.
+  constexpr std::array<double, 3> kEnds[] = {{1, 0, 1}, {1, 0, 2}, {2, 0, 2}, {0.5, 0, 0.5},
+                                             {0, 0, 1}, {0, 0, 0}, {1, 1, 1}, {1, -1, 1}};
   for (int pass = 0; pass < 2; ++pass) {  // the shortest paths, then their alternatives
     for (double inflate : {1.0, 1.5, 2.5, 0.5, 0.25, 0.0}) {
-      for (const auto& [depart, bearing_rad] : kDepartures) {
+      for (const auto& [depart, bearing_rad, arrive] : kEnds) {
         const double out_rad = from[2] + bearing_rad;
         const Vector2d departure =
             start + depart * radius_m * Vector2d(std::cos(out_rad), std::sin(out_rad));
         Vector2d approach = to_m;
         if (to_heading_rad) {
           approach -=
-              depart * radius_m * Vector2d(std::cos(*to_heading_rad), std::sin(*to_heading_rad));
+              arrive * radius_m * Vector2d(std::cos(*to_heading_rad), std::sin(*to_heading_rad));
         }
         if (!SegmentClear(zones, start, departure, 0.0) ||
             !SegmentClear(zones, approach, to_m, 0.0)) {
@@ -185,10 +233,12 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
           continue;
         }
         for (size_t i = pass; i < paths->size(); ++i) {
-          if (std::optional<LegGuess> guess = fly((*paths)[i])) return *std::move(guess);
+          if (fly((*paths)[i], false)) return *std::move(best);
+          if (to_heading_rad && fly((*paths)[i], true)) return *std::move(best);
         }
       }
     }
+    if (best) return *std::move(best);
   }
   if (absl::Status bare = asked ? absl::OkStatus() : cut_off(); !bare.ok()) return bare;
   return absl::NotFoundError(absl::StrCat(

@@ -27,6 +27,8 @@
 namespace mspddp {
 
 inline constexpr double kGuessEndTolerance_m = 2.0;
+// A guess arriving within this of the target's heading ends the search; else the best found.
+inline constexpr double kGuessHeadingTolerance_rad = 0.25;
 
 struct LegGuess {
   double duration_s = 0.0;

@@ -52,9 +52,18 @@ Zone Polygon(std::vector<Vector2d> vertices, bool inclusion, double margin_m, st
   return z;
 }
 
-// Checks the guess as the solver would fly it.
+// The Euler rollout's final heading: psi' = u / V, summed exactly.
+double RolloutHeading(const PlanarUav::State& from, double speed_m_s, double duration_s,
+                      const std::vector<double>& controls) {
+  double heading_rad = from[2];
+  for (double u : controls) heading_rad += u / speed_m_s * duration_s / controls.size();
+  return heading_rad;
+}
+
+// Checks the guess as the solver would fly it. Each target's heading (unless free) is met within
+// kGuessHeadingTolerance_rad, or the legs that miss it are counted in *heading_misses.
 void ExpectClearGuess(const Mission& mission, const std::vector<Zone>& zones,
-                      const ZoneGuess& guess) {
+                      const ZoneGuess& guess, int* heading_misses = nullptr) {
   const auto problem = BuildProblem(mission);
   ASSERT_TRUE(problem.ok());
   ASSERT_EQ(guess.durations_s.size(), problem->segments.size());
@@ -74,6 +83,16 @@ void ExpectClearGuess(const Mission& mission, const std::vector<Zone>& zones,
     const double radius_m = mission.speed_m_s * mission.speed_m_s / max_accel;
     EXPECT_LE((p.back() - segment.target.head<2>()).norm(), kGuessEndTolerance_m + 0.01 * radius_m)
         << "leg " << j;
+    const double heading_error_rad =
+        std::abs(WrapAngle(RolloutHeading(from, mission.speed_m_s, guess.durations_s[j], controls) -
+                           segment.target[2]));
+    if (!SpecOf(mission, j).heading_free && heading_error_rad > kGuessHeadingTolerance_rad) {
+      if (heading_misses == nullptr) {
+        ADD_FAILURE() << "leg " << j << " arrives " << RadToDeg(heading_error_rad) << " deg off";
+      } else {
+        ++*heading_misses;
+      }
+    }
     for (size_t k = 0; k < p.size(); ++k) {
       ASSERT_GE(MissionClearance(zones, p[k]), -1e-9) << "leg " << j << " node " << k;
       if (k > 0) {
@@ -142,7 +161,7 @@ TEST(ZoneGuess, BlockedLegIsNamed) {
 TEST(ZoneGuess, RandomMissionsAreClearOrNotFound) {
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> coord(5.0, 35.0), size(1.5, 4.0), unit(0.0, 1.0);
-  int clear = 0;
+  int clear = 0, heading_misses = 0;
   for (int seed = 0; seed < 50; ++seed) {
     Mission mission;
     mission.start = {0.0, 0.0, 360.0 * unit(rng)};
@@ -179,10 +198,14 @@ TEST(ZoneGuess, RandomMissionsAreClearOrNotFound) {
       continue;
     }
     ++clear;
-    ExpectClearGuess(mission, zones, *guess);
+    ExpectClearGuess(mission, zones, *guess, &heading_misses);
   }
-  std::printf("%d of 50 random missions have a clear guess\n", clear);
+  std::printf(
+      "%d of 50 random missions have a clear guess, %d of their legs arrive more than %g "
+      "deg off the target's heading\n",
+      clear, heading_misses, RadToDeg(kGuessHeadingTolerance_rad));
   EXPECT_GE(clear, 40);
+  EXPECT_LE(heading_misses, clear / 5);
 }
 
 // A lawnmower survey (100 waypoints) inside a fence with 20 circles and polygons between the
