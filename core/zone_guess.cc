@@ -130,7 +130,7 @@ LegGuess TrackPolyline(const PlanarUav::State& from, const Vector2d& to_m,
                        std::optional<double> to_heading_rad, const std::vector<Vector2d>& polyline,
                        double speed_m_s, double max_accel, int steps, double lookahead_m) {
   std::vector<Vector2d> points = polyline;
-  if ((points.back() - to_m).norm() > 0.0) points.push_back(to_m);
+  if (points.size() < 2 || (points.back() - to_m).norm() > 0.0) points.push_back(to_m);
   Vector2d out = to_heading_rad ? Vector2d(std::cos(*to_heading_rad), std::sin(*to_heading_rad))
                                 : Vector2d(to_m - points[points.size() - 2]);
   if (!(out.norm() > 0.0)) out = Vector2d(std::cos(from[2]), std::sin(from[2]));

@@ -59,16 +59,35 @@ std::string Plus(double inflate_m) {
   return inflate_m > 0.0 ? absl::StrCat(" + ", inflate_m, " m") : "";
 }
 
+// InvalidArgument for a zone the geometry cannot take (validation proper is the mission's).
+absl::Status CheckZones(const std::vector<Zone>& zones) {
+  for (size_t i = 0; i < zones.size(); ++i) {
+    const Zone& z = zones[i];
+    std::string problem;
+    if (!(z.margin_m >= 0.0) || !std::isfinite(z.margin_m)) problem = "a margin not >= 0";
+    if (z.shape == Zone::Shape::kCircle &&
+        (!(z.radius_m > 0.0) || !std::isfinite(z.radius_m) || !z.center_m.allFinite())) {
+      problem = "a radius not > 0 or a centre not finite";
+    }
+    if (z.shape == Zone::Shape::kPolygon) {
+      bool finite = true;
+      for (const Vector2d& v : z.vertices_m) finite = finite && v.allFinite();
+      if (!finite || !IsSimplePolygon(z.vertices_m)) {
+        problem = "not a simple polygon of at least 3 finite vertices";
+      }
+    }
+    if (!problem.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(ZoneName(zones, i), " has ", problem));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckEndpoint(const std::vector<Zone>& zones, const Vector2d& p, const char* which,
                            double inflate_m) {
   bool fenced = false, inside = false;
   for (size_t i = 0; i < zones.size(); ++i) {
     const Zone& z = zones[i];
-    const bool bad_circle = z.shape == Zone::Shape::kCircle && !(z.radius_m > 0.0);
-    if (bad_circle || (z.shape == Zone::Shape::kPolygon && z.vertices_m.size() < 3) ||
-        !std::isfinite(z.margin_m + z.radius_m + z.center_m.sum())) {
-      return absl::InvalidArgumentError(absl::StrCat(ZoneName(zones, i), " is malformed"));
-    }
     const double clearance_m = (z.inclusion ? -1.0 : 1.0) * ShapeSignedDistance(z, p);
     const bool ok = clearance_m >= z.margin_m + inflate_m - kZoneTolerance_m;
     fenced = fenced || z.inclusion;
@@ -93,6 +112,7 @@ absl::StatusOr<std::vector<int>> Shortest(const std::vector<Zone>& zones,
                                           const std::vector<bool>& banned, double inflate_m) {
   const Vector2d& from = nodes[0].p;
   const Vector2d& to = nodes[1].p;
+  if (absl::Status s = CheckZones(zones); !s.ok()) return s;
   if (absl::Status s = CheckEndpoint(zones, from, "from", inflate_m); !s.ok()) return s;
   if (absl::Status s = CheckEndpoint(zones, to, "to", inflate_m); !s.ok()) return s;
   if (SegmentClear(zones, from, to, inflate_m)) return std::vector<int>{0, 1};

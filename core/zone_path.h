@@ -34,7 +34,8 @@ inline constexpr int kCircleSides = 32;
 // zones[1] 'name' inflated by 2.5 m", "to (x, y) is outside every inclusion zone shrunk by its
 // margin + 2.5 m", or "no path from (x, y) to (x, y): cut off by zones[0] 'name'" (the first zone
 // whose removal opens a path; "by the zones together" where no single one does). InvalidArgument
-// for a malformed zone (a polygon with fewer than 3 vertices, a non-positive radius, non-finite).
+// for a malformed zone ("zones[2] 'name' has not a simple polygon of at least 3 finite vertices",
+// a radius not > 0, a negative margin, anything not finite).
 absl::StatusOr<std::vector<Eigen::Vector2d>> ShortestPathAround(const std::vector<Zone>& zones,
                                                                 const Eigen::Vector2d& from,
                                                                 const Eigen::Vector2d& to,

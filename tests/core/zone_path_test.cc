@@ -223,5 +223,18 @@ TEST(ZonePath, RandomPathsStayClear) {
   EXPECT_GT(found, 80);
 }
 
+TEST(ZonePath, MalformedZonesAreInvalidArguments) {
+  Zone bow_tie = Polygon({{0, 0}, {2, 2}, {2, 0}, {0, 2}}, false, 0.0, "bow tie");
+  Zone flat = Circle(Vector2d(5, 5), 0.0);
+  Zone nan = Circle(Vector2d(5, std::nan("")), 1.0);
+  Zone negative = Circle(Vector2d(5, 5), 1.0, -0.5);
+  for (const Zone& zone : {bow_tie, flat, nan, negative}) {
+    const auto path = ShortestPathAround({Circle(Vector2d(50, 50), 1.0), zone}, Vector2d(-3, 0),
+                                         Vector2d(3, 0), 0.0);
+    EXPECT_EQ(path.status().code(), absl::StatusCode::kInvalidArgument) << zone.name;
+    EXPECT_NE(path.status().message().find("zones[1]"), std::string::npos) << path.status();
+  }
+}
+
 }  // namespace
 }  // namespace mspddp
