@@ -9,6 +9,7 @@ add_library(mspddp_core
   zone_corners.cc
   zone_path.cc
   zone_guess.cc
+  zone_track.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings)

@@ -44,6 +44,12 @@ LegGuess TrackPolyline(const PlanarUav::State& from, const Eigen::Vector2d& to_m
                        const std::vector<Eigen::Vector2d>& polyline, double speed_m_s,
                        double max_accel, int steps, double lookahead_m);
 
+// The Dubins path of radius_m from `from` to `to` sampled every radius_m / 8 (without `from`),
+// exactly along its arcs; empty where there is none.
+std::vector<Eigen::Vector2d> DubinsPoints(const Eigen::Vector2d& from, double from_rad,
+                                          const Eigen::Vector2d& to, double to_rad,
+                                          double radius_m);
+
 // The Euler rollout's positions (steps + 1 of them) of the controls over duration_s.
 std::vector<Eigen::Vector2d> RolloutPositions(const PlanarUav::State& from, double speed_m_s,
                                               double duration_s,

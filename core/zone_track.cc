@@ -1,0 +1,148 @@
+// The zone guess's flying (core/zone_guess.h): pure pursuit on the solver's Euler steps, the
+// Euler rollout, and the Dubins arrival's points.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/angles.h"
+#include "core/dubins.h"
+#include "core/zone_guess.h"
+
+namespace mspddp {
+namespace {
+
+using Eigen::Vector2d;
+
+// A polyline with its cumulative arc lengths, extended beyond its end so the lookahead runs on.
+class Track {
+ public:
+  explicit Track(std::vector<Vector2d> points) : points_(std::move(points)) {
+    cumulative_.push_back(0.0);
+    for (size_t k = 1; k < points_.size(); ++k) {
+      cumulative_.push_back(cumulative_.back() + (points_[k] - points_[k - 1]).norm());
+    }
+  }
+  double length_m() const { return cumulative_.back(); }
+  Vector2d At(double s_m) const {
+    size_t k = 1;
+    while (k + 1 < points_.size() && cumulative_[k] < s_m) ++k;
+    const double piece_m = cumulative_[k] - cumulative_[k - 1];
+    const double t = piece_m > 0.0 ? (s_m - cumulative_[k - 1]) / piece_m : 0.0;
+    return points_[k - 1] + t * (points_[k] - points_[k - 1]);
+  }
+  // The arc length of the point closest to p within [lo_m, hi_m].
+  double Project(const Vector2d& p, double lo_m, double hi_m) const {
+    double best_s = lo_m, best_d = (At(lo_m) - p).norm();
+    for (size_t k = 1; k < points_.size(); ++k) {
+      const double a = cumulative_[k - 1], b = cumulative_[k];
+      if (b < lo_m || a > hi_m || b <= a) continue;
+      const Vector2d d = points_[k] - points_[k - 1];
+      double s = a + std::clamp((p - points_[k - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0) * (b - a);
+      s = std::clamp(s, lo_m, hi_m);
+      const double dist = (At(s) - p).norm();
+      if (dist < best_d) best_d = dist, best_s = s;
+    }
+    return best_s;
+  }
+
+ private:
+  std::vector<Vector2d> points_;
+  std::vector<double> cumulative_;
+};
+
+struct Flight {
+  std::vector<double> controls;
+  double end_progress_m;
+};
+
+Flight Fly(const PlanarUav::State& from, const Track& track, double speed_m_s, double max_accel,
+           int steps, double dt_s, double lookahead_m) {
+  PlanarUav model;
+  model.speed_m_s = speed_m_s;
+  PlanarUav::Rollout rollout(model, from);
+  Flight flight{{}, 0.0};
+  double s_m = 0.0;
+  const double window_m = 2.0 * speed_m_s * dt_s + 0.1 * lookahead_m;
+  for (int k = 0; k < steps; ++k) {
+    const PlanarUav::State x = rollout.state();
+    s_m = track.Project(x.head<2>(), s_m, s_m + window_m);
+    const Vector2d ahead = track.At(s_m + lookahead_m) - x.head<2>();
+    const double alpha = WrapAngle(std::atan2(ahead.y(), ahead.x()) - x[2]);
+    double u = 2.0 * speed_m_s * speed_m_s * std::sin(alpha) / std::max(ahead.norm(), 1e-9);
+    if (std::abs(alpha) > 0.5 * std::numbers::pi) u = std::copysign(max_accel, alpha);
+    u = std::clamp(u, -max_accel, max_accel);
+    flight.controls.push_back(u);
+    rollout.Step(PlanarUav::Control(u), dt_s);
+  }
+  flight.end_progress_m = track.Project(rollout.state().head<2>(), s_m, s_m + window_m);
+  return flight;
+}
+
+}  // namespace
+
+std::vector<Vector2d> DubinsPoints(const Vector2d& from, double from_rad, const Vector2d& to,
+                                   double to_rad, double radius_m) {
+  const std::optional<DubinsPath> path =
+      ShortestDubinsPath(from.x(), from.y(), from_rad, to.x(), to.y(), to_rad, radius_m);
+  std::vector<Vector2d> out;
+  if (!path) return out;
+  Vector2d p = from;
+  double heading_rad = from_rad;
+  for (int piece = 0; piece < 3; ++piece) {
+    const int steps = static_cast<int>(std::ceil(8.0 * path->length_m[piece] / radius_m));
+    const double ds_m = steps > 0 ? path->length_m[piece] / steps : 0.0;
+    const double curvature = path->turn[piece] / radius_m;
+    for (int k = 0; k < steps; ++k) {
+      const double next_rad = heading_rad + curvature * ds_m;
+      if (curvature == 0.0) {
+        p += ds_m * Vector2d(std::cos(heading_rad), std::sin(heading_rad));
+      } else {
+        p += Vector2d(std::sin(next_rad) - std::sin(heading_rad),
+                      std::cos(heading_rad) - std::cos(next_rad)) /
+             curvature;
+      }
+      heading_rad = next_rad;
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+LegGuess TrackPolyline(const PlanarUav::State& from, const Vector2d& to_m,
+                       std::optional<double> to_heading_rad, const std::vector<Vector2d>& polyline,
+                       double speed_m_s, double max_accel, int steps, double lookahead_m) {
+  std::vector<Vector2d> points = polyline;
+  if (points.size() < 2 || (points.back() - to_m).norm() > 0.0) points.push_back(to_m);
+  Vector2d out = to_heading_rad ? Vector2d(std::cos(*to_heading_rad), std::sin(*to_heading_rad))
+                                : Vector2d(to_m - points[points.size() - 2]);
+  if (!(out.norm() > 0.0)) out = Vector2d(std::cos(from[2]), std::sin(from[2]));
+  const double target_m = Track(points).length_m();
+  points.push_back(to_m + 2.0 * (lookahead_m + speed_m_s) * out.normalized());
+  const Track track(points);
+  // Secant steps on the progress at the end: a constant speed covers V T of path length.
+  double duration_s = target_m / speed_m_s;
+  Flight flight = Fly(from, track, speed_m_s, max_accel, steps, duration_s / steps, lookahead_m);
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    const double short_m = target_m - flight.end_progress_m;
+    if (std::abs(short_m) < 1e-4 * (lookahead_m + target_m)) break;
+    duration_s = std::max(duration_s + short_m / speed_m_s, 1e-3 * target_m / speed_m_s);
+    flight = Fly(from, track, speed_m_s, max_accel, steps, duration_s / steps, lookahead_m);
+  }
+  return {duration_s, std::move(flight.controls)};
+}
+
+std::vector<Vector2d> RolloutPositions(const PlanarUav::State& from, double speed_m_s,
+                                       double duration_s, const std::vector<double>& controls) {
+  PlanarUav model;
+  model.speed_m_s = speed_m_s;
+  PlanarUav::Rollout rollout(model, from);
+  std::vector<Vector2d> out = {from.head<2>()};
+  const double dt_s = duration_s / static_cast<double>(controls.size());
+  for (double u : controls) {
+    rollout.Step(PlanarUav::Control(u), dt_s);
+    out.push_back(rollout.state().head<2>());
+  }
+  return out;
+}
+
+}  // namespace mspddp
