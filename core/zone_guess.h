@@ -2,18 +2,25 @@
 
 // The first iterate around zones (issue 15): the DDP keeps the side of a zone its first iterate
 // passes, so each leg starts from the shortest path around the inflated zones (core/zone_path.h)
-// flown by the planar UAV. Per leg: a departure point ahead of the start along its heading and an
-// approach point before the target along its heading (none where the heading is free), the
-// shortest path between them around the zones inflated by inflate_m, tracked by a saturated pure
-// pursuit (lookahead L, |a_y| <= a_max) flown directly on the solver's N forward-Euler steps
-// (PlanarUav::Rollout) with dt = T / N, T found by a few secant steps on the progress along the
-// path at the end. The rollout must keep every zone's margin at every node and along every chord
-// (SegmentClear, inflate 0) and end within kGuessEndTolerance_m (+1% of the turn radius) of the
-// target; otherwise the next attempt: inflate_m in {1, 1.5, 2.5, 0.5, 0.25, 0} turn radii
-// R = V^2 / a_max, each with departure and approach lengths in {1, 2, 0.5, 0} R (and a departure
-// 1 R out at +-1 rad off the start heading, which turns the vehicle away from a zone its turn
-// towards the path would clip), lookahead L in {R/2, R}, and for each
-// inflation the alternative paths (PathAlternatives) after the shortest.
+// flown by the planar UAV (turn radius R = V^2 / a_max). Per leg and attempt:
+//   - a departure point ahead of the start along its heading and an approach point before the
+//     target along its heading (none where the heading is free), both chords clear of the zones;
+//   - the shortest path between them around the zones inflated by inflate_m (turning room);
+//   - flown by a saturated pure pursuit (lookahead L, |a_y| <= a_max) directly on the solver's N
+//     forward-Euler steps (PlanarUav::Rollout), dt = T / N, T by secant steps on the progress
+//     along the path at the end; where the arrival misses the target's heading, again with the
+//     approach replaced by the Dubins path (radius 1.2 R) from the approach point's incoming
+//     heading to the target's pose;
+//   - accepted when the rollout keeps every zone's margin at every node and along every chord
+//     (SegmentClear, inflate 0) and ends within kGuessEndTolerance_m (+1% of R) of the target.
+// Attempts, in order: inflate_m in {1, 1.5, 2.5, 0.5, 0.25, 0} R, each with (departure, its
+// bearing off the start heading, approach) in {(1, 0, 1), (1, 0, 2), (2, 0, 2), (0.5, 0, 0.5),
+// (0, 0, 1), (0, 0, 0), (1, +1 rad, 1), (1, -1 rad, 1)} R (the sideways departures turn away from
+// a zone the turn towards the path would clip), L in {R/2, R}; first the shortest paths, then
+// their alternatives (PathAlternatives). The first accepted guess arriving within
+// kGuessHeadingTolerance_rad of the target's heading ends the search; else the accepted one with
+// the least heading error. The durations are the flight times, not clamped to the mission's
+// segment-duration bounds.
 
 #include <Eigen/Core>
 #include <optional>
