@@ -103,7 +103,7 @@ void ExpectClearGuess(const Mission& mission, const std::vector<Zone>& zones,
 }
 
 // The issue's closed form: the tangents from (-8, 0) to a 3 m circle at the origin leave at
-// 22.024 deg; the guess passes the circle (here on the left) and arrives at (8, 0).
+// 22.024 deg; the guess passes over the circle, as the optimum does, and arrives at (8, 0).
 TEST(ZoneGuess, IssueCircleBetweenStartAndGoal) {
   Mission mission;
   mission.start = {-8.0, 0.0, 22.024};
@@ -113,6 +113,11 @@ TEST(ZoneGuess, IssueCircleBetweenStartAndGoal) {
   ASSERT_TRUE(guess.ok()) << guess.status();
   ExpectClearGuess(mission, zones, *guess);
   EXPECT_GT(guess->durations_s[0], 17.1388);  // the optimum's, around the bare circle
+  std::vector<double> controls;
+  for (const auto& u : guess->controls) controls.push_back(u[0]);
+  const std::vector<Vector2d> p =
+      RolloutPositions(BuildProblem(mission)->start, 1.0, guess->durations_s[0], controls);
+  EXPECT_GT(p[p.size() / 2].y(), 3.0);  // over the top, as the headings ask
   EXPECT_LT(guess->durations_s[0], 40.0);
 }
 
