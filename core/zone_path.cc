@@ -18,19 +18,23 @@ using Eigen::Vector2d;
 
 using Node = PathNode;
 
-// Dijkstra from node 0 to node 1 over the visibility graph, chords checked lazily; the node
-// indices of the path, or empty.
+// Dijkstra from node 0 to node 1 over the visibility graph, ordered by the distance so far plus
+// the straight distance left (A*: a consistent bound, so still the shortest), chords checked
+// lazily; the node indices of the path, or empty.
 std::vector<int> Search(const std::vector<Zone>& zones, const std::vector<Node>& nodes,
                         const std::vector<bool>& banned, double inflate_m) {
   const size_t n = nodes.size();
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity()), left(n);
+  for (size_t k = 0; k < n; ++k) left[k] = (nodes[1].p - nodes[k].p).norm();
   std::vector<int> parent(n, -1);
   std::vector<bool> done(n, false);
   dist[0] = 0.0;
   while (true) {
     int u = -1;
     for (size_t k = 0; k < n; ++k) {
-      if (!done[k] && std::isfinite(dist[k]) && (u < 0 || dist[k] < dist[u])) u = k;
+      if (!done[k] && std::isfinite(dist[k]) && (u < 0 || dist[k] + left[k] < dist[u] + left[u])) {
+        u = k;
+      }
     }
     if (u < 0) return {};
     if (u == 1) break;
