@@ -247,5 +247,30 @@ TEST(ZoneGuess, SurveyWithTwentyZones) {
   ExpectClearGuess(mission, zones, *guess);
 }
 
+// No zones, the target straight ahead: the flight time is the distance over the speed and the
+// controls are zero.
+TEST(ZoneGuess, StraightLegIsStraight) {
+  const auto guess =
+      GuessLeg({}, PlanarUav::State(0, 0, 0), Vector2d(20, 0), 0.0, 2.0, DegToRad(30.0), 100);
+  ASSERT_TRUE(guess.ok()) << guess.status();
+  EXPECT_NEAR(guess->duration_s, 10.0, 1e-6);
+  ASSERT_EQ(guess->controls.size(), 100u);
+  for (double u : guess->controls) EXPECT_NEAR(u, 0.0, 1e-9);
+}
+
+// The Dubins arrival's points end at the target, a turn radius / 8 apart at most.
+TEST(ZoneGuess, DubinsPointsEndAtTheTarget) {
+  const double radius_m = 2.0;
+  const std::vector<Vector2d> points =
+      DubinsPoints(Vector2d(0, 0), 0.0, Vector2d(1, 3), std::numbers::pi, radius_m);
+  ASSERT_FALSE(points.empty());
+  EXPECT_LT((points.back() - Vector2d(1, 3)).norm(), 1e-9);
+  Vector2d previous(0, 0);
+  for (const Vector2d& p : points) {
+    EXPECT_LE((p - previous).norm(), radius_m / 8.0 + 1e-9);
+    previous = p;
+  }
+}
+
 }  // namespace
 }  // namespace mspddp
