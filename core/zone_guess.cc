@@ -31,7 +31,7 @@ std::string Label(const Mission& mission, size_t i) {
 
 absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUav::State& from,
                                   const Vector2d& to_m, std::optional<double> to_heading_rad,
-                                  double speed_m_s, double max_accel, int steps) {
+                                  double speed_m_s, double max_accel, int steps, int alternative) {
   const Vector2d start = from.head<2>();
   // Whether the zones cut the leg off at all, and the error that says so: asked once, when an
   // inflated search finds no path (or at the end).
@@ -77,7 +77,8 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
   // towards the path would clip a zone close ahead), and the approach length.
   constexpr std::array<double, 3> kEnds[] = {{1, 0, 1}, {1, 0, 2}, {2, 0, 2}, {0.5, 0, 0.5},
                                              {0, 0, 1}, {0, 0, 0}, {1, 1, 1}, {1, -1, 1}};
-  for (int pass = 0; pass < 2; ++pass) {  // the shortest paths, then their alternatives
+  // The shortest paths, then their alternatives; or only the asked alternative.
+  for (int pass = alternative > 0 ? 1 : 0; pass < 2; ++pass) {
     for (double inflate : {1.0, 1.5, 2.5, 0.5, 0.25, 0.0}) {
       for (const auto& [depart, bearing_rad, arrive] : kEnds) {
         const double out_rad = from[2] + bearing_rad;
@@ -93,12 +94,15 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
           continue;
         }
         absl::StatusOr<std::vector<std::vector<Vector2d>>> paths =
-            PathAlternatives(zones, departure, approach, inflate * radius_m, pass == 0 ? 1 : 3);
+            PathAlternatives(zones, departure, approach, inflate * radius_m,
+                             pass == 0 ? 1 : std::max(3, alternative + 1));
         if (!paths.ok()) {
           if (absl::Status bare = asked ? absl::OkStatus() : cut_off(); !bare.ok()) return bare;
           continue;
         }
-        for (size_t i = pass; i < paths->size(); ++i) {
+        const size_t first = alternative > 0 ? alternative : pass;
+        const size_t end = alternative > 0 ? first + 1 : paths->size();
+        for (size_t i = first; i < std::min(end, paths->size()); ++i) {
           if (fly((*paths)[i], false)) return *std::move(best);
           if (to_heading_rad && fly((*paths)[i], true)) return *std::move(best);
         }
@@ -110,10 +114,13 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
   return absl::NotFoundError(absl::StrCat(
       "no clear first iterate found: every tracked path around the zones (inflated by 0 to 2.5 "
       "turn radii of ",
-      radius_m, " m) and its alternatives left a margin or missed the target"));
+      radius_m, " m) and its alternatives",
+      alternative > 0 ? absl::StrCat(" (asked: alternative ", alternative, ")") : "",
+      " left a margin or missed the target or there were none"));
 }
 
-absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::vector<Zone>& zones) {
+absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::vector<Zone>& zones,
+                                           const std::vector<int>& alternatives) {
   absl::StatusOr<Problem<PlanarUav>> problem = BuildProblem(mission);
   if (!problem.ok()) return problem.status();
   const double max_accel = DegToRad(mission.max_lateral_accel_deg_s2);
@@ -123,8 +130,9 @@ absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::ve
     const PlanarUav::State from = j == 0 ? problem->start : problem->segments[j - 1].target;
     std::optional<double> heading;
     if (!SpecOf(mission, j).heading_free) heading = segment.target[2];
-    absl::StatusOr<LegGuess> leg = GuessLeg(zones, from, segment.target.head<2>(), heading,
-                                            mission.speed_m_s, max_accel, segment.steps);
+    absl::StatusOr<LegGuess> leg =
+        GuessLeg(zones, from, segment.target.head<2>(), heading, mission.speed_m_s, max_accel,
+                 segment.steps, j < alternatives.size() ? alternatives[j] : 0);
     if (!leg.ok()) {
       return absl::Status(leg.status().code(),
                           absl::StrCat("leg ", j, " (", j == 0 ? "start" : Label(mission, j - 1),

@@ -64,9 +64,13 @@ std::vector<Eigen::Vector2d> RolloutPositions(const PlanarUav::State& from, doub
 
 // A clear, flyable first iterate for one leg, by the attempts above. NotFound where the zones
 // cut the leg off (ShortestPathAround's message, without inflation) or no attempt stays clear.
+// alternative > 0: only PathAlternatives' path of that index at each attempt (for a retry in
+// another homotopy class where the solve from the first guess fails; the index is per attempt's
+// inflation, so "the k-th alternative" rather than a fixed class).
 absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUav::State& from,
                                   const Eigen::Vector2d& to_m, std::optional<double> to_heading_rad,
-                                  double speed_m_s, double max_accel, int steps);
+                                  double speed_m_s, double max_accel, int steps,
+                                  int alternative = 0);
 
 struct ZoneGuess {
   std::vector<double> durations_s;           // per segment (not clamped to the bounds)
@@ -76,6 +80,8 @@ struct ZoneGuess {
 // GuessLeg for every segment of BuildProblem(mission) (its start and targets, free headings as
 // there: each leg from the previous target's pose). Errors name the leg: "leg 2 (waypoints[1] ->
 // waypoints[2]): no path from ...: cut off by zones[0] 'name'"; BuildProblem's InvalidArgument.
-absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::vector<Zone>& zones);
+// alternatives: GuessLeg's alternative per leg (missing: 0).
+absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::vector<Zone>& zones,
+                                           const std::vector<int>& alternatives = {});
 
 }  // namespace mspddp

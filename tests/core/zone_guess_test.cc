@@ -118,6 +118,15 @@ TEST(ZoneGuess, IssueCircleBetweenStartAndGoal) {
   const std::vector<Vector2d> p =
       RolloutPositions(BuildProblem(mission)->start, 1.0, guess->durations_s[0], controls);
   EXPECT_GT(p[p.size() / 2].y(), 3.0);  // over the top, as the headings ask
+  // The next alternative passes below: a different homotopy class, still clear.
+  const auto below = GuessAroundZones(mission, zones, {1});
+  ASSERT_TRUE(below.ok()) << below.status();
+  ExpectClearGuess(mission, zones, *below);
+  controls.clear();
+  for (const auto& u : below->controls) controls.push_back(u[0]);
+  const std::vector<Vector2d> q =
+      RolloutPositions(BuildProblem(mission)->start, 1.0, below->durations_s[0], controls);
+  EXPECT_LT(q[q.size() / 2].y(), -3.0);
   EXPECT_LT(guess->durations_s[0], 40.0);
 }
 
