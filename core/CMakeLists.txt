@@ -5,6 +5,9 @@ add_library(mspddp_core
   solver.cc
   verdict.cc
   zone.cc
+  zone_rules.cc
+  zone_verdict.cc
+  zone_solve.cc
   zone_clear.cc
   zone_corners.cc
   zone_path.cc
