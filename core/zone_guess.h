@@ -83,5 +83,9 @@ struct ZoneGuess {
 // alternatives: GuessLeg's alternative per leg (missing: 0).
 absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::vector<Zone>& zones,
                                            const std::vector<int>& alternatives = {});
+// The mission's own zones (Mission::zones).
+inline absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission) {
+  return GuessAroundZones(mission, mission.zones);
+}
 
 }  // namespace mspddp

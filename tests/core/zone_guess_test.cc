@@ -109,7 +109,8 @@ TEST(ZoneGuess, IssueCircleBetweenStartAndGoal) {
   mission.start = {-8.0, 0.0, 22.024};
   mission.goal = {8.0, 0.0, -22.024};
   const std::vector<Zone> zones = {Circle(Vector2d::Zero(), 3.0, 0.0, "disk")};
-  const auto guess = GuessAroundZones(mission, zones);
+  mission.zones = zones;
+  const auto guess = GuessAroundZones(mission);  // the mission's own zones
   ASSERT_TRUE(guess.ok()) << guess.status();
   ExpectClearGuess(mission, zones, *guess);
   EXPECT_GT(guess->durations_s[0], 17.1388);  // the optimum's, around the bare circle
