@@ -14,6 +14,8 @@
 
 #include "core/angles.h"
 #include "core/zone.h"
+#include "core/zone_solve.h"
+#include "core/zone_verdict.h"
 
 namespace mspddp {
 namespace {
@@ -279,6 +281,54 @@ TEST(ZoneGuess, DubinsPointsEndAtTheTarget) {
   for (const Vector2d& p : points) {
     EXPECT_LE((p - previous).norm(), radius_m / 8.0 + 1e-9);
     previous = p;
+  }
+}
+
+// The solve with zones (core/zone_solve.h) from this guess: the closed form past the
+// disc (17.1388 s), and with level headings at both ends, where the shortest path at the turn
+// limit (the default first iterate with a time weight) runs straight through the disc: from it,
+// SolveMission ends at the 38 s duration bound (measured 2026-12-16); from this guess, 17.1777 s.
+TEST(ZoneGuess, SolveFromTheGuessKeepsTheDisc) {
+  const double exact_s = 2.0 * std::sqrt(55.0) + 3.0 * (std::numbers::pi - 2.0 * std::acos(0.375));
+  for (double heading_deg : {RadToDeg(std::asin(0.375)), 0.0}) {
+    Mission mission;
+    mission.start = {-8.0, 0.0, heading_deg};
+    mission.goal = {8.0, 0.0, -heading_deg};
+    mission.zones = {Circle(Vector2d::Zero(), 3.0, 0.0, "disc")};
+    mission.shooting = ShootingMode::kContinuous;
+    mission.time_weight = 10.0;
+    mission.control_weight = 0.1;
+    mission.steps_per_segment = 400;
+    const auto guess = GuessAroundZones(mission);
+    ASSERT_TRUE(guess.ok()) << guess.status();
+    auto problem = BuildProblem(mission);
+    ASSERT_TRUE(problem.ok());
+    problem->initial_controls = guess->controls;
+    Segment<PlanarUav>& segment = problem->segments[0];
+    segment.initial_duration_s =
+        std::clamp(guess->durations_s[0], segment.min_duration_s, segment.max_duration_s);
+    EndConstraints<PlanarUav> constraints;
+    constraints.equal = {PlanarUav::State::Ones()};
+    constraints.within.resize(1);
+    AugmentedLagrangianOptions al;
+    al.initial_penalty = 20.0 * mission.time_weight / mission.speed_m_s;
+    Solver<PlanarUav> solver;
+    Result<PlanarUav> result;
+    SolveOptions options;
+    options.max_iterations = 1000;
+    ASSERT_TRUE(
+        SolveWithZones(&solver, *problem, constraints, mission.zones, options, al, &result).ok());
+    EXPECT_EQ(result.status, SolveStatus::kConverged) << result.message;
+
+    const std::vector<ZoneVerdict> verdicts = JudgeZones(mission.zones, result);
+    ASSERT_EQ(verdicts.size(), 1u);
+    EXPECT_TRUE(verdicts[0].kept) << verdicts[0].min_clearance_m;
+    EXPECT_GE(result.segments[0].duration_s, exact_s - 1e-4);
+    if (heading_deg != 0.0) {
+      EXPECT_NEAR(result.segments[0].duration_s, exact_s, 2e-4);
+    }
+    std::printf("headings +-%.3f deg: %.6f s from the guess's %.3f s\n", heading_deg,
+                result.segments[0].duration_s, guess->durations_s[0]);
   }
 }
 
