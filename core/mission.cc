@@ -8,6 +8,7 @@
 #include "core/biarc.h"
 #include "core/inequality.h"
 #include "core/validation.h"
+#include "core/zone_guess.h"
 #include "core/zone_solve.h"
 
 namespace mspddp {
@@ -66,6 +67,35 @@ AugmentedLagrangianOptions AlFor(const Mission& mission) {
   AugmentedLagrangianOptions al;
   al.initial_penalty = std::max(al.initial_penalty, 20.0 * mission.time_weight / mission.speed_m_s);
   return al;
+}
+
+// The problem's first iterate around the mission's zones (core/zone_guess.h): each leg's controls
+// and flight time, the leg's duration bounds widened to it where they are the leg's own (a detour
+// is longer than the leg), clamped to the mission's where the request set them. NotFound (and the
+// result says INFEASIBLE, naming the leg) where no path keeps the zones.
+absl::Status StartAroundZones(const Mission& mission, Problem<PlanarUav>* problem,
+                              Result<PlanarUav>* result) {
+  const absl::StatusOr<ZoneGuess> guess = GuessAroundZones(mission);
+  if (!guess.ok()) {
+    if (absl::IsNotFound(guess.status())) {
+      *result = Result<PlanarUav>{};
+      result->status = SolveStatus::kInfeasible;
+      result->message = std::string(guess.status().message());
+    }
+    return guess.status();
+  }
+  problem->initial_controls = guess->controls;
+  for (size_t j = 0; j < problem->segments.size(); ++j) {
+    Segment<PlanarUav>& segment = problem->segments[j];
+    const double guess_s = guess->durations_s[j];
+    if (mission.leg_duration_bounds) {
+      segment.max_duration_s = std::max(segment.max_duration_s, 1.5 * guess_s);
+      segment.min_duration_s = std::min(segment.min_duration_s, 0.5 * guess_s);
+    }
+    segment.initial_duration_s =
+        std::clamp(guess_s, segment.min_duration_s, segment.max_duration_s);
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -187,6 +217,10 @@ absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
     }
   }
   if (!mission.zones.empty()) {
+    if (absl::Status status = StartAroundZones(mission, &*problem, result); !status.ok()) {
+      // A leg the zones cut off is the plan's answer, not a bad request.
+      return absl::IsNotFound(status) ? absl::OkStatus() : status;
+    }
     return SolveWithZones(solver, *problem, std::move(constraints), mission.zones, options,
                           AlFor(mission), result);
   }

@@ -7,6 +7,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/initial_guess.h"
 #include "core/zone_clear.h"
 #include "core/zone_path.h"
 
@@ -124,10 +125,41 @@ absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::ve
   absl::StatusOr<Problem<PlanarUav>> problem = BuildProblem(mission);
   if (!problem.ok()) return problem.status();
   const double max_accel = DegToRad(mission.max_lateral_accel_deg_s2);
+  // The problem's own first iterate, kept for every leg it flies clear of the zones: most legs
+  // of a long survey pass no zone, and a guess around zones costs many rollouts.
+  InitialIterate<PlanarUav> plain;
+  GuessSpec spec;
+  spec.guess = problem->initial_guess;
+  MakeInitialIterate(*problem, spec, &plain);
   ZoneGuess out;
-  for (size_t j = 0; j < problem->segments.size(); ++j) {
+  for (size_t j = 0, ku = 0; j < problem->segments.size(); ku += problem->segments[j++].steps) {
     const Segment<PlanarUav>& segment = problem->segments[j];
     const PlanarUav::State from = j == 0 ? problem->start : problem->segments[j - 1].target;
+    if (j >= alternatives.size() || alternatives[j] == 0) {
+      std::vector<double> controls(segment.steps);
+      for (int k = 0; k < segment.steps; ++k) controls[k] = plain.controls[ku + k][0];
+      const std::vector<Eigen::Vector2d> points =
+          RolloutPositions(from, mission.speed_m_s, plain.durations_s[j], controls);
+      const double radius_m = mission.speed_m_s * mission.speed_m_s / max_accel;
+      // Ending near the target too: closing a far end could take the path through a zone.
+      bool clear = (points.back() - segment.target.head<2>()).norm() <=
+                   kGuessEndTolerance_m + 0.01 * radius_m;
+      if (!SpecOf(mission, j).heading_free) {  // and along its heading (theta' = a_y / V)
+        double heading_rad = from[2];
+        const double dt_s = plain.durations_s[j] / segment.steps;
+        for (double u : controls) heading_rad += u * dt_s / mission.speed_m_s;
+        clear = clear && std::abs(WrapAngle(heading_rad - segment.target[2])) <=
+                             kGuessHeadingTolerance_rad;
+      }
+      for (size_t i = 0; clear && i + 1 < points.size(); ++i) {
+        clear = SegmentClear(zones, points[i], points[i + 1], 0.0);
+      }
+      if (clear) {
+        out.durations_s.push_back(plain.durations_s[j]);
+        for (double u : controls) out.controls.push_back(PlanarUav::Control(u));
+        continue;
+      }
+    }
     std::optional<double> heading;
     if (!SpecOf(mission, j).heading_free) heading = segment.target[2];
     absl::StatusOr<LegGuess> leg =

@@ -124,7 +124,8 @@ LegGuess TrackPolyline(const PlanarUav::State& from, const Vector2d& to_m,
   Flight flight = Fly(from, track, speed_m_s, max_accel, steps, duration_s / steps, lookahead_m);
   for (int iteration = 0; iteration < 12; ++iteration) {
     const double short_m = target_m - flight.end_progress_m;
-    if (std::abs(short_m) < 1e-4 * (lookahead_m + target_m)) break;
+    // A first iterate needs its end within the guess tolerance, not exactly.
+    if (std::abs(short_m) < 2e-3 * (lookahead_m + target_m)) break;
     duration_s = std::max(duration_s + short_m / speed_m_s, 1e-3 * target_m / speed_m_s);
     flight = Fly(from, track, speed_m_s, max_accel, steps, duration_s / steps, lookahead_m);
   }
