@@ -1,5 +1,5 @@
 foreach(name model model_hooks lq paper solver edge_cases augmented_lagrangian biarc backward_pass
-             validation verdict zone zone_solve zone_path zone_guess)
+             validation verdict zone zone_solve zone_path zone_guess zone_random)
   add_executable(core_${name}_test ${name}_test.cc)
   target_link_libraries(core_${name}_test PRIVATE mspddp_core GTest::gtest_main)
   gtest_discover_tests(core_${name}_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)

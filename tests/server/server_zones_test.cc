@@ -118,6 +118,35 @@ TEST_F(ZonesTest, GeographicZoneIsTheLocalOne) {
   EXPECT_GE(LeastDistanceToDisc(*outcome.result(), 4.5, 5.5, 1.5), 0.5 - 0.01);
 }
 
+void AddPolygon(pb::PlanRequest* request, bool inclusion,
+                std::vector<std::pair<double, double>> vertices) {
+  pb::Zone* zone = request->add_zones();
+  zone->set_inclusion(inclusion);
+  for (auto [x, y] : vertices) {
+    pb::Point2D* v = zone->mutable_polygon()->add_vertices();
+    v->set_x_m(x);
+    v->set_y_m(y);
+  }
+}
+
+// A wall across the fence between the first and second waypoints: no path, and the result says
+// which leg, promptly (no solve), with no trajectory to fly.
+TEST_F(ZonesTest, LegCutOffIsInfeasibleNamingTheLeg) {
+  pb::PlanRequest request = DiscRequest();
+  AddPolygon(&request, true, {{-20, -20}, {60, -20}, {60, 60}, {-20, 60}});
+  AddPolygon(&request, false, {{14, -30}, {15, -30}, {15, 70}, {14, 70}});
+  const CallOutcome outcome = Call(request);
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  const pb::PlanResult& result = *outcome.result();
+  EXPECT_EQ(result.status(), pb::PLAN_STATUS_INFEASIBLE);
+  EXPECT_NE(result.message().find("waypoints[0] -> waypoints[1]"), std::string::npos)
+      << result.message();
+  EXPECT_NE(result.message().find("zones[2]"), std::string::npos) << result.message();
+  EXPECT_EQ(result.trajectory_size(), 0);
+  EXPECT_EQ(result.segments_size(), 0);
+}
+
 TEST_F(ZonesTest, MalformedZonesAreRefusedByField) {
   pb::PlanRequest inside = DiscRequest();
   inside.mutable_zones(0)->mutable_circle()->mutable_center()->set_x_m(8.0);
