@@ -23,6 +23,7 @@
 #include "bench/zone_missions.h"
 #include "core/mission.h"
 #include "core/solver.h"
+#include "core/zone_guess.h"
 
 namespace mspddp::bench {
 namespace {
@@ -145,6 +146,19 @@ void BM_SolveMission(benchmark::State& state, const Mission& mission) {
   state.counters["max_defect"] = result.max_defect;
 }
 
+// The first iterate around a mission's zones alone (core/zone_guess.h), the part of
+// BM_SolveMission's time before the solver starts.
+void BM_GuessAroundZones(benchmark::State& state, const Mission& mission) {
+  for (auto _ : state) {
+    absl::StatusOr<ZoneGuess> guess = GuessAroundZones(mission);
+    if (!guess.ok()) {
+      state.SkipWithError(std::string(guess.status().message()).c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(guess->durations_s.data());
+  }
+}
+
 // The server's default formulation (continuous, every target hard) beside the paper's (pinned,
 // penalised), on the same missions.
 void RegisterFormulations(const std::string& name, Mission mission) {
@@ -170,6 +184,12 @@ void RegisterAll() {
   benchmark::RegisterBenchmark("zones/scenario2_4zones", BM_SolveMission, Scenario2WithZones())
       ->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("zones/zigzag_100_fence_20discs", BM_SolveMission,
+                               FencedZigzag(100, 20))
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("zones/guess/scenario2_4zones", BM_GuessAroundZones,
+                               Scenario2WithZones())
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("zones/guess/zigzag_100_fence_20discs", BM_GuessAroundZones,
                                FencedZigzag(100, 20))
       ->Unit(benchmark::kMillisecond);
   Register("scenario2/msddp", PaperScenario2(false));

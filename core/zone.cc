@@ -159,6 +159,33 @@ bool IsSimplePolygon(const std::vector<Vec>& v) {
   return true;
 }
 
+FenceBound::FenceBound(const Zone& zone) : zone_(&zone) {
+  if (zone.shape != Zone::Shape::kPolygon) return;
+  const std::vector<Vec>& v = zone.vertices_m;
+  const size_t n = v.size();
+  double area2 = 0.0;
+  for (size_t i = 0, j = n - 1; i < n; j = i++) area2 += Cross(v[j], v[i]);
+  const double winding = area2 > 0.0 ? 1.0 : -1.0;  // counter-clockwise: +1
+  convex_ = n >= 3;
+  for (size_t i = 0; i < n && convex_; ++i) {
+    const Vec e = v[(i + 1) % n] - v[i], f = v[(i + 2) % n] - v[(i + 1) % n];
+    convex_ = winding * Cross(e, f) >= 0.0;
+    // Inward: to the left of a counter-clockwise edge.
+    inward_normals_.push_back(winding * Vec(-e.y(), e.x()).normalized());
+  }
+}
+
+double FenceBound::operator()(const Vec& p) const {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  if (zone_->shape == Zone::Shape::kCircle) return zone_->radius_m - (p - zone_->center_m).norm();
+  if (!convex_) return kNone;
+  double least = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < inward_normals_.size(); ++i) {
+    least = std::min(least, inward_normals_[i].dot(p - zone_->vertices_m[i]));
+  }
+  return least > 0.0 ? least : kNone;
+}
+
 double MissionClearance(const std::vector<Zone>& zones, const Vec& p) {
   double exclusion = std::numeric_limits<double>::infinity();
   double inclusion = -std::numeric_limits<double>::infinity();

@@ -47,6 +47,20 @@ inline bool Inside(const Zone& zone, const Eigen::Vector2d& p) {
   return SignedDistance(zone, p) <= 0.0;
 }
 
+// A cheap lower bound on an inclusion zone's Clearance: exact for a circle and, inside it, for a
+// convex polygon (the least distance to its edges' lines); -infinity where there is none (outside
+// a convex polygon, or a non-convex one). The solver's fast path for nodes deep inside a fence.
+class FenceBound {
+ public:
+  explicit FenceBound(const Zone& zone);
+  double operator()(const Eigen::Vector2d& p) const;
+
+ private:
+  const Zone* zone_;
+  bool convex_ = false;
+  std::vector<Eigen::Vector2d> inward_normals_;  // unit, one per edge (from vertex i)
+};
+
 // PX4's rule for a point: outside every exclusion zone and inside at least one inclusion zone
 // where there are any, each by its margin. The point's clearance from the rule's boundary beyond
 // the margins: the least over exclusion zones of Clearance - margin, and the largest over

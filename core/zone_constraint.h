@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -24,7 +25,10 @@ class KeepZone final : public Inequality<Model> {
   // Exclusion: c = margin + extra_m - Clearance. Inclusion (several zones): c = extra_m -
   // max over the zones of (Clearance - margin), the zone that holds the point best deciding.
   explicit KeepZone(std::vector<const Zone*> zones) : zones_(std::move(zones)) {
-    if (zones_.size() != 1 || zones_[0]->inclusion) return;
+    if (zones_.front()->inclusion) {
+      for (const Zone* zone : zones_) fence_bounds_.emplace_back(*zone);
+      return;
+    }
     const Zone& zone = *zones_[0];
     if (zone.shape == Zone::Shape::kCircle) {
       bound_center_m_ = zone.center_m, bound_radius_m_ = zone.radius_m;
@@ -40,7 +44,7 @@ class KeepZone final : public Inequality<Model> {
   }
 
   // Metres added to every margin: what the chord check tightens by where the path between nodes
-  // comes closer than the nodes (core/zone_guard.h).
+  // comes closer than the nodes (core/zone_solve.h).
   double extra_m = 0.0;
 
   const std::vector<const Zone*>& zones() const { return zones_; }
@@ -69,8 +73,15 @@ class KeepZone final : public Inequality<Model> {
   }
 
   // An exclusion zone's clearance is at least the distance to a disc round it (the circle
-  // itself, a polygon's vertices' bounding disc); the fences' union has no such bound.
+  // itself, a polygon's vertices' bounding disc); a fence's, FenceBound's.
   double UpperBound(const State& x) const override {
+    if (!fence_bounds_.empty()) {
+      double best = -std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < fence_bounds_.size(); ++i) {
+        best = std::max(best, fence_bounds_[i](x.template head<2>()) - zones_[i]->margin_m);
+      }
+      return std::isinf(best) ? std::numeric_limits<double>::infinity() : extra_m - best;
+    }
     if (bound_radius_m_ < 0.0) return std::numeric_limits<double>::infinity();
     const double clearance_m = (x.template head<2>() - bound_center_m_).norm() - bound_radius_m_;
     return zones_[0]->margin_m + extra_m - clearance_m;
@@ -79,7 +90,8 @@ class KeepZone final : public Inequality<Model> {
  private:
   std::vector<const Zone*> zones_;
   Eigen::Vector2d bound_center_m_ = Eigen::Vector2d::Zero();
-  double bound_radius_m_ = -1.0;  // < 0: no bound
+  double bound_radius_m_ = -1.0;          // < 0: no bound
+  std::vector<FenceBound> fence_bounds_;  // the fences', one per zone
 };
 
 // The constraints of `zones` (not owned: they must outlive the result): one per exclusion zone in

@@ -126,6 +126,30 @@ TEST(ZoneTest, ChordClearanceIsTheLeastAlongTheChord) {
   EXPECT_GT(Clearance(l, {1.35, 1.35}), 0.0);  // the chord's midpoint is outside too
 }
 
+TEST(ZoneTest, FenceBoundIsALowerBoundExactInsideConvexFences) {
+  const std::vector<Zone> fences = {Circle({1.0, 1.0}, 2.0, true),
+                                    Polygon({{0, 0}, {3, 0}, {3, 2}, {0, 2}}, true),
+                                    Polygon({{0, 2}, {3, 2}, {3, 0}, {0, 0}}, true),  // clockwise
+                                    Polygon(LShape(), true)};
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> coordinate(-1.0, 4.0);
+  int exact = 0;
+  for (const Zone& fence : fences) {
+    const FenceBound bound(fence);
+    for (int trial = 0; trial < 500; ++trial) {
+      const Vec p(coordinate(random), coordinate(random));
+      const double b = bound(p), c = Clearance(fence, p);
+      EXPECT_LE(b, c + 1e-12) << p.transpose();
+      if (c > 0.0 && &fence != &fences.back()) {
+        EXPECT_NEAR(b, c, 1e-12) << p.transpose();
+        ++exact;
+      }
+    }
+  }
+  EXPECT_GT(exact, 300);
+  EXPECT_TRUE(std::isinf(FenceBound(fences.back())({0.5, 0.5})));  // the L is not convex
+}
+
 TEST(ZoneTest, SimplePolygons) {
   EXPECT_TRUE(IsSimplePolygon(LShape()));
   EXPECT_TRUE(IsSimplePolygon({{0, 0}, {1, 0}, {0, 1}}));
