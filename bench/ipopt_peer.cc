@@ -38,6 +38,9 @@ PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem
   within_ = constraints.within.empty()
                 ? std::vector<std::vector<const Inequality<PlanarUav>*>>(segments)
                 : constraints.within;
+  along_ = constraints.along.empty()
+               ? std::vector<std::vector<const Inequality<PlanarUav>*>>(segments)
+               : constraints.along;
   for (int j = 0; j < segments; ++j) {
     State weight = problem_.segments[j].endpoint_weight;
     for (int i = 0; i < 3; ++i) {
@@ -58,6 +61,10 @@ PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem
   for (int j = 0; j < segments; ++j) {
     end_offsets_.push_back(num_constraints_);
     num_constraints_ += EqualityCount(j) + InequalityCount(j);
+  }
+  for (int j = 0; j < segments; ++j) {
+    path_offsets_.push_back(num_constraints_);
+    num_constraints_ += Steps(j) * PathInequalityCount(j);
   }
   BuildPatterns();
 }
@@ -92,11 +99,22 @@ absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
       }
     }
   }
+  if (!count_ok(constraints.along.size())) {
+    return absl::InvalidArgumentError("constraints.along: need none or one entry per segment");
+  }
   for (size_t j = 0; j < constraints.within.size(); ++j) {
     for (size_t r = 0; r < constraints.within[j].size(); ++r) {
       if (constraints.within[j][r] == nullptr) {
         return absl::InvalidArgumentError(
             absl::StrCat("constraints.within[", j, "][", r, "] is null"));
+      }
+    }
+  }
+  for (size_t j = 0; j < constraints.along.size(); ++j) {
+    for (size_t r = 0; r < constraints.along[j].size(); ++r) {
+      if (constraints.along[j][r] == nullptr) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("constraints.along[", j, "][", r, "] is null"));
       }
     }
   }
@@ -160,9 +178,27 @@ void PlanarUavTranscription::BuildPatterns() {
       for (int i = 0; i < 3; ++i) add(hessian_pattern_, theta, StateIndex(j, k) + i);
       add(hessian_pattern_, theta, ControlIndex(j, k));
     }
-    if (InequalityCount(j) > 0) {  // the inequalities' off-diagonal end-state terms
+    // The inequalities' off-diagonal state terms: at the end node (end and path inequalities),
+    // then at the path nodes before it.
+    if (InequalityCount(j) > 0 || PathInequalityCount(j) > 0) {
       for (int i = 1; i < 3; ++i) {
         for (int l = 0; l < i; ++l) add(hessian_pattern_, end + i, end + l);
+      }
+    }
+    if (PathInequalityCount(j) > 0) {
+      for (int k = 1; k < Steps(j); ++k) {
+        const int s = StateIndex(j, k);
+        for (int i = 1; i < 3; ++i) {
+          for (int l = 0; l < i; ++l) add(hessian_pattern_, s + i, s + l);
+        }
+      }
+    }
+  }
+  // The path rows, after every other row: c_i(x_{j,k}) on the node's three states.
+  for (int j = 0; j < num_segments(); ++j) {
+    for (int k = 1; k <= Steps(j); ++k) {
+      for (int r = 0; r < PathInequalityCount(j); ++r) {
+        for (int i = 0; i < 3; ++i) add(jacobian_pattern_, PathRow(j, k) + r, StateIndex(j, k) + i);
       }
     }
   }
@@ -174,6 +210,8 @@ void PlanarUavTranscription::ConstraintBounds(double* lower, double* upper) cons
   for (int j = 0; j < num_segments(); ++j) {
     const int first = EndRow(j) + EqualityCount(j);
     std::fill(lower + first, lower + first + InequalityCount(j), -1e19);
+    const int path = PathRow(j, 1);
+    std::fill(lower + path, lower + path + Steps(j) * PathInequalityCount(j), -1e19);
   }
 }
 
@@ -330,6 +368,13 @@ void PlanarUavTranscription::Constraints(const double* x, double* defects) const
     for (const Inequality<PlanarUav>* inequality : within_[j]) {
       *c++ = inequality->Evaluate(State(end[0], end[1], end[2]), nullptr, nullptr);
     }
+    for (int k = 1; k <= n; ++k) {
+      const double* s = x + StateIndex(j, k);
+      double* path = defects + PathRow(j, k);
+      for (const Inequality<PlanarUav>* inequality : along_[j]) {
+        *path++ = inequality->Evaluate(State(s[0], s[1], s[2]), nullptr, nullptr);
+      }
+    }
   }
 }
 
@@ -373,6 +418,16 @@ void PlanarUavTranscription::JacobianValues(const double* x, double* values) con
       for (int i = 0; i < 3; ++i) *out++ = gradient[i];
     }
   }
+  for (int j = 0; j < num_segments(); ++j) {  // the path rows, as BuildPatterns orders them
+    for (int k = 1; k <= Steps(j); ++k) {
+      const double* s = x + StateIndex(j, k);
+      for (const Inequality<PlanarUav>* inequality : along_[j]) {
+        State gradient;
+        inequality->Evaluate(State(s[0], s[1], s[2]), &gradient, nullptr);
+        for (int i = 0; i < 3; ++i) *out++ = gradient[i];
+      }
+    }
+  }
 }
 
 void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, const double* lambda,
@@ -386,8 +441,20 @@ void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, c
     const int n = segment.steps;
     const double dt_s = x[DurationIndex(j)] / n;
     const double* lam = lambda + constraint_offsets_[j];
-    // The inequalities' Hessians at the end state, weighted by their multipliers.
-    StateMatrix end_hessian = StateMatrix::Zero();
+    // The inequalities' Hessians at each node k >= 1, weighted by their multipliers: the path
+    // inequalities' at every such node, the end inequalities' too at the end.
+    const int path_count = PathInequalityCount(j);
+    std::vector<StateMatrix> node_hessians(n + 1, StateMatrix::Zero());
+    for (int k = 1; k <= n; ++k) {
+      const double* s = x + StateIndex(j, k);
+      const double* mu = lambda + PathRow(j, k);
+      for (int r = 0; r < path_count; ++r) {
+        StateMatrix hessian;
+        along_[j][r]->Evaluate(State(s[0], s[1], s[2]), nullptr, &hessian);
+        node_hessians[k] += mu[r] * hessian;
+      }
+    }
+    StateMatrix& end_hessian = node_hessians[n];
     const double* end = x + StateIndex(j, n);
     const double* mu = lambda + EndRow(j) + EqualityCount(j);
     for (int r = 0; r < InequalityCount(j); ++r) {
@@ -397,10 +464,8 @@ void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, c
     }
     for (int k = 0; k <= n; ++k) {
       const State& weight = k < n ? State(q * dt_s) : end_weights_[j];
-      for (int i = 0; i < 3; ++i) out[i] = obj_factor * weight[i];
-      if (k == n) {
-        for (int i = 0; i < 3; ++i) out[i] += end_hessian(i, i);
-      } else {
+      for (int i = 0; i < 3; ++i) out[i] = obj_factor * weight[i] + node_hessians[k](i, i);
+      if (k < n) {
         // d2/dpsi2 of -dt (V cos psi, V sin psi) weighted by the step's multipliers.
         const double heading = x[StateIndex(j, k) + 2];
         out[2] += dt_s * v * (lam[3 * k] * std::cos(heading) + lam[3 * k + 1] * std::sin(heading));
@@ -418,9 +483,16 @@ void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, c
                v * (lam[3 * k] * std::sin(heading) - lam[3 * k + 1] * std::cos(heading)) / n;
       *out++ = obj_factor * r * u / n - lam[3 * k + 2] / (v * n);  // theta-u
     }
-    if (InequalityCount(j) > 0) {
+    if (InequalityCount(j) > 0 || path_count > 0) {
       for (int i = 1; i < 3; ++i) {
         for (int l = 0; l < i; ++l) *out++ = end_hessian(i, l);
+      }
+    }
+    if (path_count > 0) {
+      for (int k = 1; k < n; ++k) {
+        for (int i = 1; i < 3; ++i) {
+          for (int l = 0; l < i; ++l) *out++ = node_hessians[k](i, l);
+        }
       }
     }
   }
@@ -438,6 +510,20 @@ EndMultipliers<PlanarUav> PlanarUavTranscription::Multipliers(const double* lamb
       if (equal_[j][i] > 0.0) m.equal[j][i] = *row++;
     }
     m.within[j].assign(row, row + InequalityCount(j));
+  }
+  return m;
+}
+
+std::vector<std::vector<std::vector<double>>> PlanarUavTranscription::PathMultipliers(
+    const double* lambda) const {
+  // As Multipliers: Ipopt's lambda of an active c <= 0 is already >= 0.
+  std::vector<std::vector<std::vector<double>>> m(num_segments());
+  for (int j = 0; j < num_segments(); ++j) {
+    if (PathInequalityCount(j) == 0) continue;
+    for (int k = 1; k <= Steps(j); ++k) {
+      const double* row = lambda + PathRow(j, k);
+      m[j].emplace_back(row, row + PathInequalityCount(j));
+    }
   }
   return m;
 }
@@ -645,6 +731,7 @@ absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem
       result.end_defects.push_back(nlp->EndDefect(result.solution.data(), j));
     }
     result.end_multipliers = nlp->Multipliers(tnlp->lambda().data());
+    result.path_multipliers = nlp->PathMultipliers(tnlp->lambda().data());
   } else if (result.solved) {
     return absl::InternalError("Ipopt reported success without a final point");
   }

@@ -16,6 +16,10 @@
 //   an active inequality), to compare with core's: Ipopt's lambda for g <= 0 is already >= 0 when
 //   active, no negation (tests/peer/constrained_agreement_test.cc). Ipopt relaxes bounds by its
 //   bound_relax_factor (1e-8), so an active inequality may end up to ~1e-8 past 0.
+// - The path inequalities (EndConstraints::along: the zones), each a constraint c(x_{j,k}) <= 0 at
+//   every node k = 1..N_j of its segment, the end node included, with its exact gradient and
+//   Hessian (piecewise where c is only piecewise smooth, as a polygon's signed distance on its
+//   medial axis); their multipliers in the same convention (IpoptPeerResult::path_multipliers).
 // - Two first points: core's first iterate (the default: both solvers start alike), or a straight
 //   line through the waypoints timed at the speed (PeerStart::kStraightLine: Ipopt's own start,
 //   independent of core's guesses).
@@ -48,14 +52,20 @@ struct SparsityPattern {
 // duration (MSDDP) likewise has equal bounds.
 // Then the end constraints, segment by segment: the masked end-defect components e_i (i
 // ascending; = 0), then the segment's inequalities c(x_{j,N}) (<= 0).
+// Then the path inequalities, segment by segment, node by node (k = 1..N_j), inequality by
+// inequality (as listed in EndConstraints::along[j]): c_i(x_{j,k}) <= 0 at row
+// PathRow(j, k) + i = PathRow(j, 1) + (k - 1) * PathInequalityCount(j) + i. Each row's Jacobian
+// has the node's 3 state entries; the Hessian of the Lagrangian gets the multiplier-weighted sum
+// of the node's inequality Hessians on that node's 3x3 state block (lower triangle), added to the
+// end inequalities' at k = N_j.
 // Cost: sum_k (1/2 R u^2 + 1/2 e_k^T Q_s e_k) theta_j / N_j over k < N, plus 1/2 e_N^T W e_N
 // + lambda^T e_N + time_weight theta_j, with e_k = x_{j,k} - target_j (heading wrapped to
 // (-pi, pi]) and W zero on the equality-masked components.
 class PlanarUavTranscription {
  public:
   // InvalidArgument naming the field when the problem (or the constraints: none or one entry per
-  // segment, masks of 0 and 1, no null inequality) cannot be transcribed. The inequalities are not
-  // owned: they must outlive the transcription.
+  // segment in each of equal, within and along, masks of 0 and 1, no null inequality) cannot be
+  // transcribed. The inequalities are not owned: they must outlive the transcription.
   static absl::StatusOr<PlanarUavTranscription> Create(
       const Problem<PlanarUav>& problem, const EndConstraints<PlanarUav>& constraints = {});
 
@@ -73,10 +83,16 @@ class PlanarUavTranscription {
   int EndRow(int segment) const { return end_offsets_[segment]; }
   int EqualityCount(int segment) const;
   int InequalityCount(int segment) const;
+  // The path rows: the first one of node `step` (1..N) of a segment, and how many inequalities
+  // each of the segment's nodes has (its rows at that node are PathRow(segment, step) + i).
+  int PathRow(int segment, int step) const {
+    return path_offsets_[segment] + (step - 1) * PathInequalityCount(segment);
+  }
+  int PathInequalityCount(int segment) const { return static_cast<int>(along_[segment].size()); }
 
   // Variable bounds.
   void VariableBounds(double* lower, double* upper) const;
-  // Constraint bounds: 0 on every equality, [-1e19 (none), 0] on the inequalities.
+  // Constraint bounds: 0 on every equality, [-1e19 (none), 0] on the inequalities (end and path).
   void ConstraintBounds(double* lower, double* upper) const;
   // Core's first iterate: u from problem.initial_controls, else by problem.initial_guess (a
   // path guess, a steady turn or zero), clamped to the limits; theta = initial_duration_s; states
@@ -102,6 +118,9 @@ class PlanarUavTranscription {
 
   // The end multipliers in core's convention from Ipopt's constraint multipliers (all rows).
   EndMultipliers<PlanarUav> Multipliers(const double* lambda) const;
+  // The path multipliers likewise (>= 0 on an active inequality): [segment][k - 1][inequality],
+  // for k = 1..N (empty for a segment without path inequalities).
+  std::vector<std::vector<std::vector<double>>> PathMultipliers(const double* lambda) const;
 
   // The end defect x_{j,N} - target_j (heading wrapped) and the duration at the point x.
   PlanarUav::State EndDefect(const double* x, int segment) const;
@@ -119,7 +138,9 @@ class PlanarUavTranscription {
   std::vector<PlanarUav::State> end_weights_;  // W with the equality-masked components 0
   std::vector<PlanarUav::State> equal_;        // per segment, the equality mask (0 or 1)
   std::vector<std::vector<const Inequality<PlanarUav>*>> within_;  // per segment
+  std::vector<std::vector<const Inequality<PlanarUav>*>> along_;   // per segment
   std::vector<int> end_offsets_;                                   // first end row per segment
+  std::vector<int> path_offsets_;                                  // first path row per segment
   std::vector<int> offsets_;                                       // first variable of each segment
   std::vector<int> constraint_offsets_;  // first defect row of each segment
   int link_offset_ = 0;                  // first link row (continuous mode)
@@ -150,7 +171,8 @@ struct IpoptPeerResult {
   std::string status;   // Ipopt's ApplicationReturnStatus, as a name
   int iterations = 0;
   double cost = 0.0;
-  // Largest violation of any constraint (Euler defect, link, end constraint) at the returned point.
+  // Largest violation of any constraint (Euler defect, link, end or path constraint) at the
+  // returned point.
   double max_constraint_violation = 0.0;
   std::vector<double> durations_s;
   std::vector<PlanarUav::State> end_defects;
@@ -158,6 +180,10 @@ struct IpoptPeerResult {
   // lambda^T e for an equality, mu >= 0 with mu c for an active inequality): sizes as the
   // constraints'.
   EndMultipliers<PlanarUav> end_multipliers;
+  // Ipopt's multipliers of the path inequalities, in the same convention (>= 0, zero where
+  // inactive up to Ipopt's barrier): [segment][k - 1][inequality] for the nodes k = 1..N_j, as
+  // PlanarUavTranscription::PathMultipliers; empty for a segment without path inequalities.
+  std::vector<std::vector<std::vector<double>>> path_multipliers;
   std::vector<double> solution;  // every variable, in the transcription's order
   double solve_time_ms = 0.0;    // wall time of the whole call, including Ipopt's setup
 };
@@ -166,8 +192,9 @@ struct IpoptPeerResult {
 // the outcome of the optimisation itself is in the result's status.
 absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
                                                const IpoptPeerOptions& options);
-// The same under end constraints (not owned; they must outlive the call): what core's
-// SolveWithEndConstraints solves.
+// The same under end constraints and path inequalities (not owned; they must outlive the call):
+// what core's SolveWithEndConstraints solves (its path inequalities, the zones, as SolveMission
+// gives them).
 absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
                                                const EndConstraints<PlanarUav>& constraints,
                                                const IpoptPeerOptions& options);

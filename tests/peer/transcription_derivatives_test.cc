@@ -1,7 +1,8 @@
 // The Ipopt peer's derivatives (gradient, constraint Jacobian, Hessian of the Lagrangian) against
 // central finite differences of its own cost and constraints, and Ipopt's derivative checker; with
-// and without end constraints (equalities on end-defect components, inequalities on end states),
-// a time weight and endpoint multipliers.
+// and without end constraints (equalities on end-defect components, inequalities on end states)
+// and path inequalities (at every node after a segment's first), a time weight and endpoint
+// multipliers.
 
 #include <gtest/gtest.h>
 
@@ -66,6 +67,35 @@ class Skewed final : public Inequality<PlanarUav> {
   }
 };
 
+// Keep the position outside a circle: c = r - |p - centre|, with its exact gradient and Hessian
+// (-(I - n n^T) / |p - centre| on the position, n the unit vector from the centre; undefined at
+// the centre, which the tests keep away from). A zone's shape, not smooth, and concave.
+class OutsideCircle final : public Inequality<PlanarUav> {
+ public:
+  OutsideCircle(const Eigen::Vector2d& centre, double radius_m)
+      : centre_(centre), radius_m_(radius_m) {}
+
+  double Evaluate(const State& x, State* gradient, PlanarUav::StateMatrix* hessian) const override {
+    const Eigen::Vector2d d = x.head<2>() - centre_;
+    const double distance_m = d.norm();
+    const Eigen::Vector2d unit = d / distance_m;
+    if (gradient != nullptr) {
+      gradient->setZero();
+      gradient->head<2>() = -unit;
+    }
+    if (hessian != nullptr) {
+      hessian->setZero();
+      hessian->topLeftCorner<2, 2>() =
+          -(Eigen::Matrix2d::Identity() - unit * unit.transpose()) / distance_m;
+    }
+    return radius_m_ - distance_m;
+  }
+
+ private:
+  Eigen::Vector2d centre_;
+  double radius_m_;
+};
+
 // Segment 0: x and heading hard; segment 1: within 1.5 m of its target and the skewed inequality.
 EndConstraints<PlanarUav> SmallConstraints() {
   static const WithinRadius<PlanarUav> radius(Eigen::Vector2d(2.0, 8.0), 1.5);
@@ -75,6 +105,21 @@ EndConstraints<PlanarUav> SmallConstraints() {
   constraints.within = {{}, {&radius, &skewed}};
   return constraints;
 }
+
+// SmallConstraints with path inequalities: at every node of segment 0 within a 9 m circle and
+// outside a 1 m one (its centre well away from every node of the test point), at every node of
+// segment 1 the skewed inequality (a full 3x3 Hessian, added to the end inequalities' at the end).
+EndConstraints<PlanarUav> PathConstraints() {
+  static const WithinRadius<PlanarUav> fence(Eigen::Vector2d(3.0, 4.0), 9.0);
+  static const OutsideCircle zone(Eigen::Vector2d(-2.0, 5.0), 1.0);
+  static const Skewed skewed;
+  EndConstraints<PlanarUav> constraints = SmallConstraints();
+  constraints.along = {{&fence, &zone}, {&skewed}};
+  return constraints;
+}
+
+// The constraint sets the derivative tests run with.
+enum class ConstraintSet { kNone, kEnd, kEndAndPath };
 
 // A point away from the initial guess, so every derivative term is non-zero.
 std::vector<double> TestPoint(const PlanarUavTranscription& nlp) {
@@ -103,13 +148,21 @@ INSTANTIATE_TEST_SUITE_P(Shooting, PeerTranscriptionModes,
                                            ShootingMode::kContinuous));
 
 // Every derivative test runs for the pinned (paper) and the continuous shooting mode, without and
-// with the end constraints.
+// with the end constraints, and with the end constraints and path inequalities.
 class PeerTranscriptionDerivatives
-    : public ::testing::TestWithParam<std::tuple<ShootingMode, bool>> {
+    : public ::testing::TestWithParam<std::tuple<ShootingMode, ConstraintSet>> {
  protected:
   Problem<PlanarUav> TestProblem() const { return SmallProblem(std::get<0>(GetParam())); }
   EndConstraints<PlanarUav> TestConstraints() const {
-    return std::get<1>(GetParam()) ? SmallConstraints() : EndConstraints<PlanarUav>{};
+    switch (std::get<1>(GetParam())) {
+      case ConstraintSet::kNone:
+        return {};
+      case ConstraintSet::kEnd:
+        return SmallConstraints();
+      case ConstraintSet::kEndAndPath:
+        return PathConstraints();
+    }
+    return {};
   }
   absl::StatusOr<PlanarUavTranscription> Nlp() const {
     return PlanarUavTranscription::Create(TestProblem(), TestConstraints());
@@ -119,7 +172,9 @@ class PeerTranscriptionDerivatives
 INSTANTIATE_TEST_SUITE_P(ShootingAndConstraints, PeerTranscriptionDerivatives,
                          ::testing::Combine(::testing::Values(ShootingMode::kPinnedAtWaypoints,
                                                               ShootingMode::kContinuous),
-                                            ::testing::Bool()));
+                                            ::testing::Values(ConstraintSet::kNone,
+                                                              ConstraintSet::kEnd,
+                                                              ConstraintSet::kEndAndPath)));
 
 constexpr double kStep = 1e-6;
 constexpr double kTolerance = 1e-6;
@@ -259,7 +314,7 @@ TEST_P(PeerTranscriptionDerivatives, IpoptDerivativeCheckerFindsNoErrors) {
   // One file per parameter: ctest runs the instances at once.
   const std::string journal = ::testing::TempDir() + "peer_derivative_check_" +
                               std::to_string(static_cast<int>(std::get<0>(GetParam()))) + "_" +
-                              std::to_string(std::get<1>(GetParam())) + ".txt";
+                              std::to_string(static_cast<int>(std::get<1>(GetParam()))) + ".txt";
   std::remove(journal.c_str());
   IpoptPeerOptions options;
   options.derivative_test = "second-order";
@@ -406,6 +461,65 @@ TEST_P(PeerTranscriptionModes, EndConstraintRows) {
   EXPECT_TRUE(mult.within[0].empty());
 }
 
+// The path rows: after every other row (the end rows unchanged), PathInequalityCount(j) per node
+// k = 1..N_j, bounded above by 0, their values c_i(x_{j,k}), their multipliers mapped back.
+TEST_P(PeerTranscriptionModes, PathConstraintRows) {
+  const EndConstraints<PlanarUav> constraints = PathConstraints();
+  auto ends = PlanarUavTranscription::Create(SmallProblem(GetParam()), SmallConstraints());
+  auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()), constraints);
+  ASSERT_TRUE(ends.ok() && nlp.ok());
+  const int m = nlp->num_constraints();
+  const int m_ends = ends->num_constraints();
+  ASSERT_EQ(m, m_ends + 4 * 2 + 3 * 1);
+  EXPECT_EQ(nlp->PathInequalityCount(0), 2);
+  EXPECT_EQ(nlp->PathInequalityCount(1), 1);
+  EXPECT_EQ(nlp->PathRow(0, 1), m_ends);
+  EXPECT_EQ(nlp->PathRow(0, 4), m_ends + 6);
+  EXPECT_EQ(nlp->PathRow(1, 1), m_ends + 8);
+  EXPECT_EQ(nlp->PathRow(1, 3), m_ends + 10);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_EQ(nlp->EndRow(j), ends->EndRow(j));
+    EXPECT_EQ(nlp->InequalityCount(j), ends->InequalityCount(j));
+  }
+  std::vector<double> lower(m), upper(m), g(m), g_ends(m_ends);
+  nlp->ConstraintBounds(lower.data(), upper.data());
+  for (int r = m_ends; r < m; ++r) {
+    EXPECT_EQ(upper[r], 0.0) << r;
+    EXPECT_EQ(lower[r], -1e19) << r;
+  }
+  const std::vector<double> x = TestPoint(*nlp);
+  nlp->Constraints(x.data(), g.data());
+  ends->Constraints(x.data(), g_ends.data());
+  for (int r = 0; r < m_ends; ++r) EXPECT_EQ(g[r], g_ends[r]) << r;
+  const int steps[2] = {4, 3};
+  for (int j = 0; j < 2; ++j) {
+    for (int k = 1; k <= steps[j]; ++k) {
+      const double* s = x.data() + nlp->StateIndex(j, k);
+      const State state(s[0], s[1], s[2]);
+      for (int i = 0; i < nlp->PathInequalityCount(j); ++i) {
+        EXPECT_EQ(g[nlp->PathRow(j, k) + i],
+                  constraints.along[j][i]->Evaluate(state, nullptr, nullptr))
+            << j << " " << k << " " << i;
+      }
+    }
+  }
+  // Segment 0's second inequality is the 1 m keep-out circle around (-2, 5).
+  const double* s = x.data() + nlp->StateIndex(0, 2);
+  EXPECT_NEAR(g[nlp->PathRow(0, 2) + 1], 1.0 - std::hypot(s[0] + 2.0, s[1] - 5.0), 1e-12);
+  std::vector<double> lambda(m);
+  for (int r = 0; r < m; ++r) lambda[r] = r + 1.0;
+  const auto path = nlp->PathMultipliers(lambda.data());
+  ASSERT_EQ(path.size(), 2u);
+  ASSERT_EQ(path[0].size(), 4u);
+  ASSERT_EQ(path[1].size(), 3u);
+  EXPECT_EQ(path[0][2], std::vector<double>({m_ends + 5.0, m_ends + 6.0}));
+  EXPECT_EQ(path[1][2], std::vector<double>({m_ends + 11.0}));
+  // The end multipliers are the end rows' still.
+  EXPECT_EQ(nlp->Multipliers(lambda.data()).within[1][1], nlp->EndRow(1) + 2.0);
+  // No path inequalities: no path multipliers.
+  for (const auto& segment : ends->PathMultipliers(lambda.data())) EXPECT_TRUE(segment.empty());
+}
+
 // The straight-line start: positions evenly along each chord, headings along it, zero controls,
 // durations chord / speed within the bounds, the fixed states at their bounds.
 TEST_P(PeerTranscriptionModes, StraightLinePointFollowsTheChords) {
@@ -465,6 +579,20 @@ TEST(PeerTranscription, RejectsBadConstraints) {
                 .find("constraints.within[1][0]"),
             std::string::npos);
   EXPECT_FALSE(SolveWithIpopt(problem, constraints, IpoptPeerOptions()).ok());
+  constraints = PathConstraints();
+  constraints.along.push_back({});
+  absl::Status status = PlanarUavTranscription::Create(problem, constraints).status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("constraints.along"), std::string::npos) << status;
+  constraints = PathConstraints();
+  constraints.along[0][1] = nullptr;
+  status = PlanarUavTranscription::Create(problem, constraints).status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("constraints.along[0][1]"), std::string::npos) << status;
+  EXPECT_FALSE(SolveWithIpopt(problem, constraints, IpoptPeerOptions()).ok());
+  constraints = PathConstraints();
+  constraints.along[1].clear();  // an empty entry: no path inequalities on that segment
+  EXPECT_TRUE(PlanarUavTranscription::Create(problem, constraints).ok());
   Problem<PlanarUav> with_cost = problem;
   internal::InequalityTerms<PlanarUav> terms;
   with_cost.segments[1].end_cost = &terms;
