@@ -5,7 +5,8 @@ if(NOT TARGET mspddp_ipopt_peer)
   return()
 endif()
 
-foreach(name transcription_derivatives agreement constrained_agreement hard_missions)
+foreach(name transcription_derivatives agreement constrained_agreement hard_missions
+             path_constraints)
   add_executable(peer_${name}_test ${name}_test.cc)
   target_link_libraries(peer_${name}_test PRIVATE mspddp_ipopt_peer mspddp_bench_missions mspddp_core
                         GTest::gtest_main)
