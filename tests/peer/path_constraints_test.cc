@@ -2,7 +2,7 @@
 // unconstrained optimum flies straight through a disc, flown with "keep out of the disc" at every
 // node. Every node ends outside (to Ipopt's bound relaxation), the cost rises, and the multipliers
 // are >= 0 and non-zero only where the constraint is active (complementarity). A disc the path
-// never nears changes nothing.
+// never nears changes nothing. Issue 15's closed form around a circle.
 
 #include <gtest/gtest.h>
 
@@ -177,6 +177,48 @@ TEST(PeerPathConstraints, ADiscFarFromThePathChangesNothing) {
       EXPECT_LT(node[0], 1e-8);
     }
   }
+}
+
+// Issue 15's closed form: from (-8, 0) heading 22.024 deg to (8, 0) heading -22.024 deg (both
+// along the tangents to the circle of radius 3 m at the origin), V = 1 m/s, the end hard: with a
+// large time weight and a small control weight the shortest path is the two tangents and the arc
+// between them, 2 sqrt(8^2 - 3^2) + 3 (pi - 2 acos(3 / 8)) = 17.1388 m, flown in 17.1388 s.
+TEST(PeerPathConstraints, AroundACircleTheDurationTendsToTheTangentsAndArc) {
+  const double tangent_rad = std::asin(3.0 / 8.0);  // 22.024 deg
+  const double closed_form_s =
+      2.0 * std::sqrt(64.0 - 9.0) + 3.0 * (M_PI - 2.0 * std::acos(3.0 / 8.0));
+  ASSERT_NEAR(closed_form_s, 17.1388, 1e-4);
+  Problem<PlanarUav> problem;
+  problem.start = State(-8.0, 0.0, tangent_rad);
+  problem.control_weight << 1e-3;
+  problem.control_min << -0.5236;  // 30 deg/s^2, the missions' default: a 1.9 m turn radius
+  problem.control_max << 0.5236;
+  problem.time_weight = 10.0;
+  Segment<PlanarUav> leg;
+  leg.steps = 120;
+  leg.target = State(8.0, 0.0, -tangent_rad);
+  leg.initial_duration_s = 18.0;
+  leg.min_duration_s = 10.0;
+  leg.max_duration_s = 30.0;
+  problem.segments = {leg};
+  problem.initial_guess = InitialGuess::kZero;
+  const OutsideDisc disc(Eigen::Vector2d::Zero(), 3.0);
+  EndConstraints<PlanarUav> constraints;
+  constraints.equal = {State::Ones()};
+  constraints.along = {{&disc}};
+  // Core's first iterate with zero controls flies straight on along the start's heading: above the
+  // circle, the side the optimum keeps.
+  const absl::StatusOr<IpoptPeerResult> result = SolveWithIpopt(problem, constraints, Options());
+  ASSERT_TRUE(result.ok()) << result.status();
+  ASSERT_TRUE(result->solved) << result->status;
+  EXPECT_LT(result->max_constraint_violation, 1e-6);
+  auto nlp = PlanarUavTranscription::Create(problem, constraints);
+  ASSERT_TRUE(nlp.ok());
+  EXPECT_GT(result->solution[nlp->StateIndex(0, 60) + 1], 2.9);  // over the top
+  std::printf("around the circle: %.6f s (closed form %.6f s), %d Ipopt iterations\n",
+              result->durations_s[0], closed_form_s, result->iterations);
+  // The nodes keep out, the chords between them cut the arc a little: about 2e-4 s shorter.
+  EXPECT_NEAR(result->durations_s[0], closed_form_s, 1e-3);
 }
 
 }  // namespace
