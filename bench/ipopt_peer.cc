@@ -82,6 +82,11 @@ absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
           absl::StrCat("problem.segments[", j,
                        "].end_cost: not transcribed (give inequalities as EndConstraints)"));
     }
+    if (problem.segments[j].path_cost != nullptr) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "problem.segments[", j,
+          "].path_cost: not transcribed (give inequalities as EndConstraints::along)"));
+    }
   }
   const auto count_ok = [&](size_t n) { return n == 0 || n == segments; };
   if (!count_ok(constraints.equal.size())) {
@@ -511,19 +516,10 @@ EndMultipliers<PlanarUav> PlanarUavTranscription::Multipliers(const double* lamb
     }
     m.within[j].assign(row, row + InequalityCount(j));
   }
-  return m;
-}
-
-std::vector<std::vector<std::vector<double>>> PlanarUavTranscription::PathMultipliers(
-    const double* lambda) const {
-  // As Multipliers: Ipopt's lambda of an active c <= 0 is already >= 0.
-  std::vector<std::vector<std::vector<double>>> m(num_segments());
+  m.along.resize(num_segments());
   for (int j = 0; j < num_segments(); ++j) {
-    if (PathInequalityCount(j) == 0) continue;
-    for (int k = 1; k <= Steps(j); ++k) {
-      const double* row = lambda + PathRow(j, k);
-      m[j].emplace_back(row, row + PathInequalityCount(j));
-    }
+    const double* first = lambda + PathRow(j, 1);
+    m.along[j].assign(first, first + Steps(j) * PathInequalityCount(j));
   }
   return m;
 }
@@ -731,7 +727,6 @@ absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem
       result.end_defects.push_back(nlp->EndDefect(result.solution.data(), j));
     }
     result.end_multipliers = nlp->Multipliers(tnlp->lambda().data());
-    result.path_multipliers = nlp->PathMultipliers(tnlp->lambda().data());
   } else if (result.solved) {
     return absl::InternalError("Ipopt reported success without a final point");
   }

@@ -19,12 +19,13 @@
 // - The path inequalities (EndConstraints::along: the zones), each a constraint c(x_{j,k}) <= 0 at
 //   every node k = 1..N_j of its segment, the end node included, with its exact gradient and
 //   Hessian (piecewise where c is only piecewise smooth, as a polygon's signed distance on its
-//   medial axis); their multipliers in the same convention (IpoptPeerResult::path_multipliers).
+//   medial axis); their multipliers in the same convention and in core's layout
+//   (EndMultipliers::along).
 // - Two first points: core's first iterate (the default: both solvers start alike), or a straight
 //   line through the waypoints timed at the speed (PeerStart::kStraightLine: Ipopt's own start,
 //   independent of core's guesses).
-// Segment::end_cost is refused (its Hessian is only a positive semidefinite model): give the
-// inequalities through EndConstraints instead.
+// Segment::end_cost and Segment::path_cost are refused (their Hessians are only positive
+// semidefinite models): give the inequalities through EndConstraints instead.
 
 #include <string>
 #include <vector>
@@ -116,11 +117,11 @@ class PlanarUavTranscription {
   void HessianValues(const double* x, double obj_factor, const double* lambda,
                      double* values) const;
 
-  // The end multipliers in core's convention from Ipopt's constraint multipliers (all rows).
+  // The end and path multipliers in core's convention and layout from Ipopt's constraint
+  // multipliers (all rows): along[j][(k - 1) * PathInequalityCount(j) + i] for inequality i at
+  // node k, i.e. the path rows of segment j in order (empty for a segment without path
+  // inequalities).
   EndMultipliers<PlanarUav> Multipliers(const double* lambda) const;
-  // The path multipliers likewise (>= 0 on an active inequality): [segment][k - 1][inequality],
-  // for k = 1..N (empty for a segment without path inequalities).
-  std::vector<std::vector<std::vector<double>>> PathMultipliers(const double* lambda) const;
 
   // The end defect x_{j,N} - target_j (heading wrapped) and the duration at the point x.
   PlanarUav::State EndDefect(const double* x, int segment) const;
@@ -176,14 +177,11 @@ struct IpoptPeerResult {
   double max_constraint_violation = 0.0;
   std::vector<double> durations_s;
   std::vector<PlanarUav::State> end_defects;
-  // Ipopt's multipliers of the end constraints, in core's convention (core/augmented_lagrangian.h:
-  // lambda^T e for an equality, mu >= 0 with mu c for an active inequality): sizes as the
-  // constraints'.
+  // Ipopt's multipliers of the end constraints and the path inequalities, in core's convention
+  // and layout (core/augmented_lagrangian.h: lambda^T e for an equality, mu >= 0 with mu c for an
+  // active inequality, zero where inactive up to Ipopt's barrier; along[j][(k - 1) * n + i] for
+  // inequality i of n at node k): sizes as the constraints'.
   EndMultipliers<PlanarUav> end_multipliers;
-  // Ipopt's multipliers of the path inequalities, in the same convention (>= 0, zero where
-  // inactive up to Ipopt's barrier): [segment][k - 1][inequality] for the nodes k = 1..N_j, as
-  // PlanarUavTranscription::PathMultipliers; empty for a segment without path inequalities.
-  std::vector<std::vector<std::vector<double>>> path_multipliers;
   std::vector<double> solution;  // every variable, in the transcription's order
   double solve_time_ms = 0.0;    // wall time of the whole call, including Ipopt's setup
 };

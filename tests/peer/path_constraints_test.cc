@@ -125,14 +125,14 @@ TEST(PeerPathConstraints, KeepsOutOfADiscTheStraightLineCrosses) {
   // Passed below the centre, as the first iterate's nodes are pushed.
   EXPECT_LT(kept->solution[nlp->StateIndex(0, 20) + 1], -1.0);
 
-  ASSERT_EQ(kept->path_multipliers.size(), 2u);
-  ASSERT_EQ(kept->path_multipliers[0].size(), 40u);
-  EXPECT_TRUE(kept->path_multipliers[1].empty());
+  const std::vector<std::vector<double>>& along = kept->end_multipliers.along;
+  ASSERT_EQ(along.size(), 2u);
+  ASSERT_EQ(along[0].size(), 40u);  // one inequality at each node k = 1..40
+  EXPECT_TRUE(along[1].empty());
   int active = 0;
   double largest = 0.0;
   for (int k = 1; k <= 40; ++k) {
-    ASSERT_EQ(kept->path_multipliers[0][k - 1].size(), 1u);
-    const double mu = kept->path_multipliers[0][k - 1][0];
+    const double mu = along[0][k - 1];
     const double value = c.c[0][k - 1];
     EXPECT_GE(mu, -1e-9) << "node " << k;
     EXPECT_LT(std::abs(mu * value), 1e-7) << "node " << k << ": c " << value << " mu " << mu;
@@ -170,11 +170,10 @@ TEST(PeerPathConstraints, ADiscFarFromThePathChangesNothing) {
   EXPECT_NEAR(kept->cost, free->cost, 1e-8 * std::abs(free->cost));
   for (int j = 0; j < 2; ++j) {
     EXPECT_NEAR(kept->durations_s[j], free->durations_s[j], 1e-6) << j;
-    ASSERT_EQ(kept->path_multipliers[j].size(), 40u);
-    for (const std::vector<double>& node : kept->path_multipliers[j]) {
-      ASSERT_EQ(node.size(), 1u);
-      EXPECT_GE(node[0], 0.0);
-      EXPECT_LT(node[0], 1e-8);
+    ASSERT_EQ(kept->end_multipliers.along[j].size(), 40u);
+    for (const double mu : kept->end_multipliers.along[j]) {
+      EXPECT_GE(mu, 0.0);
+      EXPECT_LT(mu, 1e-8);
     }
   }
 }

@@ -508,16 +508,20 @@ TEST_P(PeerTranscriptionModes, PathConstraintRows) {
   EXPECT_NEAR(g[nlp->PathRow(0, 2) + 1], 1.0 - std::hypot(s[0] + 2.0, s[1] - 5.0), 1e-12);
   std::vector<double> lambda(m);
   for (int r = 0; r < m; ++r) lambda[r] = r + 1.0;
-  const auto path = nlp->PathMultipliers(lambda.data());
-  ASSERT_EQ(path.size(), 2u);
-  ASSERT_EQ(path[0].size(), 4u);
-  ASSERT_EQ(path[1].size(), 3u);
-  EXPECT_EQ(path[0][2], std::vector<double>({m_ends + 5.0, m_ends + 6.0}));
-  EXPECT_EQ(path[1][2], std::vector<double>({m_ends + 11.0}));
+  // Core's layout: along[j][(k - 1) * n + i].
+  const EndMultipliers<PlanarUav> mult = nlp->Multipliers(lambda.data());
+  ASSERT_EQ(mult.along.size(), 2u);
+  ASSERT_EQ(mult.along[0].size(), 4u * 2);
+  ASSERT_EQ(mult.along[1].size(), 3u * 1);
+  EXPECT_EQ(mult.along[0][2 * 2 + 0], m_ends + 5.0);  // node 3, the fence
+  EXPECT_EQ(mult.along[0][2 * 2 + 1], m_ends + 6.0);  // node 3, the keep-out circle
+  EXPECT_EQ(mult.along[1][2], m_ends + 11.0);         // node 3
   // The end multipliers are the end rows' still.
-  EXPECT_EQ(nlp->Multipliers(lambda.data()).within[1][1], nlp->EndRow(1) + 2.0);
+  EXPECT_EQ(mult.within[1][1], nlp->EndRow(1) + 2.0);
   // No path inequalities: no path multipliers.
-  for (const auto& segment : ends->PathMultipliers(lambda.data())) EXPECT_TRUE(segment.empty());
+  const EndMultipliers<PlanarUav> none = ends->Multipliers(lambda.data());
+  ASSERT_EQ(none.along.size(), 2u);
+  for (const auto& segment : none.along) EXPECT_TRUE(segment.empty());
 }
 
 // The straight-line start: positions evenly along each chord, headings along it, zero controls,
@@ -599,6 +603,14 @@ TEST(PeerTranscription, RejectsBadConstraints) {
   EXPECT_NE(
       PlanarUavTranscription::Create(with_cost).status().message().find("segments[1].end_cost"),
       std::string::npos);
+  Problem<PlanarUav> with_path_cost = problem;
+  internal::PathTerms<PlanarUav> path_terms;
+  with_path_cost.segments[0].path_cost = &path_terms;
+  EXPECT_NE(PlanarUavTranscription::Create(with_path_cost)
+                .status()
+                .message()
+                .find("segments[0].path_cost"),
+            std::string::npos);
 }
 
 TEST(PeerTranscription, RejectsBadOptions) {
