@@ -44,6 +44,14 @@ MissionEndConstraints EndConstraintsOf(const Mission& mission, const Problem<Pla
       if (!spec.heading_free) out.constraints.equal[i][2] = 1.0;
     }
   }
+  if (!mission.zones.empty()) {
+    out.zones = std::make_unique<std::vector<Zone>>(mission.zones);
+    out.zone_constraints = ZoneConstraints<PlanarUav>(*out.zones);
+    out.constraints.along.resize(ends);
+    for (auto& along : out.constraints.along) {
+      for (const KeepZone<PlanarUav>& zone : out.zone_constraints) along.push_back(&zone);
+    }
+  }
   return out;
 }
 

@@ -9,6 +9,8 @@
 #include "core/mission.h"
 #include "core/planar_uav.h"
 #include "core/problem.h"
+#include "core/zone.h"
+#include "core/zone_constraint.h"
 
 namespace mspddp::bench {
 
@@ -21,10 +23,15 @@ Mission ZigzagMission(int waypoint_count, bool free_durations, int steps_per_seg
 
 // The end constraints core's SolveMission puts on BuildProblem(mission)'s problem (mirroring
 // core/mission.cc): per target an acceptance radius where it has one, and where it is hard an
-// equality on its position (unless it has a radius) and its heading (unless free). Owns the radii.
+// equality on its position (unless it has a radius) and its heading (unless free); and the zones'
+// path inequalities (ZoneConstraints, core/zone_constraint.h: one per exclusion zone, one for the
+// inclusion zones together) at every node of every segment, at their margins (extra_m 0: no chord
+// tightening). Owns the radii and a copy of the zones (the constraints point into both).
 struct MissionEndConstraints {
   EndConstraints<PlanarUav> constraints;
   std::vector<std::unique_ptr<WithinRadius<PlanarUav>>> radii;
+  std::unique_ptr<std::vector<Zone>> zones;
+  std::vector<KeepZone<PlanarUav>> zone_constraints;
 };
 MissionEndConstraints EndConstraintsOf(const Mission& mission, const Problem<PlanarUav>& problem);
 
