@@ -1,8 +1,10 @@
-// Core's augmented Lagrangian with the zones as path inequalities (EndConstraints::along: KeepZone
-// at every node, core/zone_constraint.h) and the Ipopt peer with the same inequalities as NLP rows
-// at every node, on zone missions (circles, a convex polygon, a non-convex polygon, an inclusion
-// fence, a fence with a circle inside), from the same first iterate (core's): the same optimum
-// (cost to 1e-6 relative, durations to 1e-4 s), every node clear in both.
+// Core's solve of a zone mission as SolveMission does it (core/zone_solve.h: the zones as KeepZone
+// path inequalities at every node by augmented Lagrangian, then the chord check tightening a zone
+// by its shortfall and solving again) and the Ipopt peer with the same, finally tightened,
+// inequalities as NLP rows at every node, on zone missions (circles, a convex polygon, a
+// non-convex polygon, an inclusion fence, a fence with a circle inside), from the same first
+// iterate (core's, BuildProblem's): the same optimum (cost to 1e-6 relative, durations to
+// 1e-4 s), every node clear in both.
 
 #include <gtest/gtest.h>
 
@@ -21,6 +23,9 @@
 #include "core/mission.h"
 #include "core/solver.h"
 #include "core/zone.h"
+#include "core/zone_constraint.h"
+#include "core/zone_solve.h"
+#include "core/zone_verdict.h"
 
 namespace mspddp::peer {
 namespace {
@@ -137,6 +142,55 @@ double MaxZoneConstraint(const EndConstraints<PlanarUav>& constraints,
   return worst;
 }
 
+// core/zone_solve.cc's chord check: a shortfall below this is left alone.
+constexpr double kTightenAbove_m = 1e-4;
+
+// How far `keep` falls short of its margin along the path: core/zone_solve.cc's Shortfall.
+double Shortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones,
+                 const std::vector<ZoneVerdict>& verdicts) {
+  double shortfall = -1e300;
+  for (const Zone* zone : keep.zones()) {
+    const ZoneVerdict& v = verdicts[zone - zones.data()];
+    if (v.holds_path) shortfall = std::max(shortfall, zone->margin_m - v.min_clearance_m);
+  }
+  return shortfall;
+}
+
+// core/zone_solve.cc's SolveWithZones step for step, on the KeepZones that `ends`' constraints
+// point to: their extra_m end as core's final solve had them, for the peer to solve the same
+// problem. Also returns the last solve's multipliers and how many tightenings there were. The
+// caller checks that the cost is SolveMission's, bit for bit.
+void SolveAsSolveMission(const Problem<PlanarUav>& problem, bench::MissionEndConstraints* ends,
+                         Result<PlanarUav>* result, EndMultipliers<PlanarUav>* multipliers,
+                         int* tightenings) {
+  Solver<PlanarUav> solver;
+  Problem<PlanarUav> working = problem;
+  std::vector<double> start_s;
+  *tightenings = 0;
+  for (int round = 0; round <= kMaxZoneTightenings; ++round) {
+    ASSERT_TRUE(SolveWithEndConstraints(&solver, working, ends->constraints, SolveOptions(),
+                                        AugmentedLagrangianOptions{}, result, multipliers)
+                    .ok());
+    if (round == 0) {
+      for (const auto& segment : result->segments) start_s.push_back(segment.initial_duration_s);
+    }
+    for (size_t j = 0; j < start_s.size(); ++j) result->segments[j].initial_duration_s = start_s[j];
+    if (result->status == SolveStatus::kStopped || result->status == SolveStatus::kFailed) return;
+    const std::vector<ZoneVerdict> verdicts = JudgeZones(*ends->zones, *result);
+    bool tightened = false;
+    for (auto& keep : ends->zone_constraints) {
+      const double shortfall = Shortfall(keep, *ends->zones, verdicts);
+      if (shortfall > kTightenAbove_m) {
+        keep.extra_m += shortfall + kTightenAbove_m;
+        tightened = true;
+      }
+    }
+    if (!tightened || round == kMaxZoneTightenings) return;
+    ++*tightenings;
+    WarmStart(*result, &working);
+  }
+}
+
 class PeerZoneAgreement : public ::testing::TestWithParam<ZoneCase> {};
 
 TEST_P(PeerZoneAgreement, SameOptimum) {
@@ -144,19 +198,31 @@ TEST_P(PeerZoneAgreement, SameOptimum) {
   const absl::StatusOr<Problem<PlanarUav>> built = BuildProblem(mission);
   ASSERT_TRUE(built.ok()) << built.status();
   const Problem<PlanarUav>& problem = *built;
-  const bench::MissionEndConstraints ends = bench::EndConstraintsOf(mission, problem);
+  bench::MissionEndConstraints ends = bench::EndConstraintsOf(mission, problem);
   ASSERT_EQ(ends.constraints.along.size(), problem.segments.size());
 
-  // Core: SolveMission's augmented Lagrangian (its options as core/mission.cc's AlFor gives them
-  // for a mission at 1 m/s and a time weight of 0.1: the defaults).
-  Solver<PlanarUav> solver;
+  // Core: SolveMission's solve (its augmented Lagrangian's options as core/mission.cc's AlFor
+  // gives them for a mission at 1 m/s and a time weight of 0.1: the defaults).
   Result<PlanarUav> core;
   EndMultipliers<PlanarUav> core_multipliers;
-  ASSERT_TRUE(SolveWithEndConstraints(&solver, problem, ends.constraints, SolveOptions(),
-                                      AugmentedLagrangianOptions{}, &core, &core_multipliers)
-                  .ok());
+  int tightenings = 0;
+  SolveAsSolveMission(problem, &ends, &core, &core_multipliers, &tightenings);
+  if (HasFatalFailure()) return;
   ASSERT_EQ(core.status, SolveStatus::kConverged) << core.message;
   ASSERT_TRUE(core.message.empty()) << core.message;
+  // The same solve as SolveMission's: the same plan.
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> mission_result;
+  ASSERT_TRUE(SolveMission(mission, SolveOptions(), &solver, &mission_result).ok());
+  EXPECT_EQ(mission_result.cost, core.cost);
+  ASSERT_EQ(mission_result.segments.size(), core.segments.size());
+  for (size_t j = 0; j < core.segments.size(); ++j) {
+    EXPECT_EQ(mission_result.segments[j].duration_s, core.segments[j].duration_s) << j;
+  }
+  std::string extra;
+  for (const KeepZone<PlanarUav>& keep : ends.zone_constraints) {
+    extra += absl::StrFormat(" %.2g", keep.extra_m);
+  }
 
   IpoptPeerOptions options;
   options.tolerance = 1e-10;
@@ -203,9 +269,10 @@ TEST_P(PeerZoneAgreement, SameOptimum) {
   }
   std::printf(
       "| %s | %.9f | %.9f | %.2e | durations core/Ipopt:%s | max mu %.4g/%.4g | "
-      "worst c %.1e/%.1e |\n",
+      "worst c %.1e/%.1e | %d tightenings, extra_m%s |\n",
       GetParam().name, core.cost, ipopt->cost, (core.cost - ipopt->cost) / ipopt->cost,
-      durations.c_str(), largest_mu_core, largest_mu_ipopt, core_worst, ipopt_worst);
+      durations.c_str(), largest_mu_core, largest_mu_ipopt, core_worst, ipopt_worst, tightenings,
+      extra.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(Zones, PeerZoneAgreement,
