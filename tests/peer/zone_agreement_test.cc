@@ -4,7 +4,8 @@
 // inequalities as NLP rows at every node, on zone missions (circles, a convex polygon, a
 // non-convex polygon, an inclusion fence, a fence with a circle inside), from the same first
 // iterate (core's, BuildProblem's): the same optimum (cost to 1e-6 relative, durations to
-// 1e-4 s), every node clear in both.
+// 1e-4 s), every node clear in both, every zone active with the same total multiplier (2%). A bay
+// mission waits, disabled, for the zone-aware first iterate (see its instantiation).
 
 #include <gtest/gtest.h>
 
@@ -110,6 +111,23 @@ Mission NonConvexPolygon() {
   return mission;
 }
 
+// Into a bay and out: a U-shaped zone (non-convex, counter-clockwise) open to the left, a
+// waypoint inside the bay, the goal back outside; the turn inside nears the bay's back corners,
+// reflex vertices where the signed distance is only piecewise smooth.
+Mission IntoABay() {
+  Mission mission = Base({0.0, 0.0, 0.0}, {{9.0, 0.0, 0.0}}, {0.0, 1.0, 180.0});
+  mission.zones = {Polygon({{6.0, -6.0},
+                            {15.0, -6.0},
+                            {15.0, 6.0},
+                            {6.0, 6.0},
+                            {6.0, 3.0},
+                            {12.0, 3.0},
+                            {12.0, -3.0},
+                            {6.0, -3.0}},
+                           false, 0.2)};
+  return mission;
+}
+
 // A U-turn whose unconstrained turn swings out beyond the fence's side (x = 2.5 m): the inclusion
 // fence (counter-clockwise) squeezes it.
 Mission InclusionFence() {
@@ -118,12 +136,13 @@ Mission InclusionFence() {
   return mission;
 }
 
-// A survey-like loop inside a pentagon fence, an exclusion circle on the first leg.
+// A survey-like loop inside a pentagon fence whose right side squeezes the U-turn between the
+// waypoints, an exclusion circle on the first leg.
 Mission FenceAndCircle() {
   Mission mission =
       Base({0.0, 0.0, 0.0}, {{12.0, 0.0, 0.0}, {12.0, 8.0, 180.0}}, {0.0, 8.0, 180.0});
   mission.zones = {
-      Polygon({{-3.0, -3.0}, {16.0, -3.0}, {17.0, 4.0}, {16.0, 11.0}, {-3.0, 11.0}}, true, 0.2),
+      Polygon({{-3.0, -3.0}, {14.0, -3.0}, {15.0, 4.0}, {14.0, 11.0}, {-3.0, 11.0}}, true, 0.2),
       Circle(Vec(6.0, 0.4), 1.5, 0.2)};
   return mission;
 }
@@ -255,6 +274,11 @@ TEST_P(PeerZoneAgreement, SameOptimum) {
       << "core " << core.cost << " vs Ipopt " << ipopt->cost;
   std::string durations;
   double largest_mu_core = 0.0, largest_mu_ipopt = 0.0;
+  // Per zone constraint: its largest value over the nodes at Ipopt's optimum, and the sums of its
+  // multipliers over the nodes (core's and Ipopt's: per node they may split differently between
+  // neighbouring nodes of an active stretch, their sum is the zone's force on the path).
+  const size_t zones = ends.zone_constraints.size();
+  std::vector<double> zone_worst(zones, -1e300), sum_core(zones, 0.0), sum_ipopt(zones, 0.0);
   for (size_t j = 0; j < problem.segments.size(); ++j) {
     EXPECT_NEAR(core.segments[j].duration_s, ipopt->durations_s[j], kDurationTolerance_s) << j;
     EXPECT_LT((core.segments[j].end_defect - ipopt->end_defects[j]).lpNorm<Eigen::Infinity>(),
@@ -265,8 +289,25 @@ TEST_P(PeerZoneAgreement, SameOptimum) {
     for (size_t r = 0; r < ipopt->end_multipliers.along[j].size(); ++r) {
       largest_mu_core = std::max(largest_mu_core, core_multipliers.along[j][r]);
       largest_mu_ipopt = std::max(largest_mu_ipopt, ipopt->end_multipliers.along[j][r]);
+      sum_core[r % zones] += core_multipliers.along[j][r];
+      sum_ipopt[r % zones] += ipopt->end_multipliers.along[j][r];
+    }
+    for (const State& x : ipopt_nodes[j]) {
+      for (size_t i = 0; i < zones; ++i) {
+        zone_worst[i] =
+            std::max(zone_worst[i], ends.constraints.along[j][i]->Evaluate(x, nullptr, nullptr));
+      }
     }
   }
+  std::string per_zone;
+  for (size_t i = 0; i < zones; ++i) {
+    // Every zone of these missions bears on the optimum: active somewhere, pushing.
+    EXPECT_GT(zone_worst[i], -1e-6) << "zone constraint " << i << " is nowhere active";
+    EXPECT_GT(sum_ipopt[i], 1e-3) << "zone constraint " << i;
+    EXPECT_NEAR(sum_core[i], sum_ipopt[i], 0.02 * sum_ipopt[i] + 1e-3) << "zone constraint " << i;
+    per_zone += absl::StrFormat(" %.5g/%.5g", sum_core[i], sum_ipopt[i]);
+  }
+  std::printf("  sum of mu per zone core/Ipopt:%s\n", per_zone.c_str());
   std::printf(
       "| %s | %.9f | %.9f | %.2e | durations core/Ipopt:%s | max mu %.4g/%.4g | "
       "worst c %.1e/%.1e | %d tightenings, extra_m%s |\n",
@@ -282,6 +323,16 @@ INSTANTIATE_TEST_SUITE_P(Zones, PeerZoneAgreement,
                                            ZoneCase{"NonConvexPolygon", NonConvexPolygon},
                                            ZoneCase{"InclusionFence", InclusionFence},
                                            ZoneCase{"FenceAndCircle", FenceAndCircle}),
+                         [](const ::testing::TestParamInfo<ZoneCase>& info) {
+                           return std::string(info.param.name);
+                         });
+
+// Disabled until SolveMission starts from the first iterate around the zones (core/zone_guess.h,
+// issue 15): from BuildProblem's biarc, whose turn in the bay cuts through its walls, neither
+// solver finds a feasible point (core: "the constraints are met only to 0.749"; Ipopt:
+// Infeasible_Problem_Detected), as neither changes the side of a wall its first iterate is on.
+INSTANTIATE_TEST_SUITE_P(DISABLED_ZonesNeedingTheZoneGuess, PeerZoneAgreement,
+                         ::testing::Values(ZoneCase{"IntoABay", IntoABay}),
                          [](const ::testing::TestParamInfo<ZoneCase>& info) {
                            return std::string(info.param.name);
                          });
