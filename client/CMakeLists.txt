@@ -7,7 +7,15 @@ add_library(mspddp_client_lib STATIC
   geo_frame.cc
   geojson.cc
   help_text.cc
+  json_fields.cc
+  mission_altitude.cc
+  mission_file.cc
+  mission_items.cc
+  mission_util.cc
+  mp_waypoints.cc
   output.cc
+  qgc_fence.cc
+  qgc_plan.cc
   rpc.cc
   svg_durations.cc
   svg_plot.cc
