@@ -8,6 +8,11 @@ add_library(mspddp_core
   zone_rules.cc
   zone_verdict.cc
   zone_solve.cc
+  zone_clear.cc
+  zone_corners.cc
+  zone_path.cc
+  zone_guess.cc
+  zone_track.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings)
