@@ -26,6 +26,15 @@ double Rad(double deg) { return deg * std::numbers::pi / 180.0; }
 
 }  // namespace
 
+bool ZoneReaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep) {
+  const Zone& zone = *keep.zones().front();
+  if (zone.inclusion) return true;
+  const Segment<PlanarUav>& segment = problem.segments[j];
+  const double reach_m = problem.model.speed_m_s * segment.max_duration_s;
+  const Eigen::Vector2d start = SegmentStart(problem, j).head<2>();
+  return ChordClearance(zone, start, segment.target.head<2>()) <= reach_m + zone.margin_m;
+}
+
 MissionEndConstraints EndConstraintsOf(const Mission& mission, const Problem<PlanarUav>& problem) {
   MissionEndConstraints out;
   const size_t ends = problem.segments.size();
@@ -48,8 +57,12 @@ MissionEndConstraints EndConstraintsOf(const Mission& mission, const Problem<Pla
     out.zones = std::make_unique<std::vector<Zone>>(mission.zones);
     out.zone_constraints = ZoneConstraints<PlanarUav>(*out.zones);
     out.constraints.along.resize(ends);
-    for (auto& along : out.constraints.along) {
-      for (const KeepZone<PlanarUav>& zone : out.zone_constraints) along.push_back(&zone);
+    for (size_t j = 0; j < ends; ++j) {
+      for (const KeepZone<PlanarUav>& keep : out.zone_constraints) {
+        if (ZoneReaches(problem, static_cast<int>(j), keep)) {
+          out.constraints.along[j].push_back(&keep);
+        }
+      }
     }
   }
   return out;

@@ -25,8 +25,9 @@ Mission ZigzagMission(int waypoint_count, bool free_durations, int steps_per_seg
 // core/mission.cc): per target an acceptance radius where it has one, and where it is hard an
 // equality on its position (unless it has a radius) and its heading (unless free); and the zones'
 // path inequalities (ZoneConstraints, core/zone_constraint.h: one per exclusion zone, one for the
-// inclusion zones together) at every node of every segment, at their margins (extra_m 0: no chord
-// tightening). Owns the radii and a copy of the zones (the constraints point into both).
+// inclusion zones together) at every node of each segment they can reach (ZoneReaches), in
+// ZoneConstraints' order, at their margins (extra_m 0: no chord tightening), as core/zone_solve.cc
+// gives them. Owns the radii and a copy of the zones (the constraints point into both).
 struct MissionEndConstraints {
   EndConstraints<PlanarUav> constraints;
   std::vector<std::unique_ptr<WithinRadius<PlanarUav>>> radii;
@@ -34,6 +35,11 @@ struct MissionEndConstraints {
   std::vector<KeepZone<PlanarUav>> zone_constraints;
 };
 MissionEndConstraints EndConstraintsOf(const Mission& mission, const Problem<PlanarUav>& problem);
+
+// Whether segment j's path can come near the zone of `keep` (the fences: always): its chord from
+// SegmentStart to its target within V * max_duration_s (+ margin) of the zone. core/zone_solve.cc's
+// Reaches, mirrored: a zone is given to the segments it reaches only.
+bool ZoneReaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep);
 
 // The hard missions of issue 14's robustness check. All start at the origin heading 0 deg, legs of
 // 5-9 m, in the server's default formulation (continuous shooting, every target hard); the other

@@ -147,14 +147,15 @@ Mission FenceAndCircle() {
   return mission;
 }
 
-// The largest zone constraint over every node k = 1..N of every segment of a plan's states.
-double MaxZoneConstraint(const EndConstraints<PlanarUav>& constraints,
+// The largest zone constraint (each of them, whichever segments it was given to) over every node
+// k = 1..N of every segment of a plan's states.
+double MaxZoneConstraint(const std::vector<KeepZone<PlanarUav>>& keeps,
                          const std::vector<std::vector<State>>& nodes) {
   double worst = -1e300;
-  for (size_t j = 0; j < nodes.size(); ++j) {
-    for (const State& x : nodes[j]) {
-      for (const Inequality<PlanarUav>* c : constraints.along[j]) {
-        worst = std::max(worst, c->Evaluate(x, nullptr, nullptr));
+  for (const std::vector<State>& segment : nodes) {
+    for (const State& x : segment) {
+      for (const KeepZone<PlanarUav>& keep : keeps) {
+        worst = std::max(worst, keep.Evaluate(x, nullptr, nullptr));
       }
     }
   }
@@ -210,6 +211,12 @@ void SolveAsSolveMission(const Problem<PlanarUav>& problem, bench::MissionEndCon
   }
 }
 
+// Which of ends.zone_constraints segment j's path inequality r is (a segment has those it reaches).
+size_t ZoneIndex(const bench::MissionEndConstraints& ends, size_t j, size_t r) {
+  return static_cast<const KeepZone<PlanarUav>*>(ends.constraints.along[j][r]) -
+         ends.zone_constraints.data();
+}
+
 class PeerZoneAgreement : public ::testing::TestWithParam<ZoneCase> {};
 
 TEST_P(PeerZoneAgreement, SameOptimum) {
@@ -263,8 +270,8 @@ TEST_P(PeerZoneAgreement, SameOptimum) {
       ipopt_nodes[j].push_back(State(s[0], s[1], s[2]));
     }
   }
-  const double core_worst = MaxZoneConstraint(ends.constraints, core_nodes);
-  const double ipopt_worst = MaxZoneConstraint(ends.constraints, ipopt_nodes);
+  const double core_worst = MaxZoneConstraint(ends.zone_constraints, core_nodes);
+  const double ipopt_worst = MaxZoneConstraint(ends.zone_constraints, ipopt_nodes);
   EXPECT_LE(core_worst, 1e-6);
   EXPECT_LE(ipopt_worst, 2e-8);
   // A zone is active: the mission tests the constraints, not only the targets.
@@ -289,13 +296,16 @@ TEST_P(PeerZoneAgreement, SameOptimum) {
     for (size_t r = 0; r < ipopt->end_multipliers.along[j].size(); ++r) {
       largest_mu_core = std::max(largest_mu_core, core_multipliers.along[j][r]);
       largest_mu_ipopt = std::max(largest_mu_ipopt, ipopt->end_multipliers.along[j][r]);
-      sum_core[r % zones] += core_multipliers.along[j][r];
-      sum_ipopt[r % zones] += ipopt->end_multipliers.along[j][r];
+      // Inequality r % n of the segment's n: which of the zone constraints it is.
+      const size_t i = ZoneIndex(ends, j, r % ends.constraints.along[j].size());
+      sum_core[i] += core_multipliers.along[j][r];
+      sum_ipopt[i] += ipopt->end_multipliers.along[j][r];
     }
     for (const State& x : ipopt_nodes[j]) {
-      for (size_t i = 0; i < zones; ++i) {
+      for (size_t r = 0; r < ends.constraints.along[j].size(); ++r) {
+        const size_t i = ZoneIndex(ends, j, r);
         zone_worst[i] =
-            std::max(zone_worst[i], ends.constraints.along[j][i]->Evaluate(x, nullptr, nullptr));
+            std::max(zone_worst[i], ends.constraints.along[j][r]->Evaluate(x, nullptr, nullptr));
       }
     }
   }
