@@ -26,15 +26,6 @@ double Rad(double deg) { return deg * std::numbers::pi / 180.0; }
 
 }  // namespace
 
-bool ZoneReaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep) {
-  const Zone& zone = *keep.zones().front();
-  if (zone.inclusion) return true;
-  const Segment<PlanarUav>& segment = problem.segments[j];
-  const double reach_m = problem.model.speed_m_s * segment.max_duration_s;
-  const Eigen::Vector2d start = SegmentStart(problem, j).head<2>();
-  return ChordClearance(zone, start, segment.target.head<2>()) <= reach_m + zone.margin_m;
-}
-
 MissionEndConstraints EndConstraintsOf(const Mission& mission, const Problem<PlanarUav>& problem) {
   MissionEndConstraints out;
   const size_t ends = problem.segments.size();

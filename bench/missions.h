@@ -11,6 +11,7 @@
 #include "core/problem.h"
 #include "core/zone.h"
 #include "core/zone_constraint.h"
+#include "core/zone_solve.h"
 
 namespace mspddp::bench {
 
@@ -35,11 +36,6 @@ struct MissionEndConstraints {
   std::vector<KeepZone<PlanarUav>> zone_constraints;
 };
 MissionEndConstraints EndConstraintsOf(const Mission& mission, const Problem<PlanarUav>& problem);
-
-// Whether segment j's path can come near the zone of `keep` (the fences: always): its chord from
-// SegmentStart to its target within V * max_duration_s (+ margin) of the zone. core/zone_solve.cc's
-// Reaches, mirrored: a zone is given to the segments it reaches only.
-bool ZoneReaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep);
 
 // The hard missions of issue 14's robustness check. All start at the origin heading 0 deg, legs of
 // 5-9 m, in the server's default formulation (continuous shooting, every target hard); the other

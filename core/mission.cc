@@ -69,10 +69,8 @@ AugmentedLagrangianOptions AlFor(const Mission& mission) {
   return al;
 }
 
-// The problem's first iterate around the mission's zones (core/zone_guess.h): each leg's controls
-// and flight time, the leg's duration bounds widened to it where they are the leg's own (a detour
-// is longer than the leg), clamped to the mission's where the request set them. NotFound (and the
-// result says INFEASIBLE, naming the leg) where no path keeps the zones.
+}  // namespace
+
 absl::Status StartAroundZones(const Mission& mission, Problem<PlanarUav>* problem,
                               Result<PlanarUav>* result) {
   const absl::StatusOr<ZoneGuess> guess = GuessAroundZones(mission);
@@ -97,8 +95,6 @@ absl::Status StartAroundZones(const Mission& mission, Problem<PlanarUav>* proble
   }
   return absl::OkStatus();
 }
-
-}  // namespace
 
 DurationBounds LegDurationBounds(const Mission& mission, const PlanarUav::State& from,
                                  const PlanarUav::State& to) {

@@ -110,6 +110,13 @@ DurationBounds LegDurationBounds(const Mission& mission, const PlanarUav::State&
 // "waypoints[2].x_m"), when the mission breaks a rule.
 absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission);
 
+// The first iterate SolveMission starts a mission with zones from (core/zone_guess.h): each leg's
+// controls and flight time around the zones, the leg's duration bounds widened to it where they
+// are the leg's own (a detour is longer than the leg), clamped to the mission's where the request
+// set them. NotFound where no path keeps the zones, with *result INFEASIBLE naming the leg.
+absl::Status StartAroundZones(const Mission& mission, Problem<PlanarUav>* problem,
+                              Result<PlanarUav>* result);
+
 // Builds and solves the mission on `solver`: InvalidArgument as BuildProblem, else the result.
 absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
                           Solver<PlanarUav>* solver, Result<PlanarUav>* result);

@@ -6,15 +6,9 @@
 #include "core/zone_verdict.h"
 
 namespace mspddp {
-namespace {
 
-// A chord shortfall below this is left alone: far inside kZoneSlack_m, the verdict's slack.
-constexpr double kTightenAbove_m = 1e-4;
-
-// How far constraint `keep` falls short of its margin along the path (<= 0: kept), from the
-// zones' verdicts: an exclusion zone's own, the inclusion zones' worst over the chords they hold.
-double Shortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones,
-                 const std::vector<ZoneVerdict>& verdicts) {
+double ZoneShortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones,
+                     const std::vector<ZoneVerdict>& verdicts) {
   double shortfall = -1e300;
   for (const Zone* zone : keep.zones()) {
     const ZoneVerdict& v = verdicts[zone - zones.data()];
@@ -23,12 +17,7 @@ double Shortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones
   return shortfall;
 }
 
-// Whether segment j's path can come near the zone of `keep` (the fences' union: always). A path
-// of length at most V * max_duration_s from the segment's start to its target stays within
-// V * max_duration_s / 2 of the chord between them; twice that leaves room for a start that has
-// not yet closed its gap. Most zones of a long survey lie far from most legs, and each zone
-// costs every node of every segment it is given to.
-bool Reaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep) {
+bool ZoneReaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep) {
   const Zone& zone = *keep.zones().front();
   if (zone.inclusion) return true;
   const Segment<PlanarUav>& segment = problem.segments[j];
@@ -37,18 +26,16 @@ bool Reaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>
   return ChordClearance(zone, start, segment.target.head<2>()) <= reach_m + zone.margin_m;
 }
 
-}  // namespace
-
 absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>& problem,
                             EndConstraints<PlanarUav> constraints, const std::vector<Zone>& zones,
                             const SolveOptions& options, const AugmentedLagrangianOptions& al,
-                            Result<PlanarUav>* result) {
+                            Result<PlanarUav>* result, ZoneSolveReport* report) {
   const size_t segments = problem.segments.size();
   std::vector<KeepZone<PlanarUav>> keeps = ZoneConstraints<PlanarUav>(zones);
   constraints.along.assign(segments, {});
   for (size_t j = 0; j < segments; ++j) {
     for (const auto& keep : keeps) {
-      if (Reaches(problem, static_cast<int>(j), keep)) constraints.along[j].push_back(&keep);
+      if (ZoneReaches(problem, static_cast<int>(j), keep)) constraints.along[j].push_back(&keep);
     }
   }
   if (constraints.equal.empty()) constraints.equal.assign(segments, PlanarUav::State::Zero());
@@ -68,7 +55,8 @@ absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>&
   std::vector<double> start_s;  // where the first solve started each duration: the plan's start
   for (int round = 0; round <= kMaxZoneTightenings; ++round) {
     if (absl::Status status =
-            SolveWithEndConstraints(solver, working, constraints, inner, al, result);
+            SolveWithEndConstraints(solver, working, constraints, inner, al, result,
+                                    report != nullptr ? &report->multipliers : nullptr);
         !status.ok()) {
       return status;
     }
@@ -84,14 +72,19 @@ absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>&
     const std::vector<ZoneVerdict> verdicts = JudgeZones(zones, *result);
     bool tightened = false;
     for (auto& keep : keeps) {
-      const double shortfall = Shortfall(keep, zones, verdicts);
+      const double shortfall = ZoneShortfall(keep, zones, verdicts);
       if (shortfall > kTightenAbove_m) {
         keep.extra_m += shortfall + kTightenAbove_m;
         tightened = true;
       }
     }
     if (!tightened || round == kMaxZoneTightenings) break;
+    if (report != nullptr) ++report->tightenings;
     WarmStart(*result, &working);
+  }
+  if (report != nullptr) {
+    report->extra_m.clear();
+    for (const auto& keep : keeps) report->extra_m.push_back(keep.extra_m);
   }
   return absl::OkStatus();
 }

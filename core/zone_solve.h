@@ -16,11 +16,36 @@
 #include "core/planar_uav.h"
 #include "core/solver.h"
 #include "core/zone.h"
+#include "core/zone_constraint.h"
+#include "core/zone_verdict.h"
 
 namespace mspddp {
 
 // Tightenings after the first solve, at most; each one costs a warm-started solve.
 inline constexpr int kMaxZoneTightenings = 4;
+// A chord shortfall below this is left alone: far inside kZoneSlack_m, the verdict's slack.
+inline constexpr double kTightenAbove_m = 1e-4;
+
+// How far constraint `keep` falls short of its margin along the path (<= 0: kept), from the
+// zones' verdicts (JudgeZones): an exclusion zone's own, the fences' worst over the chords they
+// hold. SolveWithZones tightens `keep` by it.
+double ZoneShortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones,
+                     const std::vector<ZoneVerdict>& verdicts);
+
+// Whether segment j's path can come near the zone of `keep` (the fences' union: always): the
+// zones SolveWithZones gives segment j. A path of length at most V * max_duration_s from the
+// segment's start to its target stays within V * max_duration_s / 2 of the chord between them;
+// twice that leaves room for a start that has not yet closed its gap. Most zones of a long survey
+// lie far from most legs, and each zone costs every node of every segment it is given to.
+bool ZoneReaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep);
+
+// What SolveWithZones ended with, for a caller that checks it (the Ipopt peer solves the same
+// tightened constraints).
+struct ZoneSolveReport {
+  std::vector<double> extra_m;            // per ZoneConstraints(zones) entry, its final tightening
+  int tightenings = 0;                    // solves after the first
+  EndMultipliers<PlanarUav> multipliers;  // the last solve's
+};
 
 // Solves `problem`, whose first iterate should already pass the zones on the side wanted (the
 // solver does not change sides: core/zone_guess.h), under `constraints` and `zones`. The result's
@@ -28,6 +53,6 @@ inline constexpr int kMaxZoneTightenings = 4;
 absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>& problem,
                             EndConstraints<PlanarUav> constraints, const std::vector<Zone>& zones,
                             const SolveOptions& options, const AugmentedLagrangianOptions& al,
-                            Result<PlanarUav>* result);
+                            Result<PlanarUav>* result, ZoneSolveReport* report = nullptr);
 
 }  // namespace mspddp

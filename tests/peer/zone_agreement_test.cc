@@ -166,72 +166,24 @@ double MaxZoneConstraint(const std::vector<KeepZone<PlanarUav>>& keeps,
   return worst;
 }
 
-// core/mission.cc's StartAroundZones: the problem's first iterate around the mission's zones
-// (core/zone_guess.h): each leg's controls and flight time, the leg's duration bounds widened to
-// it where they are the leg's own. SolveMission starts the zone solve from it: so does the peer.
-void StartAroundZones(const Mission& mission, Problem<PlanarUav>* problem) {
-  const absl::StatusOr<ZoneGuess> guess = GuessAroundZones(mission);
-  ASSERT_TRUE(guess.ok()) << guess.status();
-  problem->initial_controls = guess->controls;
-  for (size_t j = 0; j < problem->segments.size(); ++j) {
-    Segment<PlanarUav>& segment = problem->segments[j];
-    const double guess_s = guess->durations_s[j];
-    if (mission.leg_duration_bounds) {
-      segment.max_duration_s = std::max(segment.max_duration_s, 1.5 * guess_s);
-      segment.min_duration_s = std::min(segment.min_duration_s, 0.5 * guess_s);
-    }
-    segment.initial_duration_s =
-        std::clamp(guess_s, segment.min_duration_s, segment.max_duration_s);
-  }
-}
-
-// core/zone_solve.cc's chord check: a shortfall below this is left alone.
-constexpr double kTightenAbove_m = 1e-4;
-
-// How far `keep` falls short of its margin along the path: core/zone_solve.cc's Shortfall.
-double Shortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones,
-                 const std::vector<ZoneVerdict>& verdicts) {
-  double shortfall = -1e300;
-  for (const Zone* zone : keep.zones()) {
-    const ZoneVerdict& v = verdicts[zone - zones.data()];
-    if (v.holds_path) shortfall = std::max(shortfall, zone->margin_m - v.min_clearance_m);
-  }
-  return shortfall;
-}
-
-// core/zone_solve.cc's SolveWithZones step for step, on the KeepZones that `ends`' constraints
-// point to: their extra_m end as core's final solve had them, for the peer to solve the same
-// problem. Also returns the last solve's multipliers and how many tightenings there were. The
-// caller checks that the cost is SolveMission's, bit for bit.
+// SolveMission's zone solve (SolveWithZones), whose final tightenings go to the KeepZones that
+// `ends`' constraints point to, for the peer to solve the same problem. Also returns the last
+// solve's multipliers and how many tightenings there were. The caller checks that the cost is
+// SolveMission's, bit for bit.
 void SolveAsSolveMission(const Problem<PlanarUav>& problem, bench::MissionEndConstraints* ends,
                          Result<PlanarUav>* result, EndMultipliers<PlanarUav>* multipliers,
                          int* tightenings) {
   Solver<PlanarUav> solver;
-  Problem<PlanarUav> working = problem;
-  std::vector<double> start_s;
-  *tightenings = 0;
-  for (int round = 0; round <= kMaxZoneTightenings; ++round) {
-    ASSERT_TRUE(SolveWithEndConstraints(&solver, working, ends->constraints, SolveOptions(),
-                                        AugmentedLagrangianOptions{}, result, multipliers)
-                    .ok());
-    if (round == 0) {
-      for (const auto& segment : result->segments) start_s.push_back(segment.initial_duration_s);
-    }
-    for (size_t j = 0; j < start_s.size(); ++j) result->segments[j].initial_duration_s = start_s[j];
-    if (result->status == SolveStatus::kStopped || result->status == SolveStatus::kFailed) return;
-    const std::vector<ZoneVerdict> verdicts = JudgeZones(*ends->zones, *result);
-    bool tightened = false;
-    for (auto& keep : ends->zone_constraints) {
-      const double shortfall = Shortfall(keep, *ends->zones, verdicts);
-      if (shortfall > kTightenAbove_m) {
-        keep.extra_m += shortfall + kTightenAbove_m;
-        tightened = true;
-      }
-    }
-    if (!tightened || round == kMaxZoneTightenings) return;
-    ++*tightenings;
-    WarmStart(*result, &working);
+  ZoneSolveReport report;
+  ASSERT_TRUE(SolveWithZones(&solver, problem, ends->constraints, *ends->zones, SolveOptions(),
+                             AugmentedLagrangianOptions{}, result, &report)
+                  .ok());
+  ASSERT_EQ(report.extra_m.size(), ends->zone_constraints.size());
+  for (size_t i = 0; i < report.extra_m.size(); ++i) {
+    ends->zone_constraints[i].extra_m = report.extra_m[i];
   }
+  *multipliers = report.multipliers;
+  *tightenings = report.tightenings;
 }
 
 // Which of ends.zone_constraints segment j's path inequality r is (a segment has those it reaches).
@@ -248,8 +200,8 @@ TEST_P(PeerZoneAgreement, SameOptimum) {
   ASSERT_TRUE(built.ok()) << built.status();
   // Core's first iterate, SolveMission's: around the zones. The peer starts there too (from
   // problem.initial_controls and the durations, PeerStart::kCoreFirstIterate).
-  StartAroundZones(mission, &*built);
-  if (HasFatalFailure()) return;
+  Result<PlanarUav> unused;
+  ASSERT_TRUE(StartAroundZones(mission, &*built, &unused).ok());
   const Problem<PlanarUav>& problem = *built;
   bench::MissionEndConstraints ends = bench::EndConstraintsOf(mission, problem);
   ASSERT_EQ(ends.constraints.along.size(), problem.segments.size());
