@@ -15,6 +15,7 @@
 
 #include "bench/ipopt_peer.h"
 #include "bench/missions.h"
+#include "bench/zone_missions.h"
 #include "core/mission.h"
 #include "core/solver.h"
 
@@ -55,6 +56,50 @@ void BM_Ipopt(benchmark::State& state, const Problem<PlanarUav>& problem) {
   absl::StatusOr<peer::IpoptPeerResult> result;
   for (auto _ : state) {
     result = peer::SolveWithIpopt(problem, options);
+    benchmark::ClobberMemory();
+  }
+  if (!result.ok() || !result->solved) {
+    state.SkipWithError(
+        ("ipopt: " + (result.ok() ? result->status : std::string(result.status().message())))
+            .c_str());
+    return;
+  }
+  state.counters["cost"] = result->cost;
+  state.counters["iters"] = result->iterations;
+}
+
+// Zone missions: core's whole SolveMission (first iterate around the zones, augmented
+// Lagrangian, chord tightening) against Ipopt on the same transcription with the zones as hard
+// path constraints, from the same first iterate (StartAroundZones).
+void BM_CoreMission(benchmark::State& state, const Mission& mission) {
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> result;
+  absl::Status status = SolveMission(mission, {}, &solver, &result);  // warm-up
+  for (auto _ : state) {
+    status.Update(SolveMission(mission, {}, &solver, &result));
+    benchmark::ClobberMemory();
+  }
+  if (!status.ok() || result.status != SolveStatus::kConverged) {
+    state.SkipWithError(("core: " + std::string(status.message()) + result.message).c_str());
+    return;
+  }
+  state.counters["cost"] = result.cost;
+  state.counters["iters"] = result.iterations;
+}
+
+void BM_IpoptMission(benchmark::State& state, const Mission& mission) {
+  Problem<PlanarUav> problem = BuildOrDie(mission);
+  Result<PlanarUav> unused;
+  if (!StartAroundZones(mission, &problem, &unused).ok()) {
+    state.SkipWithError("no first iterate around the zones");
+    return;
+  }
+  const MissionEndConstraints ends = EndConstraintsOf(mission, problem);
+  peer::IpoptPeerOptions options;
+  options.tolerance = 1e-10;
+  absl::StatusOr<peer::IpoptPeerResult> result;
+  for (auto _ : state) {
+    result = peer::SolveWithIpopt(problem, ends.constraints, options);
     benchmark::ClobberMemory();
   }
   if (!result.ok() || !result->solved) {
@@ -142,6 +187,10 @@ void RegisterAll() {
   RegisterCase("scenario1_case1", PaperScenario1(1));
   RegisterCase("zigzag_10_waypoints", ZigzagMission(10, true, 180));
   RegisterCase("zigzag_30_waypoints", ZigzagMission(30, true, 180));
+  benchmark::RegisterBenchmark("core/scenario2_4zones", BM_CoreMission, Scenario2WithZones())
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ipopt/scenario2_4zones", BM_IpoptMission, Scenario2WithZones())
+      ->Unit(benchmark::kMillisecond);
 }
 
 }  // namespace
