@@ -1,8 +1,10 @@
 #include "client/vehicle_flags.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 
 #include "absl/strings/str_cat.h"
 #include "google/protobuf/descriptor.h"
@@ -15,9 +17,11 @@ using planner::v1::Vehicle;
 const std::vector<VehicleFlag>& VehicleFlags() {
   // One row per flag; a flag for a new double field of Vehicle is one more row.
   static const std::vector<VehicleFlag> kVehicleFlags = {
-      {"speed", "speed_m_s", "m/s", "airspeed (default: the file's, else 1)"},
+      {"speed", "speed_m_s", "m/s", "airspeed (default: the file's, else 15 geographic, 1 local)"},
+      {"bank-angle", "max_bank_angle_deg", "deg", "steepest bank (default: file's, else 30 geo)"},
+      {"min-turn-radius", "min_turn_radius_m", "m", "tightest turn radius at the airspeed"},
       {"max-lateral-accel", "max_lateral_accel_deg_s2", "deg/s^2",
-       "bound on |a_y| (default: the file's, else 30)"},
+       "|a_y| bound, deprecated form (default: file's)"},
   };
   return kVehicleFlags;
 }
@@ -43,6 +47,20 @@ absl::StatusOr<double> ParseVehicleValue(const VehicleFlag& flag, const std::str
 absl::Status ApplyVehicleValues(const std::vector<std::pair<std::string, double>>& values,
                                 planner::v1::PlanRequest* request) {
   Vehicle* vehicle = request->mutable_vehicle();
+  // A turn limit on the command line replaces the file's, in whichever form the file gave it
+  // (the server refuses two that disagree).
+  static constexpr const char* kTurnLimits[] = {"max_lateral_accel_deg_s2",
+                                                "max_lateral_accel_m_s2", "max_bank_angle_deg",
+                                                "min_turn_radius_m"};
+  for (const auto& [field_name, value] : values) {
+    if (std::find(std::begin(kTurnLimits), std::end(kTurnLimits), field_name) ==
+        std::end(kTurnLimits)) {
+      continue;
+    }
+    for (const char* limit : kTurnLimits) {
+      vehicle->GetReflection()->ClearField(vehicle, Vehicle::descriptor()->FindFieldByName(limit));
+    }
+  }
   for (const auto& [field_name, value] : values) {
     const pb::FieldDescriptor* field = Vehicle::descriptor()->FindFieldByName(field_name);
     if (field == nullptr || field->cpp_type() != pb::FieldDescriptor::CPPTYPE_DOUBLE) {

@@ -122,8 +122,31 @@ TEST(ClientVehicleFlagsTest, MaxLateralAccelBoundsTheControl) {
   EXPECT_LE(peak(bounded), limit * (1 + 1e-6));
 }
 
+// A bank angle replaces the file's turn limit (scenario 2 gives max_lateral_accel_deg_s2): the
+// peak a_y is g tan(bank), and the same bound as a turn radius at the speed gives the same plan.
+TEST(ClientVehicleFlagsTest, BankAngleAndTurnRadiusReplaceTheFilesLimit) {
+  auto peak = [](const PlanResult& result) {
+    double m = 0;
+    for (const auto& p : result.trajectory()) m = std::max(m, std::abs(p.lateral_accel()));
+    return m;
+  };
+  const double bank_deg = 1.0;
+  const double limit_m_s2 = 9.80665 * std::tan(bank_deg * std::numbers::pi / 180.0);
+  const PlanResult banked = PlanScenario2({"--bank-angle=1"});
+  ASSERT_GT(banked.trajectory_size(), 0) << banked.message();
+  EXPECT_LE(peak(banked), limit_m_s2 * (1 + 1e-6));
+  EXPECT_GT(peak(banked), 0.9 * limit_m_s2);  // scenario 2 needs every bit of it
+  const PlanResult radius =
+      PlanScenario2({"--min-turn-radius", std::to_string(1.0 / limit_m_s2)});  // V^2 / a at 1 m/s
+  ASSERT_EQ(radius.segments_size(), banked.segments_size());
+  for (int j = 0; j < radius.segments_size(); ++j) {
+    EXPECT_NEAR(radius.segments(j).duration_s(), banked.segments(j).duration_s(), 1e-4);
+  }
+}
+
 TEST(ClientVehicleFlagsTest, BadValuesAreRefusedNamingTheFlag) {
-  for (const std::string flag : {"--speed", "--max-lateral-accel"}) {
+  for (const std::string flag :
+       {"--speed", "--bank-angle", "--min-turn-radius", "--max-lateral-accel"}) {
     for (const std::string value : {"0", "-1", "abc", "nan", "inf", ""}) {
       const ProcessResult r = Client({"plan", "--embedded", "--mission",
                                       Mission("scenario2_mspddp.json"), flag + "=" + value});
