@@ -7,7 +7,7 @@ namespace mspddp {
 const char* SolveStatusName(SolveStatus status) {
   // Indexed by SolveStatus (core/result.h), in its order.
   static constexpr const char* kNames[] = {"converged", "iteration limit", "stopped", "failed",
-                                                  "infeasible"};
+                                           "infeasible"};
   const auto index = static_cast<size_t>(status);
   return index < std::size(kNames) ? kNames[index] : "unknown";
 }

@@ -148,8 +148,8 @@ absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::ve
         double heading_rad = from[2];
         const double dt_s = plain.durations_s[j] / segment.steps;
         for (double u : controls) heading_rad += u * dt_s / mission.speed_m_s;
-        clear = clear && std::abs(WrapAngle(heading_rad - segment.target[2])) <=
-                             kGuessHeadingTolerance_rad;
+        clear = clear &&
+                std::abs(WrapAngle(heading_rad - segment.target[2])) <= kGuessHeadingTolerance_rad;
       }
       for (size_t i = 0; clear && i + 1 < points.size(); ++i) {
         clear = SegmentClear(zones, points[i], points[i + 1], 0.0);

@@ -79,8 +79,9 @@ struct ZoneGuess {
 
 // For every segment of BuildProblem(mission): its own first iterate (InitialGuess, as without
 // zones) where that flies clear of the zones along every chord, else GuessLeg (its start and
-// targets, free headings as there: each leg from the previous target's pose). Errors name the leg: "leg 2 (waypoints[1] ->
-// waypoints[2]): no path from ...: cut off by zones[0] 'name'"; BuildProblem's InvalidArgument.
+// targets, free headings as there: each leg from the previous target's pose). Errors name the
+// leg: "leg 2 (waypoints[1] -> waypoints[2]): no path from ...: cut off by zones[0] 'name'";
+// BuildProblem's InvalidArgument.
 // alternatives: GuessLeg's alternative per leg (missing: 0).
 absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::vector<Zone>& zones,
                                            const std::vector<int>& alternatives = {});
