@@ -80,6 +80,11 @@ absl::Status CheckPlanExportable(const PlanRequest& request) {
 absl::StatusOr<std::string> QgcPlanJson(const PlanRequest& request, const PlanResult& result,
                                         const DensifyOptions& options) {
   if (absl::Status s = CheckPlanExportable(request); !s.ok()) return s;
+  if (result.status() == planner::v1::PLAN_STATUS_INFEASIBLE) {
+    // A vehicle would fly it: a path that does not keep its zones is never written as a mission.
+    return absl::FailedPreconditionError(
+        "not written: the plan does not keep its zones (PLAN_STATUS_INFEASIBLE)");
+  }
   if (result.trajectory_size() == 0) {
     return absl::FailedPreconditionError("the result has no trajectory points");
   }

@@ -37,7 +37,8 @@ constexpr int kPlanVehicleType = 1;
 // trajectory points.
 absl::Status CheckPlanExportable(const planner::v1::PlanRequest& request);
 
-// The plan file's text (pretty JSON, a final newline).
+// The plan file's text (pretty JSON, a final newline). FailedPrecondition for an INFEASIBLE
+// result (a path that does not keep its zones is not a mission to upload).
 absl::StatusOr<std::string> QgcPlanJson(const planner::v1::PlanRequest& request,
                                         const planner::v1::PlanResult& result,
                                         const DensifyOptions& options = {});

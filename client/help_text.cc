@@ -121,7 +121,8 @@ constexpr char kExitStatus[] =
     "mission file error, 3 invalid request, 4 server unreachable, 5 other RPC error,\n"
     "6 converged but a waypoint or the goal missed (see --waypoint-tolerance-m,\n"
     "--heading-tolerance-deg), 7 an --output, --csv, --svg, --export-plan or --geojson file\n"
-    "could not be written (each one named on stderr; the others are still written)\n";
+    "could not be written (each one named on stderr; the others are still written),\n"
+    "8 infeasible: no path keeps the zones, or the plan does not (the leg or zone named)\n";
 
 std::string PlanHelp() {
   return absl::StrCat(

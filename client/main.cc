@@ -41,6 +41,8 @@ enum ExitCode {
   // the others still are): decides over 1 and 6, since the file asked for is missing whatever the
   // plan's outcome.
   kExitWriteFailed = 7,
+  // No path keeps the zones, or the plan does not (PLAN_STATUS_INFEASIBLE): not to be flown.
+  kExitInfeasible = 8,
 };
 
 constexpr double kInfoDeadline_s = 5.0;
@@ -197,6 +199,9 @@ int NotConvergedExit(const std::vector<const PlanResult*>& results) {
   for (const PlanResult* r : results) {
     if (r->status() == planner::v1::PLAN_STATUS_WAYPOINTS_MISSED) {
       return Fail(kExitWaypointsMissed, absl::StrCat("waypoints missed: ", r->message()));
+    }
+    if (r->status() == planner::v1::PLAN_STATUS_INFEASIBLE) {
+      return Fail(kExitInfeasible, absl::StrCat("infeasible: ", r->message()));
     }
     if (r->status() != planner::v1::PLAN_STATUS_CONVERGED) {
       return Fail(kExitNotConverged,

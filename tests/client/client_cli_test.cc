@@ -282,6 +282,18 @@ TEST_F(ClientCliTest, MissedGoalExitsSixNamingIt) {
   EXPECT_FALSE(result.waypoint_results(0).met());
 }
 
+// A wall across the fence: no path keeps the zones, exit 8 naming the leg and the zone.
+TEST_F(ClientCliTest, CutOffMissionExitsEightNamingTheLeg) {
+  const std::string out = UniqueTempPath(".json");
+  const ProcessResult r =
+      Client({"plan", "--server", Target(), "--mission", TestData("cut_off_mission.json"),
+              "--output", out, "--progress", "none"});
+  EXPECT_EQ(r.exit_code, 8) << Describe(r);
+  EXPECT_NE(r.err.find("infeasible: leg 0 (start -> goal)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'wall'"), std::string::npos) << r.err;
+  EXPECT_EQ(ParseJson<PlanResult>(ReadFile(out)).status(), planner::v1::PLAN_STATUS_INFEASIBLE);
+}
+
 // The tolerance flags reach the request; JSON lines carry the verdicts.
 TEST_F(ClientCliTest, ToleranceFlagDecidesTheVerdict) {
   const ProcessResult strict =

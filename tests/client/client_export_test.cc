@@ -366,6 +366,16 @@ TEST(ExportPlanTest, ImportedAgainGivesBackEveryItem) {
   }
 }
 
+// A plan that does not keep its zones is not written as a mission a vehicle would fly.
+TEST(ExportPlanTest, InfeasiblePlanIsRefused) {
+  GeoCase c = MakeGeoCase(planner::v1::ALTITUDE_REFERENCE_HOME);
+  ASSERT_TRUE(QgcPlanJson(c.request, c.result).ok());
+  c.result.set_status(planner::v1::PLAN_STATUS_INFEASIBLE);
+  const absl::StatusOr<std::string> text = QgcPlanJson(c.request, c.result);
+  ASSERT_FALSE(text.ok());
+  EXPECT_NE(text.status().message().find("does not keep its zones"), std::string::npos);
+}
+
 TEST(ExportPlanTest, LocalRequestIsRefused) {
   PlanRequest local;
   local.mutable_start()->set_x_m(0);
