@@ -518,8 +518,10 @@ TEST(ClientExportCliTest, GeographicSurveyWritesPlanAndGeoJson) {
   EXPECT_NEAR(items.back()["params"][5].get<double>(), 8.550563592, 1e-5);
   EXPECT_NEAR(items.back()["params"][6].get<double>(), 50.0, 0.01);
   // Each of the mission's waypoints is an item (met to well under a metre).
-  for (const auto& [lat, lon] : std::vector<std::pair<double, double>>{
-           {47.398618866, 8.54658951}, {47.399428217, 8.549569897}}) {
+  // (Not structured bindings: clang 14 cannot capture them in the lambda.)
+  for (const auto& point : std::vector<std::pair<double, double>>{{47.398618866, 8.54658951},
+                                                                  {47.399428217, 8.549569897}}) {
+    const double lat = point.first, lon = point.second;
     EXPECT_TRUE(std::any_of(items.begin(), items.end(),
                             [&](const nlohmann::json& item) {
                               return std::abs(item["params"][4].get<double>() - lat) < 1e-5 &&
