@@ -46,16 +46,20 @@ foreach(test client_export_test client_zones_svg_test)
                        PROPERTIES TIMEOUT 300 LABELS client)
 endforeach()
 # Mission files (client/mission_file.h): QGroundControl .plan and Mission Planner .waypoints read
-# by the library, and planned end to end by the built mspddp-client.
-add_executable(client_mission_file_test mission_file_test.cc mission_file_refusals_test.cc
-               mission_file_cli_test.cc)
-target_include_directories(client_mission_file_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(client_mission_file_test PRIVATE mspddp_client_lib mspddp_test_process
-                      mspddp_proto absl::strings GTest::gtest_main)
-target_compile_definitions(client_mission_file_test PRIVATE
-  MSPDDP_CLIENT_BIN="$<TARGET_FILE:mspddp-client>"
-  MSPDDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MSPDDP_PYTHON="/usr/bin/python3")
-add_dependencies(client_mission_file_test mspddp-client)
-gtest_discover_tests(client_mission_file_test TEST_PREFIX client_ DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 300 LABELS client)
+# by the library, and planned end to end by the built mspddp-client. One target per file: the
+# TSan stage (scripts/test.sh) builds client_<file> for every tests/client/*_test.cc.
+foreach(test client_mission_file_test client_mission_file_refusals_test
+             client_mission_file_cli_test)
+  string(REGEX REPLACE "^client_" "" source ${test})
+  add_executable(${test} ${source}.cc)
+  target_include_directories(${test} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${test} PRIVATE mspddp_client_lib mspddp_test_process mspddp_proto
+                        absl::strings GTest::gtest_main)
+  target_compile_definitions(${test} PRIVATE
+    MSPDDP_CLIENT_BIN="$<TARGET_FILE:mspddp-client>"
+    MSPDDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MSPDDP_PYTHON="/usr/bin/python3")
+  add_dependencies(${test} mspddp-client)
+  gtest_discover_tests(${test} TEST_PREFIX client_ DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS client)
+endforeach()
