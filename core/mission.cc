@@ -87,7 +87,8 @@ absl::Status StartAroundZones(const Mission& mission, Problem<PlanarUav>* proble
     Segment<PlanarUav>& segment = problem->segments[j];
     const double guess_s = guess->durations_s[j];
     if (mission.leg_duration_bounds) {
-      segment.max_duration_s = std::max(segment.max_duration_s, 1.5 * guess_s);
+      segment.max_duration_s =
+          std::min(std::max(segment.max_duration_s, 1.5 * guess_s), kMaxSegmentDuration_s);
       segment.min_duration_s = std::min(segment.min_duration_s, 0.5 * guess_s);
     }
     segment.initial_duration_s =
@@ -109,8 +110,11 @@ DurationBounds LegDurationBounds(const Mission& mission, const PlanarUav::State&
   double shortest_s = PlanarUav::ShortestPathGuess::Length(model, from, to, accel) / v;
   if (!std::isfinite(shortest_s)) shortest_s = straight_s + circle_s;
   DurationBounds bounds;
-  bounds.min_s = std::max(0.5 * straight_s, kShortest_s);
+  // Within kMaxSegmentDuration_s: a turn limit of 1e-307 makes the turn circle's time overflow
+  // (found by fuzzing).
+  bounds.min_s = std::min(std::max(0.5 * straight_s, kShortest_s), kMaxSegmentDuration_s);
   bounds.max_s = std::max(2.0 * shortest_s + circle_s, 2.0 * bounds.min_s);
+  if (!(bounds.max_s <= kMaxSegmentDuration_s)) bounds.max_s = kMaxSegmentDuration_s;
   return bounds;
 }
 

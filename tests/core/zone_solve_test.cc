@@ -108,6 +108,28 @@ TEST(ZoneSolveTest, PointsInsideZonesAreRefusedByField) {
   EXPECT_NE(violations[2].description.find("inclusion zone (zones[2])"), std::string::npos);
 }
 
+// Each leg's own duration bounds stay finite and within kMaxSegmentDuration_s whatever the turn
+// limit (a 1e-307 limit overflowed the turn circle's time: found by fuzzing).
+TEST(LegDurationBoundsTest, FiniteAndOrderedAtExtremeLimits) {
+  for (const double accel_deg_s2 : {1.78e-307, 1e-6, 30.0, 1e6}) {
+    for (const double leg_m : {0.0, 16.0, 1e8}) {
+      Mission mission;
+      mission.max_lateral_accel_deg_s2 = accel_deg_s2;
+      const DurationBounds b =
+          LegDurationBounds(mission, PlanarUav::State(0, 0, 0), PlanarUav::State(leg_m, 0, 1.0));
+      EXPECT_GT(b.min_s, 0.0) << accel_deg_s2 << " " << leg_m;
+      EXPECT_LE(b.min_s, b.max_s) << accel_deg_s2 << " " << leg_m;
+      EXPECT_LE(b.max_s, kMaxSegmentDuration_s) << accel_deg_s2 << " " << leg_m;
+    }
+  }
+  Mission paper;  // 16 m at 1 m/s and 30 "deg/s^2": half the straight time to a few times it
+  const DurationBounds b =
+      LegDurationBounds(paper, PlanarUav::State(0, 0, 0), PlanarUav::State(16, 0, 0));
+  EXPECT_DOUBLE_EQ(b.min_s, 8.0);
+  EXPECT_GT(b.max_s, 32.0);
+  EXPECT_LT(b.max_s, 32.0 + 2 * M_PI / (30 * M_PI / 180) + 1e-9);
+}
+
 TEST(ZoneSolveTest, MalformedZonesAreRefusedByField) {
   Mission mission = DiscMission(60);
   mission.zones[0].radius_m = -1.0;
