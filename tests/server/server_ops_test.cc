@@ -12,6 +12,7 @@
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
+#include "server/validate.h"
 #include "tests/support/process_util.h"
 #include "tests/support/server_process.h"
 #include "tests/support/server_util.h"
@@ -184,12 +185,15 @@ TEST(OpsTest, DrainReadsNotServingBeforeThePortCloses) {
   EXPECT_EQ(Probe(server->port()), health::HealthCheckResponse::SERVING);
   EXPECT_EQ(Probe(server->health_port()), health::HealthCheckResponse::SERVING);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
-  // A waypoint 1e6 m away: hundreds of long iterations, far past the grace.
+  // A waypoint 1e6 m away, out of reach within the duration bounds: it never converges, so with
+  // the iteration limit at its largest the call lasts until the grace cancels it (400 iterations,
+  // the default limit, took about the 3 s grace itself and sometimes ended first).
   pb::PlanRequest far = Scenario2Request();
   pb::Pose2D* far_pose = far.mutable_waypoints(1)->mutable_pose();
   far_pose->set_x_m(1e6);
   far_pose->set_y_m(1e6);
   far.mutable_options()->set_steps_per_segment(testing::ScaledSteps(90000));
+  far.mutable_options()->set_max_iterations(RequestLimits{}.max_iterations);
   far.set_progress_every(1);
   StreamingCall slow(stub.get(), far);
   ASSERT_TRUE(slow.WaitForProgress());
