@@ -3,6 +3,7 @@ add_library(mspddp_core
   validation.cc
   field_violation.cc
   solver.cc
+  solver_airplane.cc
   verdict.cc
   zone.cc
   zone_rules.cc

@@ -43,11 +43,12 @@ struct SegmentBackward<PlanarUav> {
   struct Args {
     int steps;
     double speed_m_s, dt_s, inv_steps;
+    double wind_x_m_s, wind_y_m_s;  // F's x and y less these are the air velocity
     double control_weight, regularization;
     double u_min, u_max;
     bool second_order;
     const PlanarUav::Control* us;
-    const PlanarUav::State* xdots;    // F(x_k, u_k): (V cos, V sin, u / V)
+    const PlanarUav::State* xdots;    // F(x_k, u_k): (V cos + w_x, V sin + w_y, u / V)
     PlanarUav::Control* ks;           // out: feedforward
     Eigen::Matrix<double, 1, 3>* Ks;  // out: feedback on the state
     PlanarUav::Control* K_thetas;     // out: feedback on the duration
@@ -62,6 +63,8 @@ struct SegmentBackward<PlanarUav> {
                     problem.model.speed_m_s,
                     pass.dt_s,
                     pass.inv_steps,
+                    problem.model.wind_x_m_s,
+                    problem.model.wind_y_m_s,
                     problem.control_weight[0],
                     pass.regularization,
                     problem.control_min[0],
@@ -204,6 +207,7 @@ inline bool SegmentBackward<PlanarUav>::LoopBody(const Args& args, Value* value,
   const double b2 = b * b, luu_rho = luu + rho;
   const PlanarUav::Control* __restrict us = args.us;
   const PlanarUav::State* __restrict xdots = args.xdots;
+  const Pair wind = {args.wind_x_m_s, args.wind_y_m_s};
   PlanarUav::Control* __restrict ks = args.ks;
   Eigen::Matrix<double, 1, 3>* __restrict Ks = args.Ks;
   PlanarUav::Control* __restrict K_thetas = args.K_thetas;
@@ -215,8 +219,9 @@ inline bool SegmentBackward<PlanarUav>::LoopBody(const Args& args, Value* value,
   double e_lin = *expected_linear, e_quad = *expected_quadratic;
   for (int k = args.steps - 1; k >= 0; --k) {
     const Pair vxy = Load(xdots[k].data());
+    const Pair air = vxy - wind;  // (V cos, V sin)
     const double u = us[k][0];
-    const Pair p = Pair{-vxy[1], vxy[0]} * dt;  // Phi = I + p e_psi^T
+    const Pair p = Pair{-air[1], air[0]} * dt;  // Phi = I + p e_psi^T
     const Pair gxy = vxy * n_inv;               // gamma = d x_{k+1} / d theta
     const double g2 = xdots[k][2] * n_inv;
     const double Ru = R * u;
@@ -244,7 +249,7 @@ inline bool SegmentBackward<PlanarUav>::LoopBody(const Args& args, Value* value,
     if constexpr (kSecondOrder) {
       // lambda^T d2f with lambda = s: d2F/dpsi2 = -(V cos, V sin, 0) and d2F/dpsi dtheta = F_x/N,
       // whose products with s are multiples of p's (p = F_x's heading column times dt).
-      Q22 -= dt * Sum(sxy * vxy);
+      Q22 -= dt * Sum(sxy * air);
       Qxt2 += p_s * theta_inv;
       Qut += fu_n * s2;
     }

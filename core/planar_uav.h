@@ -2,6 +2,9 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
 
 #include "core/angles.h"
 #include "core/biarc.h"
@@ -10,7 +13,10 @@
 namespace mspddp {
 
 // The paper's planar UAV (eq. 20): state (x_m, y_m, heading_rad), control the lateral
-// acceleration a_y, constant speed V:  x' = V cos(psi), y' = V sin(psi), psi' = a_y / V.
+// acceleration a_y, constant airspeed V, in a constant wind (w_x, w_y) (zero: the paper's model):
+//   x' = V cos(psi) + w_x, y' = V sin(psi) + w_y, psi' = a_y / V.
+// psi is the air heading (where the nose points); the ground velocity is the air velocity plus
+// the wind. With zero wind every member computes exactly what it did without the wind terms.
 //
 // A VehicleModel (core/vehicle_model.h), with the optional faster forms of what the solver
 // otherwise builds from its members: LinearStep, Rollout, PathGuess (core/model_hooks.h) and a
@@ -25,18 +31,28 @@ struct PlanarUav {
   using ControlMatrix = Eigen::Matrix<double, 1, 1>;
 
   double speed_m_s = 1.0;
+  double wind_x_m_s = 0.0;  // the wind along x (east in a geographic frame), m/s
+  double wind_y_m_s = 0.0;  // along y (north)
 
   State Derivative(const State& x, const Control& u) const {
-    return State(speed_m_s * std::cos(x[2]), speed_m_s * std::sin(x[2]), u[0] / speed_m_s);
+    return State(speed_m_s * std::cos(x[2]) + wind_x_m_s, speed_m_s * std::sin(x[2]) + wind_y_m_s,
+                 u[0] / speed_m_s);
   }
 
-  // The heading column of F_x is (-V sin, V cos): read off xdot, so no trigonometry is recomputed.
+  // The heading column of F_x is (-V sin, V cos): read off xdot less the wind, so no trigonometry
+  // is recomputed.
   void Jacobians(const State& /*x*/, const Control& /*u*/, const State& xdot, StateMatrix* f_x,
                  InputMatrix* f_u) const {
     f_x->setZero();
-    (*f_x)(0, 2) = -xdot[1];
-    (*f_x)(1, 2) = xdot[0];
+    (*f_x)(0, 2) = -(xdot[1] - wind_y_m_s);
+    (*f_x)(1, 2) = xdot[0] - wind_x_m_s;
     *f_u << 0.0, 0.0, 1.0 / speed_m_s;
+  }
+
+  // Where `to` lies in the air: moved against the wind by the drift over duration_s. Flying to it
+  // through still air and adding the drift lands on `to`, so the path guesses below fly there.
+  State AirTarget(const State& to, double duration_s) const {
+    return State(to[0] - wind_x_m_s * duration_s, to[1] - wind_y_m_s * duration_s, to[2]);
   }
 
   // The linearised Euler step for the solver's backward pass, with DenseLinearStep's members
@@ -45,11 +61,15 @@ struct PlanarUav {
   class LinearStep {
    public:
     LinearStep(const PlanarUav& model, double dt_s)
-        : dt_s_(dt_s), fu_(1.0 / model.speed_m_s), b_(fu_ * dt_s) {}
+        : dt_s_(dt_s),
+          fu_(1.0 / model.speed_m_s),
+          b_(fu_ * dt_s),
+          wind_x_(model.wind_x_m_s),
+          wind_y_(model.wind_y_m_s) {}
 
     void Linearize(const State& /*x*/, const Control& /*u*/, const State& xdot) {
-      fx0_ = -xdot[1];
-      fx1_ = xdot[0];
+      fx0_ = -(xdot[1] - wind_y_);
+      fx1_ = xdot[0] - wind_x_;
       p0_ = fx0_ * dt_s_;
       p1_ = fx1_ * dt_s_;
     }
@@ -89,6 +109,7 @@ struct PlanarUav {
    private:
     double dt_s_;
     double fu_, b_;                 // F_u(2, 0) and beta's
+    double wind_x_, wind_y_;
     double fx0_ = 0.0, fx1_ = 0.0;  // F_x(0, 2), F_x(1, 2)
     double p0_ = 0.0, p1_ = 0.0;    // Phi's
   };
@@ -102,6 +123,8 @@ struct PlanarUav {
     Rollout(const PlanarUav& model, const State& start)
         : speed_m_s_(model.speed_m_s),
           inv_speed_(1.0 / model.speed_m_s),
+          wind_x_(model.wind_x_m_s),
+          wind_y_(model.wind_y_m_s),
           x_m_(start[0]),
           y_m_(start[1]),
           heading_rad_(start[2]) {
@@ -110,7 +133,7 @@ struct PlanarUav {
 
     State state() const { return State(x_m_, y_m_, heading_rad_); }
     State Step(const Control& u, double dt_s) {
-      const double vx = speed_m_s_ * cos_, vy = speed_m_s_ * sin_;
+      const double vx = speed_m_s_ * cos_ + wind_x_, vy = speed_m_s_ * sin_ + wind_y_;
       const double heading_rate = u[0] * inv_speed_;
       const double d = heading_rate * dt_s;
       x_m_ += vx * dt_s;
@@ -148,6 +171,7 @@ struct PlanarUav {
     }
 
     double speed_m_s_, inv_speed_;
+    double wind_x_, wind_y_;
     double x_m_, y_m_, heading_rad_;
     double cos_ = 1.0, sin_ = 0.0;
     int since_resync_ = 0;
@@ -156,11 +180,12 @@ struct PlanarUav {
   // The first iterate's controls for a segment, with PathGuessOf's members (core/model_hooks.h):
   // along the biarc from `from` to `to` (core/biarc.h), its length flown in duration_s (so that
   // the heading turns as the biarc's does even when the length does not match), plus `loops`
-  // full turns spread evenly. A steady turn where no biarc exists.
+  // full turns spread evenly. A steady turn where no biarc exists. In wind, to the air target.
   class PathGuess {
    public:
-    PathGuess(const PlanarUav& model, const State& from, const State& to, double duration_s,
+    PathGuess(const PlanarUav& model, const State& from, const State& ground_to, double duration_s,
               int loops) {
+      const State to = model.AirTarget(ground_to, duration_s);
       const std::optional<Biarc> biarc = FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2]);
       if (!biarc || !(biarc->length_m() > 0.0)) {
         first_ = second_ = model.SteadyTurnControl(from, to, duration_s, loops);
@@ -188,23 +213,58 @@ struct PlanarUav {
 
   // The minimum-time first iterate (InitialGuess::kShortestPath): along the shortest path at the
   // turn-rate limit (core/dubins.h, radius V^2 / a_max), its length flown in duration_s as
-  // PathGuess flies the biarc's; PathGuess where there is none.
+  // PathGuess flies the biarc's; PathGuess where there is none. In wind, to the air target.
   class ShortestPathGuess {
    public:
     ShortestPathGuess(const PlanarUav& model, const State& from, const State& to, double duration_s,
                       double max_accel)
-        : path_(ShortestDubinsPath(from[0], from[1], from[2], to[0], to[1], to[2],
-                                   model.speed_m_s * model.speed_m_s / max_accel)),
+        : path_(AirPath(model, from, model.AirTarget(to, duration_s), max_accel)),
           fallback_(model, from, to, duration_s, 0),
           speed_m_s_(model.speed_m_s),
           duration_s_(duration_s) {}
 
+    // The shortest path's length in still air (no wind is applied to `to`).
     static double Length(const PlanarUav& model, const State& from, const State& to,
                          double max_accel) {
-      const std::optional<DubinsPath> path =
-          ShortestDubinsPath(from[0], from[1], from[2], to[0], to[1], to[2],
-                             model.speed_m_s * model.speed_m_s / max_accel);
+      const std::optional<DubinsPath> path = AirPath(model, from, to, max_accel);
       return path ? path->total_m() : std::numeric_limits<double>::quiet_NaN();
+    }
+
+    // The minimum flight time from `from` to `to` at the turn limit, wind included: the least T
+    // whose air target the shortest air path reaches in T, L(T) <= V T (the virtual-target
+    // construction; T solves L(T) / V = T where L is continuous). L jumps where the path's type
+    // changes, so the first such T is bracketed by a scan and then bisected. NaN where no path
+    // exists or the wind is not below the airspeed.
+    static double FlightTime(const PlanarUav& model, const State& from, const State& to,
+                             double max_accel) {
+      const double v = model.speed_m_s, wind = std::hypot(model.wind_x_m_s, model.wind_y_m_s);
+      const double radius_m = v * v / max_accel;
+      const auto reached = [&](double t_s) {
+        return Length(model, from, model.AirTarget(to, t_s), max_accel) <= v * t_s;
+      };
+      // A Dubins path is at most the distance plus 4 pi r, and the air target drifts at |w|.
+      const double upper_s =
+          1.01 * ((to.head<2>() - from.head<2>()).norm() + 4.0 * std::numbers::pi * radius_m) /
+              (v - wind) +
+          1e-9;
+      if (!(wind < v) || !std::isfinite(upper_s) || !reached(upper_s)) {
+        return std::numeric_limits<double>::quiet_NaN();
+      }
+      constexpr int kScan = 4000;
+      double lo_s = 0.0, hi_s = upper_s;
+      for (int i = 1; i <= kScan; ++i) {
+        const double t_s = upper_s * i / kScan;
+        if (reached(t_s)) {
+          hi_s = t_s;
+          break;
+        }
+        lo_s = t_s;
+      }
+      for (int i = 0; i < 60 && hi_s - lo_s > 1e-13 * hi_s; ++i) {
+        const double mid_s = 0.5 * (lo_s + hi_s);
+        (reached(mid_s) ? hi_s : lo_s) = mid_s;
+      }
+      return hi_s;
     }
 
     Control At(double fraction) const {
@@ -215,6 +275,12 @@ struct PlanarUav {
     }
 
    private:
+    static std::optional<DubinsPath> AirPath(const PlanarUav& model, const State& from,
+                                             const State& to, double max_accel) {
+      return ShortestDubinsPath(from[0], from[1], from[2], to[0], to[1], to[2],
+                                model.speed_m_s * model.speed_m_s / max_accel);
+    }
+
     std::optional<DubinsPath> path_;
     PathGuess fallback_;
     double speed_m_s_;
@@ -225,7 +291,7 @@ struct PlanarUav {
   void AddHessianContraction(const State& /*x*/, const Control& /*u*/, const State& xdot,
                              const State& lambda, StateMatrix* h_xx, InputMatrix* /*h_xu*/,
                              ControlMatrix* /*h_uu*/) const {
-    (*h_xx)(2, 2) -= lambda[0] * xdot[0] + lambda[1] * xdot[1];
+    (*h_xx)(2, 2) -= lambda[0] * (xdot[0] - wind_x_m_s) + lambda[1] * (xdot[1] - wind_y_m_s);
   }
 
   // The control that turns steadily from `from`'s heading to `to`'s in duration_s: the shorter

@@ -9,6 +9,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/dubins_airplane.h"
 #include "core/planar_uav.h"
 #include "core/problem.h"
 #include "core/result.h"
@@ -102,5 +103,6 @@ class Solver {
 };
 
 extern template class Solver<PlanarUav>;
+extern template class Solver<DubinsAirplane>;
 
 }  // namespace mspddp
