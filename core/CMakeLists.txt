@@ -1,5 +1,6 @@
 add_library(mspddp_core
   mission.cc
+  airplane_mission.cc
   validation.cc
   field_violation.cc
   solver.cc

@@ -7,6 +7,7 @@
 #include "core/augmented_lagrangian.h"
 #include "core/biarc.h"
 #include "core/inequality.h"
+#include "core/mission_constraints.h"
 #include "core/validation.h"
 #include "core/zone_guess.h"
 #include "core/zone_solve.h"
@@ -24,19 +25,43 @@ PlanarUav::State ToState(const Pose2D& pose) {
 // there is no biarc).
 // With a time weight, along the shortest path at the turn-rate limit instead (the first iterate's
 // path then, InitialGuess::kShortestPath).
+// In wind, the flight time T to the air target (PlanarUav::AirTarget) drifted by the wind over T:
+// T = L(T) / V, solved by fixed-point iteration (a contraction: L moves by at most |w| dT, |w| < V).
+// A 3D leg takes at least climb_s, the time its altitude change needs at the climb limit.
 double PathDuration(const Mission& m, const PlanarUav& model, const PlanarUav::State& from,
-                    const PlanarUav::State& to, const DurationBounds& bounds) {
+                    const PlanarUav::State& to, const DurationBounds& bounds, double climb_s) {
   double duration_s = kPaperSegmentDuration_s;
   if (m.time_weight > 0.0) {
-    duration_s = PlanarUav::ShortestPathGuess::Length(model, from, to,
-                                                      DegToRad(m.max_lateral_accel_deg_s2)) /
-                 m.speed_m_s;
-  } else if (const std::optional<Biarc> biarc =
-                 FitBiarc(from[0], from[1], from[2], to[0], to[1], to[2])) {
-    duration_s = biarc->length_m() / m.speed_m_s;
+    duration_s = PlanarUav::ShortestPathGuess::FlightTime(model, from, to,
+                                                          DegToRad(m.max_lateral_accel_deg_s2));
+  } else {
+    const auto biarc_s = [&](double t_s) {
+      const PlanarUav::State air = model.AirTarget(to, t_s);
+      const std::optional<Biarc> biarc = FitBiarc(from[0], from[1], from[2], air[0], air[1], air[2]);
+      return biarc ? biarc->length_m() / m.speed_m_s : std::numeric_limits<double>::quiet_NaN();
+    };
+    duration_s = biarc_s(0.0);
+    const bool windy = model.wind_x_m_s != 0.0 || model.wind_y_m_s != 0.0;
+    for (int i = 0; windy && i < 50 && std::isfinite(duration_s); ++i) {
+      const double next_s = biarc_s(duration_s);
+      const bool settled = std::abs(next_s - duration_s) <= 1e-9 * duration_s;
+      duration_s = next_s;
+      if (settled) break;
+    }
+    if (!std::isfinite(duration_s)) duration_s = kPaperSegmentDuration_s;
   }
   if (!std::isfinite(duration_s)) duration_s = bounds.max_s;
-  return std::clamp(duration_s, bounds.min_s, bounds.max_s);
+  return std::clamp(std::max(duration_s, climb_s), bounds.min_s, bounds.max_s);
+}
+
+// The least time leg i's altitude change takes at the climb or sink limit; 0 without altitudes.
+double ClimbTime_s(const Mission& m, size_t i) {
+  const size_t n = m.waypoints.size();
+  const Pose2D& from = i == 0 ? m.start : m.waypoints[i - 1];
+  const Pose2D& to = i < n ? m.waypoints[i] : m.goal;
+  if (!from.z_m || !to.z_m) return 0.0;
+  const double dz_m = *to.z_m - *from.z_m;
+  return dz_m >= 0.0 ? dz_m / ClimbRate_m_s(m) : -dz_m / SinkRate_m_s(m);
 }
 
 // The unit vector from a to b, or zero when they coincide.
@@ -60,16 +85,16 @@ double FreeHeading(const Mission& m, size_t i) {
   return std::atan2(sum.y(), sum.x());
 }
 
+}  // namespace
+
 // A metre of miss saves about 1 / V seconds of flight, worth time_weight / V: the first penalty
 // must pull harder than that, or a miss is the cheaper plan and the first solve settles in a
 // local optimum that misses (a leg needing a loop: shorter and shorter at the duration bound).
-AugmentedLagrangianOptions AlFor(const Mission& mission) {
+AugmentedLagrangianOptions MissionAlOptions(const Mission& mission) {
   AugmentedLagrangianOptions al;
   al.initial_penalty = std::max(al.initial_penalty, 20.0 * mission.time_weight / mission.speed_m_s);
   return al;
 }
-
-}  // namespace
 
 absl::Status StartAroundZones(const Mission& mission, Problem<PlanarUav>* problem,
                               Result<PlanarUav>* result) {
@@ -98,24 +123,39 @@ absl::Status StartAroundZones(const Mission& mission, Problem<PlanarUav>* proble
 }
 
 DurationBounds LegDurationBounds(const Mission& mission, const PlanarUav::State& from,
-                                 const PlanarUav::State& to) {
+                                 const PlanarUav::State& to, double climb_s) {
   // Below 0.1 s a leg is a point: its segment still needs a positive duration.
   constexpr double kShortest_s = 0.1;
   PlanarUav model;
   model.speed_m_s = mission.speed_m_s;
+  model.wind_x_m_s = mission.wind.east_m_s;
+  model.wind_y_m_s = mission.wind.north_m_s;
   const double accel = DegToRad(mission.max_lateral_accel_deg_s2);
   const double v = mission.speed_m_s;
-  const double straight_s = (to.head<2>() - from.head<2>()).norm() / v;
+  const double wind = std::hypot(mission.wind.east_m_s, mission.wind.north_m_s);
+  // The ground speed is at most V + |w|.
+  const double straight_s = (to.head<2>() - from.head<2>()).norm() / (v + wind);
   const double circle_s = 2.0 * M_PI * v / accel;
-  double shortest_s = PlanarUav::ShortestPathGuess::Length(model, from, to, accel) / v;
+  double shortest_s = PlanarUav::ShortestPathGuess::FlightTime(model, from, to, accel);
   if (!std::isfinite(shortest_s)) shortest_s = straight_s + circle_s;
+  shortest_s = std::max(shortest_s, climb_s);
   DurationBounds bounds;
   // Within kMaxSegmentDuration_s: a turn limit of 1e-307 makes the turn circle's time overflow
-  // (found by fuzzing).
-  bounds.min_s = std::min(std::max(0.5 * straight_s, kShortest_s), kMaxSegmentDuration_s);
+  // (found by fuzzing). A climb cannot be flown faster than climb_s.
+  bounds.min_s = std::min(std::max({0.5 * straight_s, climb_s, kShortest_s}), kMaxSegmentDuration_s);
   bounds.max_s = std::max(2.0 * shortest_s + circle_s, 2.0 * bounds.min_s);
   if (!(bounds.max_s <= kMaxSegmentDuration_s)) bounds.max_s = kMaxSegmentDuration_s;
   return bounds;
+}
+
+bool HasAltitudes(const Mission& mission) { return mission.start.z_m.has_value(); }
+
+double ClimbRate_m_s(const Mission& mission) {
+  return mission.max_climb_rate_m_s.value_or(kDefaultClimbRatePerSpeed * mission.speed_m_s);
+}
+
+double SinkRate_m_s(const Mission& mission) {
+  return mission.max_sink_rate_m_s.value_or(kDefaultClimbRatePerSpeed * mission.speed_m_s);
 }
 
 const TargetSpec& SpecOf(const Mission& mission, size_t i) {
@@ -145,6 +185,8 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
   }
   Problem<PlanarUav> problem;
   problem.model.speed_m_s = mission.speed_m_s;
+  problem.model.wind_x_m_s = mission.wind.east_m_s;
+  problem.model.wind_y_m_s = mission.wind.north_m_s;
   problem.start = ToState(mission.start);
   problem.control_weight.setConstant(mission.control_weight);
   const double max_accel = DegToRad(mission.max_lateral_accel_deg_s2);
@@ -172,7 +214,7 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
         problem.segments.empty() ? problem.start : problem.segments.back().target;
     DurationBounds bounds{mission.min_segment_duration_s, mission.max_segment_duration_s};
     if (mission.leg_duration_bounds) {
-      bounds = LegDurationBounds(mission, from, segment.target);
+      bounds = LegDurationBounds(mission, from, segment.target, ClimbTime_s(mission, i));
       // A given initial duration widens its leg's bounds rather than being refused by them.
       if (initial_s) {
         bounds.min_s = std::min(bounds.min_s, *initial_s);
@@ -180,7 +222,8 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
       }
     }
     segment.initial_duration_s =
-        initial_s.value_or(PathDuration(mission, problem.model, from, segment.target, bounds));
+        initial_s.value_or(PathDuration(mission, problem.model, from, segment.target, bounds,
+                                        ClimbTime_s(mission, i)));
     segment.min_duration_s = bounds.min_s;
     segment.max_duration_s = bounds.max_s;
     segment.duration_free = mission.free_durations;
@@ -195,37 +238,19 @@ absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
                           Solver<PlanarUav>* solver, Result<PlanarUav>* result) {
   absl::StatusOr<Problem<PlanarUav>> problem = BuildProblem(mission);
   if (!problem.ok()) return problem.status();
-  const size_t ends = problem->segments.size();
-  EndConstraints<PlanarUav> constraints;
-  constraints.equal.assign(ends, PlanarUav::State::Zero());
-  constraints.within.resize(ends);
-  std::vector<WithinRadius<PlanarUav>> radii;
-  radii.reserve(ends);  // stable addresses for constraints.within
-  bool constrained = false;
-  for (size_t i = 0; i < ends; ++i) {
-    const TargetSpec& spec = SpecOf(mission, i);
-    const PlanarUav::State& target = problem->segments[i].target;
-    if (spec.acceptance_radius_m > 0.0) {
-      radii.emplace_back(target.head<2>(), spec.acceptance_radius_m);
-      constraints.within[i].push_back(&radii.back());
-      constrained = true;
-    }
-    if (TargetIsHard(mission, i)) {
-      if (spec.acceptance_radius_m <= 0.0) constraints.equal[i].head<2>().setOnes();
-      if (!spec.heading_free) constraints.equal[i][2] = 1.0;
-      constrained = true;
-    }
-  }
+  MissionConstraints<PlanarUav> ends;
+  MakeMissionConstraints(mission, *problem, &ends);
   if (!mission.zones.empty()) {
     if (absl::Status status = StartAroundZones(mission, &*problem, result); !status.ok()) {
       // A leg the zones cut off is the plan's answer, not a bad request.
       return absl::IsNotFound(status) ? absl::OkStatus() : status;
     }
-    return SolveWithZones(solver, *problem, std::move(constraints), mission.zones, options,
-                          AlFor(mission), result);
+    return SolveWithZones(solver, *problem, ends.constraints, mission.zones, options,
+                          MissionAlOptions(mission), result);
   }
-  if (!constrained) return solver->Solve(*problem, options, result);
-  return SolveWithEndConstraints(solver, *problem, constraints, options, AlFor(mission), result);
+  if (!ends.any) return solver->Solve(*problem, options, result);
+  return SolveWithEndConstraints(solver, *problem, ends.constraints, options, MissionAlOptions(mission),
+                                 result);
 }
 
 Mission PaperScenario2(bool free_durations) {

@@ -13,10 +13,28 @@
 namespace mspddp {
 
 struct Pose2D {
+  constexpr Pose2D() = default;
+  constexpr Pose2D(double x, double y, double heading, std::optional<double> z = std::nullopt)
+      : x_m(x), y_m(y), heading_deg(heading), z_m(z) {}
+
   double x_m = 0.0;
   double y_m = 0.0;
   double heading_deg = 0.0;
+  // Metres up. Set on every pose of a mission (start, waypoints, goal) or on none: set, the
+  // mission flies the Dubins airplane (core/airplane_mission.h); unset, the planar model.
+  std::optional<double> z_m;
 };
+
+// A constant wind: the air's velocity over the ground, m/s, along the local x (east in a
+// geographic frame) and y (north). Its speed must be below the airspeed.
+struct Wind {
+  double east_m_s = 0.0;
+  double north_m_s = 0.0;
+};
+
+// A 3D mission's climb and sink rates where it sets none: this fraction of the airspeed (5 m/s at
+// a fixed-wing's 15 m/s).
+inline constexpr double kDefaultClimbRatePerSpeed = 1.0 / 3.0;
 
 inline constexpr double kPaperSegmentDuration_s = 18.0;  // the paper's initial (MSDDP: fixed)
 
@@ -84,7 +102,18 @@ struct Mission {
   double heading_tolerance_deg = kDefaultHeadingTolerance_deg;
   // No-fly zones and geofences the whole path keeps (core/zone.h; PX4's rule), in the local plane.
   std::vector<Zone> zones;
+  Wind wind;
+  // 3D missions (poses with z_m): the bounds on the climb rate w, -sink <= w <= climb, m/s > 0
+  // (unset: kDefaultClimbRatePerSpeed times the speed), and its weight R_w (1/2 R_w w^2 dt).
+  std::optional<double> max_climb_rate_m_s;
+  std::optional<double> max_sink_rate_m_s;
+  double climb_weight = 1.0;
 };
+
+// Whether the mission has altitudes (its start's z_m is set; MissionViolations checks the others).
+bool HasAltitudes(const Mission& mission);
+double ClimbRate_m_s(const Mission& mission);
+double SinkRate_m_s(const Mission& mission);
 
 // Waypoint i's spec, or the goal's for i == waypoints.size().
 const TargetSpec& SpecOf(const Mission& mission, size_t i);
@@ -103,8 +132,11 @@ struct DurationBounds {
   double min_s = 0.0;
   double max_s = 0.0;
 };
+// In wind, the straight time at the ground speed V + |w| and the shortest path's in the wind
+// (PlanarUav::ShortestPathGuess::FlightTime). A 3D leg's altitude change takes at least climb_s
+// (at the climb or sink limit): both bounds are at least that.
 DurationBounds LegDurationBounds(const Mission& mission, const PlanarUav::State& from,
-                                 const PlanarUav::State& to);
+                                 const PlanarUav::State& to, double climb_s = 0.0);
 
 // InvalidArgument listing MissionViolations (core/validation.h), each named by its field (e.g.
 // "waypoints[2].x_m"), when the mission breaks a rule.

@@ -7,7 +7,8 @@
 
 namespace mspddp {
 
-double ZoneShortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones,
+template <class Model>
+double ZoneShortfall(const KeepZone<Model>& keep, const std::vector<Zone>& zones,
                      const std::vector<ZoneVerdict>& verdicts) {
   double shortfall = -1e300;
   for (const Zone* zone : keep.zones()) {
@@ -17,28 +18,30 @@ double ZoneShortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& z
   return shortfall;
 }
 
-bool ZoneReaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep) {
+template <class Model>
+bool ZoneReaches(const Problem<Model>& problem, int j, const KeepZone<Model>& keep) {
   const Zone& zone = *keep.zones().front();
   if (zone.inclusion) return true;
-  const Segment<PlanarUav>& segment = problem.segments[j];
+  const Segment<Model>& segment = problem.segments[j];
   const double reach_m = problem.model.speed_m_s * segment.max_duration_s;
-  const Eigen::Vector2d start = SegmentStart(problem, j).head<2>();
-  return ChordClearance(zone, start, segment.target.head<2>()) <= reach_m + zone.margin_m;
+  const Eigen::Vector2d start = SegmentStart(problem, j).template head<2>();
+  return ChordClearance(zone, start, segment.target.template head<2>()) <= reach_m + zone.margin_m;
 }
 
-absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>& problem,
-                            EndConstraints<PlanarUav> constraints, const std::vector<Zone>& zones,
+template <class Model>
+absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem,
+                            EndConstraints<Model> constraints, const std::vector<Zone>& zones,
                             const SolveOptions& options, const AugmentedLagrangianOptions& al,
-                            Result<PlanarUav>* result, ZoneSolveReport* report) {
+                            Result<Model>* result, ZoneSolveReportOf<Model>* report) {
   const size_t segments = problem.segments.size();
-  std::vector<KeepZone<PlanarUav>> keeps = ZoneConstraints<PlanarUav>(zones);
+  std::vector<KeepZone<Model>> keeps = ZoneConstraints<Model>(zones);
   constraints.along.assign(segments, {});
   for (size_t j = 0; j < segments; ++j) {
     for (const auto& keep : keeps) {
-      if (ZoneReaches(problem, static_cast<int>(j), keep)) constraints.along[j].push_back(&keep);
+      if (ZoneReaches<Model>(problem, static_cast<int>(j), keep)) constraints.along[j].push_back(&keep);
     }
   }
-  if (constraints.equal.empty()) constraints.equal.assign(segments, PlanarUav::State::Zero());
+  if (constraints.equal.empty()) constraints.equal.assign(segments, Model::State::Zero());
   if (constraints.within.empty()) constraints.within.resize(segments);
   int iterations = 0;
   double solve_ms = 0.0;
@@ -51,7 +54,7 @@ absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>&
       options.on_iteration(shifted);
     };
   }
-  Problem<PlanarUav> working = problem;
+  Problem<Model> working = problem;
   std::vector<double> start_s;  // where the first solve started each duration: the plan's start
   for (int round = 0; round <= kMaxZoneTightenings; ++round) {
     if (absl::Status status =
@@ -72,7 +75,7 @@ absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>&
     const std::vector<ZoneVerdict> verdicts = JudgeZones(zones, *result);
     bool tightened = false;
     for (auto& keep : keeps) {
-      const double shortfall = ZoneShortfall(keep, zones, verdicts);
+      const double shortfall = ZoneShortfall<Model>(keep, zones, verdicts);
       if (shortfall > kTightenAbove_m) {
         keep.extra_m += shortfall + kTightenAbove_m;
         tightened = true;
@@ -88,5 +91,17 @@ absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>&
   }
   return absl::OkStatus();
 }
+
+#define MSPDDP_ZONE_SOLVE(Model)                                                                 \
+  template double ZoneShortfall(const KeepZone<Model>&, const std::vector<Zone>&,                \
+                                const std::vector<ZoneVerdict>&);                                \
+  template bool ZoneReaches(const Problem<Model>&, int, const KeepZone<Model>&);                 \
+  template absl::Status SolveWithZones(Solver<Model>*, const Problem<Model>&,                    \
+                                       EndConstraints<Model>, const std::vector<Zone>&,          \
+                                       const SolveOptions&, const AugmentedLagrangianOptions&,   \
+                                       Result<Model>*, ZoneSolveReportOf<Model>*);
+MSPDDP_ZONE_SOLVE(PlanarUav)
+MSPDDP_ZONE_SOLVE(DubinsAirplane)
+#undef MSPDDP_ZONE_SOLVE
 
 }  // namespace mspddp

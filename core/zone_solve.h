@@ -13,6 +13,7 @@
 
 #include "absl/status/status.h"
 #include "core/augmented_lagrangian.h"
+#include "core/dubins_airplane.h"
 #include "core/planar_uav.h"
 #include "core/solver.h"
 #include "core/zone.h"
@@ -29,7 +30,8 @@ inline constexpr double kTightenAbove_m = 1e-4;
 // How far constraint `keep` falls short of its margin along the path (<= 0: kept), from the
 // zones' verdicts (JudgeZones): an exclusion zone's own, the fences' worst over the chords they
 // hold. SolveWithZones tightens `keep` by it.
-double ZoneShortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& zones,
+template <class Model>
+double ZoneShortfall(const KeepZone<Model>& keep, const std::vector<Zone>& zones,
                      const std::vector<ZoneVerdict>& verdicts);
 
 // Whether segment j's path can come near the zone of `keep` (the fences' union: always): the
@@ -37,22 +39,27 @@ double ZoneShortfall(const KeepZone<PlanarUav>& keep, const std::vector<Zone>& z
 // segment's start to its target stays within V * max_duration_s / 2 of the chord between them;
 // twice that leaves room for a start that has not yet closed its gap. Most zones of a long survey
 // lie far from most legs, and each zone costs every node of every segment it is given to.
-bool ZoneReaches(const Problem<PlanarUav>& problem, int j, const KeepZone<PlanarUav>& keep);
+template <class Model>
+bool ZoneReaches(const Problem<Model>& problem, int j, const KeepZone<Model>& keep);
 
 // What SolveWithZones ended with, for a caller that checks it (the Ipopt peer solves the same
 // tightened constraints).
-struct ZoneSolveReport {
-  std::vector<double> extra_m;            // per ZoneConstraints(zones) entry, its final tightening
-  int tightenings = 0;                    // solves after the first
-  EndMultipliers<PlanarUav> multipliers;  // the last solve's
+template <class Model>
+struct ZoneSolveReportOf {
+  std::vector<double> extra_m;        // per ZoneConstraints(zones) entry, its final tightening
+  int tightenings = 0;                // solves after the first
+  EndMultipliers<Model> multipliers;  // the last solve's
 };
+using ZoneSolveReport = ZoneSolveReportOf<PlanarUav>;
 
 // Solves `problem`, whose first iterate should already pass the zones on the side wanted (the
 // solver does not change sides: core/zone_guess.h), under `constraints` and `zones`. The result's
 // iterations and solve time count every solve; its verdict is JudgeZones' (core/zone_verdict.h).
-absl::Status SolveWithZones(Solver<PlanarUav>* solver, const Problem<PlanarUav>& problem,
-                            EndConstraints<PlanarUav> constraints, const std::vector<Zone>& zones,
+// For either model (the zones are upright prisms: x and y are the states' first components).
+template <class Model>
+absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem,
+                            EndConstraints<Model> constraints, const std::vector<Zone>& zones,
                             const SolveOptions& options, const AugmentedLagrangianOptions& al,
-                            Result<PlanarUav>* result, ZoneSolveReport* report = nullptr);
+                            Result<Model>* result, ZoneSolveReportOf<Model>* report = nullptr);
 
 }  // namespace mspddp

@@ -44,8 +44,8 @@ double UnionChordClearance(const std::vector<const Zone*>& fences, const Vec& a,
 
 }  // namespace
 
-std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>& zones,
-                                    const Result<PlanarUav>& result) {
+template <class Model>
+std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>& zones, const Result<Model>& result) {
   const size_t points = std::min(result.states.size(), result.times_s.size());
   if (zones.empty() || points == 0) return {};
   std::vector<ZoneVerdict> verdicts(zones.size());
@@ -58,8 +58,8 @@ std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>& zones,
   std::vector<bool> holds(zones.size(), false);
   double union_least = kInfinity;
   for (size_t i = 0; i < points; ++i) {
-    const Vec a = result.states[i].head<2>();
-    const Vec b = result.states[std::min(i + 1, points - 1)].head<2>();
+    const Vec a = result.states[i].template head<2>();
+    const Vec b = result.states[std::min(i + 1, points - 1)].template head<2>();
     const double t_s = result.times_s[i];
     for (size_t z = 0; z < zones.size(); ++z) {
       if (!zones[z].inclusion) Record(ChordClearance(zones[z], a, b), t_s, a, &verdicts[z]);
@@ -82,8 +82,8 @@ std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>& zones,
     v.holds_path = holds[z];
     if (holds[z]) continue;
     for (size_t i = 0; i < points; ++i) {  // holding no chord: its own least over the path
-      const Vec a = result.states[i].head<2>();
-      const Vec b = result.states[std::min(i + 1, points - 1)].head<2>();
+      const Vec a = result.states[i].template head<2>();
+      const Vec b = result.states[std::min(i + 1, points - 1)].template head<2>();
       Record(ChordClearance(zones[z], a, b), result.times_s[i], a, &v);
     }
   }
@@ -112,5 +112,9 @@ std::optional<std::string> FirstBreach(const std::vector<Zone>& zones,
   if (breached > 1) absl::StrAppend(&text, "; ", breached - 1, " more zone(s) not kept");
   return text;
 }
+
+template std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>&, const Result<PlanarUav>&);
+template std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>&,
+                                             const Result<DubinsAirplane>&);
 
 }  // namespace mspddp

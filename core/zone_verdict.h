@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/dubins_airplane.h"
 #include "core/planar_uav.h"
 #include "core/result.h"
 #include "core/zone.h"
@@ -34,8 +35,13 @@ struct ZoneVerdict {
 
 // One verdict per zone (in their order) for the result's trajectory; empty for no zones or a
 // result without a trajectory.
-std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>& zones,
-                                    const Result<PlanarUav>& result);
+// For either model: the path's x and y are the states' first two components.
+template <class Model>
+std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>& zones, const Result<Model>& result);
+extern template std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>&,
+                                                    const Result<PlanarUav>&);
+extern template std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>&,
+                                                    const Result<DubinsAirplane>&);
 
 // The first zone not kept, said for a message: "zones[1] ('pad') crossed: clearance -2.3 m
 // (margin 5 m) at t = 12.4 s, (x, y) = (30.1, 4.2) m", with how many more; nullopt when all are

@@ -188,8 +188,8 @@ TEST(BackwardBuildsTest, EveryBuildThisCpuHasAgreesWithTheBaseline) {
     Out out;
     out.value = end;
     const Backward::Args args{
-        kSteps,       speed_m_s,     0.1,           1.0 / kSteps,       1.0,
-        1e-6,         -limit,        limit,         second_order,       us.data(),
+        kSteps, speed_m_s,   0.1,           1.0 / kSteps, 0.0,           0.0,
+        1.0,    1e-6,        -limit,        limit,        second_order,  us.data(),
         xdots.data(), out.ks.data(), out.Ks.data(), out.K_thetas.data()};
     out.ok = Backward::RunWith(isa, args, &out.value, &out.linear, &out.quadratic);
     return out;
