@@ -17,33 +17,70 @@
 namespace mspddp::peer {
 namespace {
 
-using State = PlanarUav::State;
-using StateMatrix = PlanarUav::StateMatrix;
+// The dynamics the peer transcribes, written out here (not the model's Derivative, Jacobians or
+// Hessians, so that a mistake there shows as a disagreement): states (x, y, psi, z_1..z_m),
+// controls (a_y, w_1..w_m), airspeed V, wind (w_x, w_y):
+//   x' = V cos psi + w_x, y' = V sin psi + w_y, psi' = a_y / V, z_i' = w_i.
+// Per model only how many climbing components it has: PlanarUav none, DubinsAirplane one.
+template <class Model>
+struct PeerDynamics;
+template <>
+struct PeerDynamics<PlanarUav> {
+  static constexpr int kClimbs = 0;
+};
+template <>
+struct PeerDynamics<DubinsAirplane> {
+  static constexpr int kClimbs = 1;
+};
+
+template <class Model>
+struct Dynamics {
+  static constexpr int kClimbs = PeerDynamics<Model>::kClimbs;
+  static_assert(Model::kStateDim == 3 + kClimbs && Model::kControlDim == 1 + kClimbs);
+
+  // F(s, u), s and u as the transcription stores them.
+  static typename Model::State Rate(const Model& model, const double* s, const double* u) {
+    typename Model::State f;
+    f[0] = model.speed_m_s * std::cos(s[2]) + model.wind_x_m_s;
+    f[1] = model.speed_m_s * std::sin(s[2]) + model.wind_y_m_s;
+    f[2] = u[0] / model.speed_m_s;
+    for (int c = 0; c < kClimbs; ++c) f[3 + c] = u[1 + c];
+    return f;
+  }
+};
 
 // Ipopt treats |bound| >= 1e19 as absent.
 double IpoptBound(double value) { return std::clamp(value, -1e19, 1e19); }
 
+template <class State>
 State ErrorTo(const double* s, const State& target) {
-  return State(s[0] - target[0], s[1] - target[1], WrapAngle(s[2] - target[2]));
+  State e = Eigen::Map<const State>(s) - target;
+  e[2] = WrapAngle(s[2] - target[2]);
+  return e;
+}
+
+template <class State>
+State StateAt(const double* s) {
+  return Eigen::Map<const State>(s);
 }
 
 }  // namespace
 
-PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem,
-                                               const EndConstraints<PlanarUav>& constraints)
+template <class Model>
+Transcription<Model>::Transcription(const Problem<Model>& problem,
+                                    const EndConstraints<Model>& constraints)
     : problem_(problem) {
   const int segments = num_segments();
   equal_ =
       constraints.equal.empty() ? std::vector<State>(segments, State::Zero()) : constraints.equal;
   within_ = constraints.within.empty()
-                ? std::vector<std::vector<const Inequality<PlanarUav>*>>(segments)
+                ? std::vector<std::vector<const Inequality<Model>*>>(segments)
                 : constraints.within;
-  along_ = constraints.along.empty()
-               ? std::vector<std::vector<const Inequality<PlanarUav>*>>(segments)
-               : constraints.along;
+  along_ = constraints.along.empty() ? std::vector<std::vector<const Inequality<Model>*>>(segments)
+                                     : constraints.along;
   for (int j = 0; j < segments; ++j) {
     State weight = problem_.segments[j].endpoint_weight;
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < kStates; ++i) {
       if (equal_[j][i] > 0.0) weight[i] = 0.0;  // a constraint, not a penalty
     }
     end_weights_.push_back(weight);
@@ -51,12 +88,12 @@ PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem
   for (const auto& segment : problem_.segments) {
     offsets_.push_back(num_variables_);
     constraint_offsets_.push_back(num_constraints_);
-    num_variables_ += 3 * (segment.steps + 1) + segment.steps + 1;
-    num_constraints_ += 3 * segment.steps;
+    num_variables_ += kStates * (segment.steps + 1) + kControls * segment.steps + 1;
+    num_constraints_ += kStates * segment.steps;
   }
   if (Continuous()) {
     link_offset_ = num_constraints_;
-    num_constraints_ += 3 * (segments - 1);
+    num_constraints_ += kStates * (segments - 1);
   }
   for (int j = 0; j < segments; ++j) {
     end_offsets_.push_back(num_constraints_);
@@ -69,8 +106,9 @@ PlanarUavTranscription::PlanarUavTranscription(const Problem<PlanarUav>& problem
   BuildPatterns();
 }
 
-absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
-    const Problem<PlanarUav>& problem, const EndConstraints<PlanarUav>& constraints) {
+template <class Model>
+absl::StatusOr<Transcription<Model>> Transcription<Model>::Create(
+    const Problem<Model>& problem, const EndConstraints<Model>& constraints) {
   // The core's rules: the peer refuses exactly what they refuse.
   if (absl::Status status = ViolationsStatus("problem", ProblemViolations(problem)); !status.ok()) {
     return status;
@@ -96,7 +134,7 @@ absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
     return absl::InvalidArgumentError("constraints.within: need none or one entry per segment");
   }
   for (size_t j = 0; j < constraints.equal.size(); ++j) {
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < kStates; ++i) {
       const double mask = constraints.equal[j][i];
       if (mask != 0.0 && mask != 1.0) {
         return absl::InvalidArgumentError(
@@ -123,18 +161,21 @@ absl::StatusOr<PlanarUavTranscription> PlanarUavTranscription::Create(
       }
     }
   }
-  return PlanarUavTranscription(problem, constraints);
+  return Transcription(problem, constraints);
 }
 
-int PlanarUavTranscription::EqualityCount(int segment) const {
+template <class Model>
+int Transcription<Model>::EqualityCount(int segment) const {
   return static_cast<int>((equal_[segment].array() > 0.0).count());
 }
 
-int PlanarUavTranscription::InequalityCount(int segment) const {
+template <class Model>
+int Transcription<Model>::InequalityCount(int segment) const {
   return static_cast<int>(within_[segment].size());
 }
 
-void PlanarUavTranscription::BuildPatterns() {
+template <class Model>
+void Transcription<Model>::BuildPatterns() {
   auto add = [](SparsityPattern& p, int row, int col) {
     p.rows.push_back(row);
     p.cols.push_back(col);
@@ -142,9 +183,10 @@ void PlanarUavTranscription::BuildPatterns() {
   for (int j = 0; j < num_segments(); ++j) {
     const int theta = DurationIndex(j);
     for (int k = 0; k < Steps(j); ++k) {
-      const int row = constraint_offsets_[j] + 3 * k;
+      const int row = constraint_offsets_[j] + kStates * k;
       const int s = StateIndex(j, k);
       const int next = StateIndex(j, k + 1);
+      const int u = ControlIndex(j, k);
       // Same order as JacobianValues.
       add(jacobian_pattern_, row, next);
       add(jacobian_pattern_, row, s);
@@ -154,62 +196,72 @@ void PlanarUavTranscription::BuildPatterns() {
       add(jacobian_pattern_, row + 1, s + 1);
       add(jacobian_pattern_, row + 1, s + 2);
       add(jacobian_pattern_, row + 1, theta);
-      add(jacobian_pattern_, row + 2, next + 2);
-      add(jacobian_pattern_, row + 2, s + 2);
-      add(jacobian_pattern_, row + 2, ControlIndex(j, k));
-      add(jacobian_pattern_, row + 2, theta);
+      // The heading row and each climbing component's: next, itself, its control, theta.
+      for (int i = 2; i < kStates; ++i) {
+        add(jacobian_pattern_, row + i, next + i);
+        add(jacobian_pattern_, row + i, s + i);
+        add(jacobian_pattern_, row + i, u + i - 2);
+        add(jacobian_pattern_, row + i, theta);
+      }
     }
     if (Continuous() && j > 0) {  // link rows: x_{j,0} - x_{j-1,N}
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < kStates; ++i) {
         add(jacobian_pattern_, LinkRow(j) + i, StateIndex(j, 0) + i);
         add(jacobian_pattern_, LinkRow(j) + i, StateIndex(j - 1, Steps(j - 1)) + i);
       }
     }
-    // End rows: e_i on one component; c on all three.
+    // End rows: e_i on one component; c on all of them.
     const int end = StateIndex(j, Steps(j));
     int row = EndRow(j);
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < kStates; ++i) {
       if (equal_[j][i] > 0.0) add(jacobian_pattern_, row++, end + i);
     }
     for (int r = 0; r < InequalityCount(j); ++r, ++row) {
-      for (int i = 0; i < 3; ++i) add(jacobian_pattern_, row, end + i);
+      for (int i = 0; i < kStates; ++i) add(jacobian_pattern_, row, end + i);
     }
     // Same order as HessianValues: state diagonals, then per step u-u, theta-x, theta-u.
     for (int k = 0; k <= Steps(j); ++k) {
-      for (int i = 0; i < 3; ++i) add(hessian_pattern_, StateIndex(j, k) + i, StateIndex(j, k) + i);
+      for (int i = 0; i < kStates; ++i) {
+        add(hessian_pattern_, StateIndex(j, k) + i, StateIndex(j, k) + i);
+      }
     }
     for (int k = 0; k < Steps(j); ++k) {
-      add(hessian_pattern_, ControlIndex(j, k), ControlIndex(j, k));
-      for (int i = 0; i < 3; ++i) add(hessian_pattern_, theta, StateIndex(j, k) + i);
-      add(hessian_pattern_, theta, ControlIndex(j, k));
+      for (int c = 0; c < kControls; ++c) {
+        add(hessian_pattern_, ControlIndex(j, k) + c, ControlIndex(j, k) + c);
+      }
+      for (int i = 0; i < kStates; ++i) add(hessian_pattern_, theta, StateIndex(j, k) + i);
+      for (int c = 0; c < kControls; ++c) add(hessian_pattern_, theta, ControlIndex(j, k) + c);
     }
     // The inequalities' off-diagonal state terms: at the end node (end and path inequalities),
     // then at the path nodes before it.
     if (InequalityCount(j) > 0 || PathInequalityCount(j) > 0) {
-      for (int i = 1; i < 3; ++i) {
+      for (int i = 1; i < kStates; ++i) {
         for (int l = 0; l < i; ++l) add(hessian_pattern_, end + i, end + l);
       }
     }
     if (PathInequalityCount(j) > 0) {
       for (int k = 1; k < Steps(j); ++k) {
         const int s = StateIndex(j, k);
-        for (int i = 1; i < 3; ++i) {
+        for (int i = 1; i < kStates; ++i) {
           for (int l = 0; l < i; ++l) add(hessian_pattern_, s + i, s + l);
         }
       }
     }
   }
-  // The path rows, after every other row: c_i(x_{j,k}) on the node's three states.
+  // The path rows, after every other row: c_i(x_{j,k}) on the node's states.
   for (int j = 0; j < num_segments(); ++j) {
     for (int k = 1; k <= Steps(j); ++k) {
       for (int r = 0; r < PathInequalityCount(j); ++r) {
-        for (int i = 0; i < 3; ++i) add(jacobian_pattern_, PathRow(j, k) + r, StateIndex(j, k) + i);
+        for (int i = 0; i < kStates; ++i) {
+          add(jacobian_pattern_, PathRow(j, k) + r, StateIndex(j, k) + i);
+        }
       }
     }
   }
 }
 
-void PlanarUavTranscription::ConstraintBounds(double* lower, double* upper) const {
+template <class Model>
+void Transcription<Model>::ConstraintBounds(double* lower, double* upper) const {
   std::fill(lower, lower + num_constraints_, 0.0);
   std::fill(upper, upper + num_constraints_, 0.0);
   for (int j = 0; j < num_segments(); ++j) {
@@ -220,20 +272,23 @@ void PlanarUavTranscription::ConstraintBounds(double* lower, double* upper) cons
   }
 }
 
-void PlanarUavTranscription::VariableBounds(double* lower, double* upper) const {
+template <class Model>
+void Transcription<Model>::VariableBounds(double* lower, double* upper) const {
   std::fill(lower, lower + num_variables_, -1e19);
   std::fill(upper, upper + num_variables_, 1e19);
   for (int j = 0; j < num_segments(); ++j) {
-    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const Segment<Model>& segment = problem_.segments[j];
     const State start = SegmentStart(problem_, j);
     if (j == 0 || !Continuous()) {  // pinned at its start; free shooting state otherwise
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < kStates; ++i) {
         lower[StateIndex(j, 0) + i] = upper[StateIndex(j, 0) + i] = start[i];
       }
     }
     for (int k = 0; k < segment.steps; ++k) {
-      lower[ControlIndex(j, k)] = IpoptBound(problem_.control_min[0]);
-      upper[ControlIndex(j, k)] = IpoptBound(problem_.control_max[0]);
+      for (int c = 0; c < kControls; ++c) {
+        lower[ControlIndex(j, k) + c] = IpoptBound(problem_.control_min[c]);
+        upper[ControlIndex(j, k) + c] = IpoptBound(problem_.control_max[c]);
+      }
     }
     const int theta = DurationIndex(j);
     if (segment.duration_free) {
@@ -246,73 +301,88 @@ void PlanarUavTranscription::VariableBounds(double* lower, double* upper) const 
 }
 
 // The same first iterate as core's solver (core/initial_guess.h), rolled out by plain Euler steps.
-void PlanarUavTranscription::InitialPoint(double* x) const {
-  InitialIterate<PlanarUav> initial;
+template <class Model>
+void Transcription<Model>::InitialPoint(double* x) const {
+  InitialIterate<Model> initial;
   MakeInitialIterate(problem_, GuessSpec{problem_.initial_guess, {}, std::nullopt}, &initial);
   int global_step = 0;
   for (int j = 0; j < num_segments(); ++j) {
-    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const Segment<Model>& segment = problem_.segments[j];
     const double dt_s = initial.durations_s[j] / segment.steps;
     x[DurationIndex(j)] = initial.durations_s[j];
     State state = SegmentStart(problem_, j);
     for (int k = 0; k <= segment.steps; ++k) {
-      for (int i = 0; i < 3; ++i) x[StateIndex(j, k) + i] = state[i];
+      for (int i = 0; i < kStates; ++i) x[StateIndex(j, k) + i] = state[i];
       if (k == segment.steps) break;
-      const PlanarUav::Control& u = initial.controls[global_step++];
-      x[ControlIndex(j, k)] = u[0];
-      state += dt_s * problem_.model.Derivative(state, u);
+      const typename Model::Control& u = initial.controls[global_step++];
+      for (int c = 0; c < kControls; ++c) x[ControlIndex(j, k) + c] = u[c];
+      state += dt_s * Dynamics<Model>::Rate(problem_.model, state.data(), u.data());
     }
   }
 }
 
-void PlanarUavTranscription::StraightLinePoint(double* x) const {
+template <class Model>
+void Transcription<Model>::StraightLinePoint(double* x) const {
   const double speed = problem_.model.speed_m_s;
   const double u0 = std::clamp(0.0, problem_.control_min[0], problem_.control_max[0]);
   double previous_heading = problem_.start[2];
   for (int j = 0; j < num_segments(); ++j) {
-    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const Segment<Model>& segment = problem_.segments[j];
     const int n = segment.steps;
     const bool pinned = j == 0 || !Continuous();  // x_{j,0} fixed by its bounds
     const State start = SegmentStart(problem_, j);
-    const Eigen::Vector2d from =
-        j == 0 ? problem_.start.head<2>() : problem_.segments[j - 1].target.head<2>();
-    const Eigen::Vector2d chord = segment.target.head<2>() - from;
+    const State& from_state = j == 0 ? problem_.start : problem_.segments[j - 1].target;
+    const Eigen::Vector2d from = from_state.template head<2>();
+    const Eigen::Vector2d chord = segment.target.template head<2>() - from;
     const double length_m = chord.norm();
     if (pinned) previous_heading = start[2];
     double heading = previous_heading;
     if (length_m > 0.0) {
       heading += WrapAngle(std::atan2(chord.y(), chord.x()) - previous_heading);
     }
-    x[DurationIndex(j)] =
+    const double duration_s =
         segment.duration_free
             ? std::clamp(length_m / speed, segment.min_duration_s, segment.max_duration_s)
             : segment.initial_duration_s;
+    x[DurationIndex(j)] = duration_s;
     for (int k = 0; k <= n; ++k) {
-      const Eigen::Vector2d p = from + (static_cast<double>(k) / n) * chord;
+      const double fraction = static_cast<double>(k) / n;
+      const Eigen::Vector2d p = from + fraction * chord;
       double* s = x + StateIndex(j, k);
       s[0] = p.x();
       s[1] = p.y();
       s[2] = heading;
-      if (k < n) x[ControlIndex(j, k)] = u0;
+      for (int i = 3; i < kStates; ++i) {
+        s[i] = from_state[i] + fraction * (segment.target[i] - from_state[i]);
+      }
+      if (k == n) continue;
+      x[ControlIndex(j, k)] = u0;
+      for (int i = 3; i < kStates; ++i) {
+        const int c = i - 2;
+        x[ControlIndex(j, k) + c] = std::clamp((segment.target[i] - from_state[i]) / duration_s,
+                                               problem_.control_min[c], problem_.control_max[c]);
+      }
     }
     if (pinned) {
-      for (int i = 0; i < 3; ++i) x[StateIndex(j, 0) + i] = start[i];
+      for (int i = 0; i < kStates; ++i) x[StateIndex(j, 0) + i] = start[i];
     }
     previous_heading = heading;
   }
 }
 
-double PlanarUavTranscription::Objective(const double* x) const {
-  const double r = problem_.control_weight[0];
+template <class Model>
+double Transcription<Model>::Objective(const double* x) const {
+  const typename Model::Control& r = problem_.control_weight;
   const State& q = problem_.state_weight;
   double cost = 0.0;
   for (int j = 0; j < num_segments(); ++j) {
-    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const Segment<Model>& segment = problem_.segments[j];
     double running = 0.0;
     for (int k = 0; k < segment.steps; ++k) {
-      const double u = x[ControlIndex(j, k)];
+      const double* u = x + ControlIndex(j, k);
+      for (int c = 0; c < kControls; ++c) running += 0.5 * r[c] * u[c] * u[c];
       const State e = ErrorTo(x + StateIndex(j, k), segment.target);
-      running += 0.5 * r * u * u + 0.5 * e.dot(q.cwiseProduct(e));
+      running += 0.5 * e.dot(q.cwiseProduct(e));
     }
     const State e_end = ErrorTo(x + StateIndex(j, segment.steps), segment.target);
     const double theta = x[DurationIndex(j)];
@@ -322,24 +392,28 @@ double PlanarUavTranscription::Objective(const double* x) const {
   return cost;
 }
 
-void PlanarUavTranscription::ObjectiveGradient(const double* x, double* gradient) const {
+template <class Model>
+void Transcription<Model>::ObjectiveGradient(const double* x, double* gradient) const {
   std::fill(gradient, gradient + num_variables_, 0.0);
-  const double r = problem_.control_weight[0];
+  const typename Model::Control& r = problem_.control_weight;
   const State& q = problem_.state_weight;
   for (int j = 0; j < num_segments(); ++j) {
-    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const Segment<Model>& segment = problem_.segments[j];
     const int n = segment.steps;
     const double dt_s = x[DurationIndex(j)] / n;
     double running = 0.0;
     for (int k = 0; k < n; ++k) {
-      const double u = x[ControlIndex(j, k)];
+      const double* u = x + ControlIndex(j, k);
+      for (int c = 0; c < kControls; ++c) {
+        running += 0.5 * r[c] * u[c] * u[c];
+        gradient[ControlIndex(j, k) + c] = r[c] * u[c] * dt_s;
+      }
       const State e = ErrorTo(x + StateIndex(j, k), segment.target);
-      running += 0.5 * r * u * u + 0.5 * e.dot(q.cwiseProduct(e));
-      gradient[ControlIndex(j, k)] = r * u * dt_s;
-      for (int i = 0; i < 3; ++i) gradient[StateIndex(j, k) + i] = q[i] * e[i] * dt_s;
+      running += 0.5 * e.dot(q.cwiseProduct(e));
+      for (int i = 0; i < kStates; ++i) gradient[StateIndex(j, k) + i] = q[i] * e[i] * dt_s;
     }
     const State e_end = ErrorTo(x + StateIndex(j, n), segment.target);
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < kStates; ++i) {
       gradient[StateIndex(j, n) + i] =
           end_weights_[j][i] * e_end[i] + segment.endpoint_multiplier[i];
     }
@@ -347,44 +421,47 @@ void PlanarUavTranscription::ObjectiveGradient(const double* x, double* gradient
   }
 }
 
-void PlanarUavTranscription::Constraints(const double* x, double* defects) const {
+template <class Model>
+void Transcription<Model>::Constraints(const double* x, double* defects) const {
   for (int j = 0; j < num_segments(); ++j) {
     const int n = Steps(j);
     const double dt_s = x[DurationIndex(j)] / n;
     for (int k = 0; k < n; ++k) {
       const double* s = x + StateIndex(j, k);
       const double* next = x + StateIndex(j, k + 1);
-      const State xdot = problem_.model.Derivative(State(s[0], s[1], s[2]),
-                                                   PlanarUav::Control(x[ControlIndex(j, k)]));
-      double* c = defects + constraint_offsets_[j] + 3 * k;
-      for (int i = 0; i < 3; ++i) c[i] = next[i] - s[i] - dt_s * xdot[i];
+      const State xdot = Dynamics<Model>::Rate(problem_.model, s, x + ControlIndex(j, k));
+      double* c = defects + constraint_offsets_[j] + kStates * k;
+      for (int i = 0; i < kStates; ++i) c[i] = next[i] - s[i] - dt_s * xdot[i];
     }
     if (Continuous() && j > 0) {
       const double* start = x + StateIndex(j, 0);
       const double* previous_end = x + StateIndex(j - 1, Steps(j - 1));
-      for (int i = 0; i < 3; ++i) defects[LinkRow(j) + i] = start[i] - previous_end[i];
+      for (int i = 0; i < kStates; ++i) defects[LinkRow(j) + i] = start[i] - previous_end[i];
     }
     double* c = defects + EndRow(j);
     const State e = EndDefect(x, j);
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < kStates; ++i) {
       if (equal_[j][i] > 0.0) *c++ = e[i];
     }
-    const double* end = x + StateIndex(j, n);
-    for (const Inequality<PlanarUav>* inequality : within_[j]) {
-      *c++ = inequality->Evaluate(State(end[0], end[1], end[2]), nullptr, nullptr);
+    const State end = StateAt<State>(x + StateIndex(j, n));
+    for (const Inequality<Model>* inequality : within_[j]) {
+      *c++ = inequality->Evaluate(end, nullptr, nullptr);
     }
     for (int k = 1; k <= n; ++k) {
-      const double* s = x + StateIndex(j, k);
+      const State s = StateAt<State>(x + StateIndex(j, k));
       double* path = defects + PathRow(j, k);
-      for (const Inequality<PlanarUav>* inequality : along_[j]) {
-        *path++ = inequality->Evaluate(State(s[0], s[1], s[2]), nullptr, nullptr);
+      for (const Inequality<Model>* inequality : along_[j]) {
+        *path++ = inequality->Evaluate(s, nullptr, nullptr);
       }
     }
   }
 }
 
-void PlanarUavTranscription::JacobianValues(const double* x, double* values) const {
+template <class Model>
+void Transcription<Model>::JacobianValues(const double* x, double* values) const {
   const double v = problem_.model.speed_m_s;
+  const double wind_x = problem_.model.wind_x_m_s;
+  const double wind_y = problem_.model.wind_y_m_s;
   double* out = values;
   for (int j = 0; j < num_segments(); ++j) {
     const int n = Steps(j);
@@ -393,56 +470,64 @@ void PlanarUavTranscription::JacobianValues(const double* x, double* values) con
       const double heading = x[StateIndex(j, k) + 2];
       const double vc = v * std::cos(heading);
       const double vs = v * std::sin(heading);
-      const double u = x[ControlIndex(j, k)];
-      *out++ = 1.0;  // x row: next, x, heading, theta
+      const double* u = x + ControlIndex(j, k);
+      *out++ = 1.0;  // x row: next, x, heading, theta (the ground velocity: wind included)
       *out++ = -1.0;
       *out++ = dt_s * vs;
-      *out++ = -vc / n;
+      *out++ = -(vc + wind_x) / n;
       *out++ = 1.0;  // y row
       *out++ = -1.0;
       *out++ = -dt_s * vc;
-      *out++ = -vs / n;
-      *out++ = 1.0;  // heading row: next, heading, u, theta
+      *out++ = -(vs + wind_y) / n;
+      *out++ = 1.0;  // heading row: next, heading, a_y, theta
       *out++ = -1.0;
       *out++ = -dt_s / v;
-      *out++ = -u / (v * n);
+      *out++ = -u[0] / (v * n);
+      for (int i = 3; i < kStates; ++i) {  // z rows: next, z, w, theta
+        *out++ = 1.0;
+        *out++ = -1.0;
+        *out++ = -dt_s;
+        *out++ = -u[i - 2] / n;
+      }
     }
     if (Continuous() && j > 0) {
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < kStates; ++i) {
         *out++ = 1.0;
         *out++ = -1.0;
       }
     }
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < kStates; ++i) {
       if (equal_[j][i] > 0.0) *out++ = 1.0;  // d(wrapped e_i)/dx_i
     }
-    const double* end = x + StateIndex(j, n);
-    for (const Inequality<PlanarUav>* inequality : within_[j]) {
+    const State end = StateAt<State>(x + StateIndex(j, n));
+    for (const Inequality<Model>* inequality : within_[j]) {
       State gradient;
-      inequality->Evaluate(State(end[0], end[1], end[2]), &gradient, nullptr);
-      for (int i = 0; i < 3; ++i) *out++ = gradient[i];
+      inequality->Evaluate(end, &gradient, nullptr);
+      for (int i = 0; i < kStates; ++i) *out++ = gradient[i];
     }
   }
   for (int j = 0; j < num_segments(); ++j) {  // the path rows, as BuildPatterns orders them
     for (int k = 1; k <= Steps(j); ++k) {
-      const double* s = x + StateIndex(j, k);
-      for (const Inequality<PlanarUav>* inequality : along_[j]) {
+      const State s = StateAt<State>(x + StateIndex(j, k));
+      for (const Inequality<Model>* inequality : along_[j]) {
         State gradient;
-        inequality->Evaluate(State(s[0], s[1], s[2]), &gradient, nullptr);
-        for (int i = 0; i < 3; ++i) *out++ = gradient[i];
+        inequality->Evaluate(s, &gradient, nullptr);
+        for (int i = 0; i < kStates; ++i) *out++ = gradient[i];
       }
     }
   }
 }
 
-void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, const double* lambda,
-                                           double* values) const {
+template <class Model>
+void Transcription<Model>::HessianValues(const double* x, double obj_factor, const double* lambda,
+                                         double* values) const {
+  using StateMatrix = typename Model::StateMatrix;
   const double v = problem_.model.speed_m_s;
-  const double r = problem_.control_weight[0];
+  const typename Model::Control& r = problem_.control_weight;
   const State& q = problem_.state_weight;
   double* out = values;
   for (int j = 0; j < num_segments(); ++j) {
-    const Segment<PlanarUav>& segment = problem_.segments[j];
+    const Segment<Model>& segment = problem_.segments[j];
     const int n = segment.steps;
     const double dt_s = x[DurationIndex(j)] / n;
     const double* lam = lambda + constraint_offsets_[j];
@@ -451,51 +536,58 @@ void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, c
     const int path_count = PathInequalityCount(j);
     std::vector<StateMatrix> node_hessians(n + 1, StateMatrix::Zero());
     for (int k = 1; k <= n; ++k) {
-      const double* s = x + StateIndex(j, k);
+      const State s = StateAt<State>(x + StateIndex(j, k));
       const double* mu = lambda + PathRow(j, k);
-      for (int r = 0; r < path_count; ++r) {
+      for (int p = 0; p < path_count; ++p) {
         StateMatrix hessian;
-        along_[j][r]->Evaluate(State(s[0], s[1], s[2]), nullptr, &hessian);
-        node_hessians[k] += mu[r] * hessian;
+        along_[j][p]->Evaluate(s, nullptr, &hessian);
+        node_hessians[k] += mu[p] * hessian;
       }
     }
     StateMatrix& end_hessian = node_hessians[n];
-    const double* end = x + StateIndex(j, n);
+    const State end = StateAt<State>(x + StateIndex(j, n));
     const double* mu = lambda + EndRow(j) + EqualityCount(j);
-    for (int r = 0; r < InequalityCount(j); ++r) {
+    for (int p = 0; p < InequalityCount(j); ++p) {
       StateMatrix hessian;
-      within_[j][r]->Evaluate(State(end[0], end[1], end[2]), nullptr, &hessian);
-      end_hessian += mu[r] * hessian;
+      within_[j][p]->Evaluate(end, nullptr, &hessian);
+      end_hessian += mu[p] * hessian;
     }
     for (int k = 0; k <= n; ++k) {
-      const State& weight = k < n ? State(q * dt_s) : end_weights_[j];
-      for (int i = 0; i < 3; ++i) out[i] = obj_factor * weight[i] + node_hessians[k](i, i);
+      const State weight = k < n ? State(q * dt_s) : end_weights_[j];
+      for (int i = 0; i < kStates; ++i) out[i] = obj_factor * weight[i] + node_hessians[k](i, i);
       if (k < n) {
-        // d2/dpsi2 of -dt (V cos psi, V sin psi) weighted by the step's multipliers.
+        // d2/dpsi2 of -dt (V cos psi, V sin psi) weighted by the step's multipliers (the wind is
+        // constant: no second derivative).
         const double heading = x[StateIndex(j, k) + 2];
-        out[2] += dt_s * v * (lam[3 * k] * std::cos(heading) + lam[3 * k + 1] * std::sin(heading));
+        const double* l = lam + kStates * k;
+        out[2] += dt_s * v * (l[0] * std::cos(heading) + l[1] * std::sin(heading));
       }
-      out += 3;
+      out += kStates;
     }
     for (int k = 0; k < n; ++k) {
       const double heading = x[StateIndex(j, k) + 2];
       const State e = ErrorTo(x + StateIndex(j, k), segment.target);
-      const double u = x[ControlIndex(j, k)];
-      *out++ = obj_factor * r * dt_s;          // u-u
-      *out++ = obj_factor * q[0] * e[0] / n;   // theta-x
-      *out++ = obj_factor * q[1] * e[1] / n;   // theta-y
-      *out++ = obj_factor * q[2] * e[2] / n +  // theta-heading
-               v * (lam[3 * k] * std::sin(heading) - lam[3 * k + 1] * std::cos(heading)) / n;
-      *out++ = obj_factor * r * u / n - lam[3 * k + 2] / (v * n);  // theta-u
+      const double* u = x + ControlIndex(j, k);
+      const double* l = lam + kStates * k;
+      for (int c = 0; c < kControls; ++c) *out++ = obj_factor * r[c] * dt_s;  // u-u
+      for (int i = 0; i < kStates; ++i) {
+        *out = obj_factor * q[i] * e[i] / n;  // theta-x_i
+        if (i == 2) *out += v * (l[0] * std::sin(heading) - l[1] * std::cos(heading)) / n;
+        ++out;
+      }
+      *out++ = obj_factor * r[0] * u[0] / n - l[2] / (v * n);  // theta-a_y
+      for (int c = 1; c < kControls; ++c) {
+        *out++ = obj_factor * r[c] * u[c] / n - l[2 + c] / n;  // theta-w: z' = w
+      }
     }
     if (InequalityCount(j) > 0 || path_count > 0) {
-      for (int i = 1; i < 3; ++i) {
+      for (int i = 1; i < kStates; ++i) {
         for (int l = 0; l < i; ++l) *out++ = end_hessian(i, l);
       }
     }
     if (path_count > 0) {
       for (int k = 1; k < n; ++k) {
-        for (int i = 1; i < 3; ++i) {
+        for (int i = 1; i < kStates; ++i) {
           for (int l = 0; l < i; ++l) *out++ = node_hessians[k](i, l);
         }
       }
@@ -503,15 +595,16 @@ void PlanarUavTranscription::HessianValues(const double* x, double obj_factor, c
   }
 }
 
-EndMultipliers<PlanarUav> PlanarUavTranscription::Multipliers(const double* lambda) const {
+template <class Model>
+EndMultipliers<Model> Transcription<Model>::Multipliers(const double* lambda) const {
   // Ipopt's Lagrangian is f + lambda^T g, with lambda >= 0 on an active upper bound g <= 0:
   // core's convention already (its stationarity is grad f + lambda grad e + mu grad c = 0).
-  EndMultipliers<PlanarUav> m;
+  EndMultipliers<Model> m;
   m.equal.assign(num_segments(), State::Zero());
   m.within.resize(num_segments());
   for (int j = 0; j < num_segments(); ++j) {
     const double* row = lambda + EndRow(j);
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < kStates; ++i) {
       if (equal_[j][i] > 0.0) m.equal[j][i] = *row++;
     }
     m.within[j].assign(row, row + InequalityCount(j));
@@ -524,9 +617,13 @@ EndMultipliers<PlanarUav> PlanarUavTranscription::Multipliers(const double* lamb
   return m;
 }
 
-State PlanarUavTranscription::EndDefect(const double* x, int segment) const {
+template <class Model>
+typename Model::State Transcription<Model>::EndDefect(const double* x, int segment) const {
   return ErrorTo(x + StateIndex(segment, Steps(segment)), problem_.segments[segment].target);
 }
+
+template class Transcription<PlanarUav>;
+template class Transcription<DubinsAirplane>;
 
 namespace {
 
@@ -534,10 +631,10 @@ using Ipopt::Index;
 using Ipopt::Number;
 
 // Adapts the transcription to Ipopt's TNLP interface and keeps the final point.
+template <class Model>
 class TranscriptionTnlp : public Ipopt::TNLP {
  public:
-  TranscriptionTnlp(const PlanarUavTranscription* nlp, PeerStart start)
-      : nlp_(nlp), start_(start) {}
+  TranscriptionTnlp(const Transcription<Model>* nlp, PeerStart start) : nlp_(nlp), start_(start) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
@@ -623,7 +720,7 @@ class TranscriptionTnlp : public Ipopt::TNLP {
     std::copy(pattern.cols.begin(), pattern.cols.end(), cols);
   }
 
-  const PlanarUavTranscription* nlp_;
+  const Transcription<Model>* nlp_;
   PeerStart start_;
   std::vector<double> solution_;
   std::vector<double> lambda_;
@@ -686,18 +783,12 @@ void SetOptions(const IpoptPeerOptions& options, Ipopt::OptionsList& list) {
   }
 }
 
-}  // namespace
-
-absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
-                                               const IpoptPeerOptions& options) {
-  return SolveWithIpopt(problem, EndConstraints<PlanarUav>{}, options);
-}
-
-absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
-                                               const EndConstraints<PlanarUav>& constraints,
+template <class Model>
+absl::StatusOr<IpoptPeerResultOf<Model>> Solve(const Problem<Model>& problem,
+                                               const EndConstraints<Model>& constraints,
                                                const IpoptPeerOptions& options) {
   const auto start_time = std::chrono::steady_clock::now();
-  absl::StatusOr<PlanarUavTranscription> nlp = PlanarUavTranscription::Create(problem, constraints);
+  absl::StatusOr<Transcription<Model>> nlp = Transcription<Model>::Create(problem, constraints);
   if (!nlp.ok()) return nlp.status();
   if (!(options.tolerance > 0)) return absl::InvalidArgumentError("tolerance must be > 0");
   if (options.max_iterations < 0) return absl::InvalidArgumentError("max_iterations must be >= 0");
@@ -709,10 +800,11 @@ absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem
       init != Ipopt::Solve_Succeeded) {
     return absl::InternalError(absl::StrCat("Ipopt Initialize failed: ", StatusName(init)));
   }
-  Ipopt::SmartPtr<TranscriptionTnlp> tnlp = new TranscriptionTnlp(&*nlp, options.start);
+  Ipopt::SmartPtr<TranscriptionTnlp<Model>> tnlp =
+      new TranscriptionTnlp<Model>(&*nlp, options.start);
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::GetRawPtr(tnlp));
 
-  IpoptPeerResult result;
+  IpoptPeerResultOf<Model> result;
   result.status = StatusName(status);
   result.solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); Ipopt::IsValid(stats)) {
@@ -734,6 +826,30 @@ absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
           .count();
   return result;
+}
+
+}  // namespace
+
+absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
+                                               const IpoptPeerOptions& options) {
+  return Solve(problem, EndConstraints<PlanarUav>{}, options);
+}
+
+absl::StatusOr<IpoptPeerResult> SolveWithIpopt(const Problem<PlanarUav>& problem,
+                                               const EndConstraints<PlanarUav>& constraints,
+                                               const IpoptPeerOptions& options) {
+  return Solve(problem, constraints, options);
+}
+
+absl::StatusOr<AirplanePeerResult> SolveWithIpopt(const Problem<DubinsAirplane>& problem,
+                                                  const IpoptPeerOptions& options) {
+  return Solve(problem, EndConstraints<DubinsAirplane>{}, options);
+}
+
+absl::StatusOr<AirplanePeerResult> SolveWithIpopt(const Problem<DubinsAirplane>& problem,
+                                                  const EndConstraints<DubinsAirplane>& constraints,
+                                                  const IpoptPeerOptions& options) {
+  return Solve(problem, constraints, options);
 }
 
 }  // namespace mspddp::peer

@@ -6,7 +6,7 @@ if(NOT TARGET mspddp_ipopt_peer)
 endif()
 
 foreach(name transcription_derivatives agreement constrained_agreement hard_missions
-             path_constraints zone_agreement)
+             path_constraints zone_agreement airplane_agreement)
   add_executable(peer_${name}_test ${name}_test.cc)
   target_link_libraries(peer_${name}_test PRIVATE mspddp_ipopt_peer mspddp_bench_missions mspddp_core
                         GTest::gtest_main)

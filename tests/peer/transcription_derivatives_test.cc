@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -70,22 +71,25 @@ class Skewed final : public Inequality<PlanarUav> {
 // Keep the position outside a circle: c = r - |p - centre|, with its exact gradient and Hessian
 // (-(I - n n^T) / |p - centre| on the position, n the unit vector from the centre; undefined at
 // the centre, which the tests keep away from). A zone's shape, not smooth, and concave.
-class OutsideCircle final : public Inequality<PlanarUav> {
+template <class Model>
+class OutsideCircle final : public Inequality<Model> {
  public:
+  using ModelState = typename Model::State;
   OutsideCircle(const Eigen::Vector2d& centre, double radius_m)
       : centre_(centre), radius_m_(radius_m) {}
 
-  double Evaluate(const State& x, State* gradient, PlanarUav::StateMatrix* hessian) const override {
-    const Eigen::Vector2d d = x.head<2>() - centre_;
+  double Evaluate(const ModelState& x, ModelState* gradient,
+                  typename Model::StateMatrix* hessian) const override {
+    const Eigen::Vector2d d = x.template head<2>() - centre_;
     const double distance_m = d.norm();
     const Eigen::Vector2d unit = d / distance_m;
     if (gradient != nullptr) {
       gradient->setZero();
-      gradient->head<2>() = -unit;
+      gradient->template head<2>() = -unit;
     }
     if (hessian != nullptr) {
       hessian->setZero();
-      hessian->topLeftCorner<2, 2>() =
+      hessian->template topLeftCorner<2, 2>() =
           -(Eigen::Matrix2d::Identity() - unit * unit.transpose()) / distance_m;
     }
     return radius_m_ - distance_m;
@@ -111,7 +115,7 @@ EndConstraints<PlanarUav> SmallConstraints() {
 // segment 1 the skewed inequality (a full 3x3 Hessian, added to the end inequalities' at the end).
 EndConstraints<PlanarUav> PathConstraints() {
   static const WithinRadius<PlanarUav> fence(Eigen::Vector2d(3.0, 4.0), 9.0);
-  static const OutsideCircle zone(Eigen::Vector2d(-2.0, 5.0), 1.0);
+  static const OutsideCircle<PlanarUav> zone(Eigen::Vector2d(-2.0, 5.0), 1.0);
   static const Skewed skewed;
   EndConstraints<PlanarUav> constraints = SmallConstraints();
   constraints.along = {{&fence, &zone}, {&skewed}};
@@ -122,7 +126,8 @@ EndConstraints<PlanarUav> PathConstraints() {
 enum class ConstraintSet { kNone, kEnd, kEndAndPath };
 
 // A point away from the initial guess, so every derivative term is non-zero.
-std::vector<double> TestPoint(const PlanarUavTranscription& nlp) {
+template <class Nlp>
+std::vector<double> TestPoint(const Nlp& nlp) {
   std::vector<double> x(nlp.num_variables());
   nlp.InitialPoint(x.data());
   for (int i = 0; i < nlp.num_variables(); ++i) x[i] += 0.1 * std::sin(1.3 * i + 0.4);
@@ -179,37 +184,36 @@ INSTANTIATE_TEST_SUITE_P(ShootingAndConstraints, PeerTranscriptionDerivatives,
 constexpr double kStep = 1e-6;
 constexpr double kTolerance = 1e-6;
 
-TEST_P(PeerTranscriptionDerivatives, GradientMatchesFiniteDifferences) {
-  auto nlp = Nlp();
-  ASSERT_TRUE(nlp.ok()) << nlp.status();
-  std::vector<double> x = TestPoint(*nlp);
-  std::vector<double> gradient(nlp->num_variables());
-  nlp->ObjectiveGradient(x.data(), gradient.data());
-  for (int i = 0; i < nlp->num_variables(); ++i) {
+// The checks, for either model's transcription.
+template <class Nlp>
+void ExpectGradientMatchesFiniteDifferences(const Nlp& nlp) {
+  std::vector<double> x = TestPoint(nlp);
+  std::vector<double> gradient(nlp.num_variables());
+  nlp.ObjectiveGradient(x.data(), gradient.data());
+  for (int i = 0; i < nlp.num_variables(); ++i) {
     std::vector<double> plus = x, minus = x;
     plus[i] += kStep;
     minus[i] -= kStep;
-    const double fd = (nlp->Objective(plus.data()) - nlp->Objective(minus.data())) / (2 * kStep);
+    const double fd = (nlp.Objective(plus.data()) - nlp.Objective(minus.data())) / (2 * kStep);
     EXPECT_NEAR(gradient[i], fd, kTolerance * (1 + std::abs(fd))) << "variable " << i;
   }
 }
 
-TEST_P(PeerTranscriptionDerivatives, JacobianMatchesFiniteDifferences) {
-  auto nlp = Nlp();
-  ASSERT_TRUE(nlp.ok()) << nlp.status();
-  const int n = nlp->num_variables();
-  const int m = nlp->num_constraints();
-  std::vector<double> x = TestPoint(*nlp);
-  std::vector<double> values(nlp->JacobianPattern().rows.size());
-  nlp->JacobianValues(x.data(), values.data());
-  const std::vector<double> jacobian = Dense(nlp->JacobianPattern(), values, m, n, false);
+template <class Nlp>
+void ExpectJacobianMatchesFiniteDifferences(const Nlp& nlp) {
+  const int n = nlp.num_variables();
+  const int m = nlp.num_constraints();
+  std::vector<double> x = TestPoint(nlp);
+  std::vector<double> values(nlp.JacobianPattern().rows.size());
+  nlp.JacobianValues(x.data(), values.data());
+  const std::vector<double> jacobian = Dense(nlp.JacobianPattern(), values, m, n, false);
   std::vector<double> c_plus(m), c_minus(m);
   for (int i = 0; i < n; ++i) {
     std::vector<double> plus = x, minus = x;
     plus[i] += kStep;
     minus[i] -= kStep;
-    nlp->Constraints(plus.data(), c_plus.data());
-    nlp->Constraints(minus.data(), c_minus.data());
+    nlp.Constraints(plus.data(), c_plus.data());
+    nlp.Constraints(minus.data(), c_minus.data());
     for (int r = 0; r < m; ++r) {
       const double fd = (c_plus[r] - c_minus[r]) / (2 * kStep);
       EXPECT_NEAR(jacobian[r * n + i], fd, kTolerance * (1 + std::abs(fd)))
@@ -219,32 +223,31 @@ TEST_P(PeerTranscriptionDerivatives, JacobianMatchesFiniteDifferences) {
 }
 
 // The Hessian of sigma * cost + lambda . defects, differenced from the analytic gradients.
-TEST_P(PeerTranscriptionDerivatives, LagrangianHessianMatchesFiniteDifferences) {
-  auto nlp = Nlp();
-  ASSERT_TRUE(nlp.ok()) << nlp.status();
-  const int n = nlp->num_variables();
-  const int m = nlp->num_constraints();
+template <class Nlp>
+void ExpectLagrangianHessianMatchesFiniteDifferences(const Nlp& nlp) {
+  const int n = nlp.num_variables();
+  const int m = nlp.num_constraints();
   const double sigma = 0.7;
   std::vector<double> lambda(m);
   for (int r = 0; r < m; ++r) lambda[r] = std::cos(0.9 * r + 0.2);
   auto lagrangian_gradient = [&](const std::vector<double>& x) {
     std::vector<double> g(n);
-    nlp->ObjectiveGradient(x.data(), g.data());
+    nlp.ObjectiveGradient(x.data(), g.data());
     for (double& value : g) value *= sigma;
-    std::vector<double> jac(nlp->JacobianPattern().rows.size());
-    nlp->JacobianValues(x.data(), jac.data());
+    std::vector<double> jac(nlp.JacobianPattern().rows.size());
+    nlp.JacobianValues(x.data(), jac.data());
     for (size_t e = 0; e < jac.size(); ++e) {
-      g[nlp->JacobianPattern().cols[e]] += lambda[nlp->JacobianPattern().rows[e]] * jac[e];
+      g[nlp.JacobianPattern().cols[e]] += lambda[nlp.JacobianPattern().rows[e]] * jac[e];
     }
     return g;
   };
-  std::vector<double> x = TestPoint(*nlp);
-  std::vector<double> values(nlp->HessianPattern().rows.size());
-  nlp->HessianValues(x.data(), sigma, lambda.data(), values.data());
+  std::vector<double> x = TestPoint(nlp);
+  std::vector<double> values(nlp.HessianPattern().rows.size());
+  nlp.HessianValues(x.data(), sigma, lambda.data(), values.data());
   for (size_t e = 0; e < values.size(); ++e) {
-    ASSERT_GE(nlp->HessianPattern().rows[e], nlp->HessianPattern().cols[e]) << "upper entry " << e;
+    ASSERT_GE(nlp.HessianPattern().rows[e], nlp.HessianPattern().cols[e]) << "upper entry " << e;
   }
-  const std::vector<double> hessian = Dense(nlp->HessianPattern(), values, n, n, true);
+  const std::vector<double> hessian = Dense(nlp.HessianPattern(), values, n, n, true);
   for (int i = 0; i < n; ++i) {
     std::vector<double> plus = x, minus = x;
     plus[i] += kStep;
@@ -257,6 +260,49 @@ TEST_P(PeerTranscriptionDerivatives, LagrangianHessianMatchesFiniteDifferences) 
           << "entry (" << r << ", " << i << ")";
     }
   }
+}
+
+// Ipopt's own finite-difference checker over first and second derivatives, at the start point.
+// Its forward differences lose digits to cancellation when the cost is large, so the endpoint
+// weights are scaled down to keep the cost near 1.
+template <class Model>
+void ExpectIpoptDerivativeCheckerFindsNoErrors(Problem<Model> problem,
+                                               const EndConstraints<Model>& constraints,
+                                               const std::string& journal) {
+  for (auto& segment : problem.segments) segment.endpoint_weight *= 1e-3;
+  std::remove(journal.c_str());
+  IpoptPeerOptions options;
+  options.derivative_test = "second-order";
+  options.max_iterations = 0;
+  options.output_file = journal;
+  auto result = SolveWithIpopt(problem, constraints, options);
+  ASSERT_TRUE(result.ok()) << result.status();
+  std::ifstream file(journal);
+  std::stringstream text;
+  text << file.rdbuf();
+  ASSERT_NE(text.str().find("Starting derivative checker for second derivatives"),
+            std::string::npos)
+      << text.str();
+  EXPECT_NE(text.str().find("No errors detected by derivative checker."), std::string::npos)
+      << text.str();
+}
+
+TEST_P(PeerTranscriptionDerivatives, GradientMatchesFiniteDifferences) {
+  auto nlp = Nlp();
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  ExpectGradientMatchesFiniteDifferences(*nlp);
+}
+
+TEST_P(PeerTranscriptionDerivatives, JacobianMatchesFiniteDifferences) {
+  auto nlp = Nlp();
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  ExpectJacobianMatchesFiniteDifferences(*nlp);
+}
+
+TEST_P(PeerTranscriptionDerivatives, LagrangianHessianMatchesFiniteDifferences) {
+  auto nlp = Nlp();
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  ExpectLagrangianHessianMatchesFiniteDifferences(*nlp);
 }
 
 TEST_P(PeerTranscriptionModes, InitialPointSatisfiesTheDefectsAndBounds) {
@@ -304,32 +350,13 @@ TEST(PeerTranscription, EndDefectWrapsTheHeading) {
   EXPECT_NEAR(nlp->EndDefect(x.data(), 0)[2], DegToRad(2.0), 1e-12);
 }
 
-// Ipopt's own finite-difference checker over first and second derivatives, at the start point.
-// Its forward differences lose digits to cancellation when the cost is large, so the endpoint
-// weights are scaled down to keep the cost near 1.
 TEST_P(PeerTranscriptionDerivatives, IpoptDerivativeCheckerFindsNoErrors) {
-  Problem<PlanarUav> problem = TestProblem();
-  for (auto& segment : problem.segments) segment.endpoint_weight *= 1e-3;
-  const EndConstraints<PlanarUav> constraints = TestConstraints();
   // One file per parameter: ctest runs the instances at once.
-  const std::string journal = ::testing::TempDir() + "peer_derivative_check_" +
-                              std::to_string(static_cast<int>(std::get<0>(GetParam()))) + "_" +
-                              std::to_string(static_cast<int>(std::get<1>(GetParam()))) + ".txt";
-  std::remove(journal.c_str());
-  IpoptPeerOptions options;
-  options.derivative_test = "second-order";
-  options.max_iterations = 0;
-  options.output_file = journal;
-  auto result = SolveWithIpopt(problem, constraints, options);
-  ASSERT_TRUE(result.ok()) << result.status();
-  std::ifstream file(journal);
-  std::stringstream text;
-  text << file.rdbuf();
-  ASSERT_NE(text.str().find("Starting derivative checker for second derivatives"),
-            std::string::npos)
-      << text.str();
-  EXPECT_NE(text.str().find("No errors detected by derivative checker."), std::string::npos)
-      << text.str();
+  ExpectIpoptDerivativeCheckerFindsNoErrors(
+      TestProblem(), TestConstraints(),
+      ::testing::TempDir() + "peer_derivative_check_" +
+          std::to_string(static_cast<int>(std::get<0>(GetParam()))) + "_" +
+          std::to_string(static_cast<int>(std::get<1>(GetParam()))) + ".txt");
 }
 
 TEST(PeerTranscription, RejectsBadProblemsNamingTheField) {
@@ -624,6 +651,193 @@ TEST(PeerTranscription, RejectsBadOptions) {
   result = SolveWithIpopt(SmallProblem(), options);
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.status().message().find("max_iterations"), std::string::npos);
+}
+
+// The Dubins airplane's transcription (4 states, z last; 2 controls, the climb rate second) in a
+// wind: SmallProblem lifted, with uneven weights and bounds on z and w, so that every altitude
+// term (z's defects, w's cost and its duration coupling, z's end weight, mask and multiplier) and
+// the wind in the defects' duration column are exercised.
+using AirplaneState = DubinsAirplane::State;
+
+Problem<DubinsAirplane> SmallAirplaneProblem(ShootingMode shooting) {
+  Problem<DubinsAirplane> problem;
+  problem.shooting = shooting;
+  problem.model.speed_m_s = 1.7;
+  problem.model.wind_x_m_s = 0.3;
+  problem.model.wind_y_m_s = -0.5;
+  problem.start = AirplaneState(0.5, -1.0, 0.3, 2.0);
+  problem.control_weight << 0.8, 1.3;
+  problem.state_weight = AirplaneState(0.3, 0.2, 0.5, 0.4);
+  problem.control_min << -0.6, -0.8;
+  problem.control_max << 0.7, 1.1;
+  Segment<DubinsAirplane> first;
+  first.steps = 4;
+  first.target = AirplaneState(5.0, 3.0, DegToRad(179.0), 6.0);
+  first.endpoint_weight = AirplaneState(20.0, 15.0, 7.0, 12.0);
+  first.initial_duration_s = 6.0;
+  Segment<DubinsAirplane> second = first;
+  second.steps = 3;
+  second.target = AirplaneState(2.0, 8.0, DegToRad(-100.0), 1.0);
+  second.initial_duration_s = 9.0;
+  second.endpoint_multiplier = AirplaneState(0.4, -0.3, 0.2, -0.25);
+  problem.segments = {first, second};
+  problem.time_weight = 0.37;
+  return problem;
+}
+
+// A full 4x4 Hessian, z coupled to every other component.
+class SkewedInAltitude final : public Inequality<DubinsAirplane> {
+ public:
+  double Evaluate(const AirplaneState& x, AirplaneState* gradient,
+                  DubinsAirplane::StateMatrix* hessian) const override {
+    const double s = std::sin(x[2]), c = std::cos(x[2]);
+    if (gradient != nullptr) {
+      *gradient = AirplaneState(0.3 * x[1] + s + 0.1 * x[3], 0.3 * x[0] + 0.2 * x[2] + 0.15 * x[3],
+                                c * x[0] + 0.2 * x[1] + 0.05 * x[3] * x[3],
+                                0.1 * x[0] + 0.15 * x[1] + 0.1 * x[3] * x[2]);
+    }
+    if (hessian != nullptr) {
+      *hessian << 0.0, 0.3, c, 0.1,       //
+          0.3, 0.0, 0.2, 0.15,            //
+          c, 0.2, -s * x[0], 0.1 * x[3],  //
+          0.1, 0.15, 0.1 * x[3], 0.1 * x[2];
+    }
+    return 0.3 * x[0] * x[1] + s * x[0] + 0.2 * x[1] * x[2] + 0.1 * x[3] * x[0] +
+           0.15 * x[3] * x[1] + 0.05 * x[3] * x[3] * x[2] - 2.0;
+  }
+};
+
+// Segment 0: x, heading and z hard; segment 1 within 1.5 m of its target (horizontally) and the
+// skewed inequality. Path: a fence and a keep-out circle on segment 0's nodes (they read x and y
+// only, as the zones do), the skewed inequality on segment 1's.
+EndConstraints<DubinsAirplane> AirplaneConstraints(ConstraintSet set) {
+  static const WithinRadius<DubinsAirplane> radius(Eigen::Vector2d(2.0, 8.0), 1.5);
+  static const WithinRadius<DubinsAirplane> fence(Eigen::Vector2d(3.0, 4.0), 9.0);
+  static const OutsideCircle<DubinsAirplane> zone(Eigen::Vector2d(-2.0, 5.0), 1.0);
+  static const SkewedInAltitude skewed;
+  EndConstraints<DubinsAirplane> constraints;
+  if (set == ConstraintSet::kNone) return constraints;
+  constraints.equal = {AirplaneState(1.0, 0.0, 1.0, 1.0), AirplaneState::Zero()};
+  constraints.within = {{}, {&radius, &skewed}};
+  if (set == ConstraintSet::kEndAndPath) constraints.along = {{&fence, &zone}, {&skewed}};
+  return constraints;
+}
+
+class PeerAirplaneTranscriptionDerivatives
+    : public ::testing::TestWithParam<std::tuple<ShootingMode, ConstraintSet>> {
+ protected:
+  Problem<DubinsAirplane> TestProblem() const {
+    return SmallAirplaneProblem(std::get<0>(GetParam()));
+  }
+  EndConstraints<DubinsAirplane> TestConstraints() const {
+    return AirplaneConstraints(std::get<1>(GetParam()));
+  }
+  absl::StatusOr<AirplaneTranscription> Nlp() const {
+    return AirplaneTranscription::Create(TestProblem(), TestConstraints());
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(ShootingAndConstraints, PeerAirplaneTranscriptionDerivatives,
+                         ::testing::Combine(::testing::Values(ShootingMode::kPinnedAtWaypoints,
+                                                              ShootingMode::kContinuous),
+                                            ::testing::Values(ConstraintSet::kNone,
+                                                              ConstraintSet::kEnd,
+                                                              ConstraintSet::kEndAndPath)));
+
+TEST_P(PeerAirplaneTranscriptionDerivatives, GradientMatchesFiniteDifferences) {
+  auto nlp = Nlp();
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  ExpectGradientMatchesFiniteDifferences(*nlp);
+}
+
+TEST_P(PeerAirplaneTranscriptionDerivatives, JacobianMatchesFiniteDifferences) {
+  auto nlp = Nlp();
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  ExpectJacobianMatchesFiniteDifferences(*nlp);
+}
+
+TEST_P(PeerAirplaneTranscriptionDerivatives, LagrangianHessianMatchesFiniteDifferences) {
+  auto nlp = Nlp();
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  ExpectLagrangianHessianMatchesFiniteDifferences(*nlp);
+}
+
+TEST_P(PeerAirplaneTranscriptionDerivatives, IpoptDerivativeCheckerFindsNoErrors) {
+  ExpectIpoptDerivativeCheckerFindsNoErrors(
+      TestProblem(), TestConstraints(),
+      ::testing::TempDir() + "peer_airplane_derivative_check_" +
+          std::to_string(static_cast<int>(std::get<0>(GetParam()))) + "_" +
+          std::to_string(static_cast<int>(std::get<1>(GetParam()))) + ".txt");
+}
+
+// The layout and the defects against their definitions: 4 states and 2 controls a node, the
+// Euler defects with the wind (x' = V cos psi + w_x, y' = V sin psi + w_y, psi' = a_y / V,
+// z' = w), the climb rate's bounds from the control box's second row, z's end row.
+TEST(PeerAirplaneTranscription, LayoutBoundsAndDefects) {
+  const Problem<DubinsAirplane> problem = SmallAirplaneProblem(ShootingMode::kContinuous);
+  auto nlp = AirplaneTranscription::Create(problem, AirplaneConstraints(ConstraintSet::kEnd));
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  EXPECT_EQ(nlp->num_variables(), (4 * 5 + 2 * 4 + 1) + (4 * 4 + 2 * 3 + 1));
+  EXPECT_EQ(nlp->ControlIndex(0, 1), 4 * 5 + 2);
+  EXPECT_EQ(nlp->DurationIndex(0), 4 * 5 + 2 * 4);
+  EXPECT_EQ(nlp->StateIndex(1, 0), 4 * 5 + 2 * 4 + 1);
+  EXPECT_EQ(nlp->EqualityCount(0), 3);
+  // Defects 4 * 7, links 4, end rows 3 + 2.
+  EXPECT_EQ(nlp->num_constraints(), 4 * 7 + 4 + 3 + 2);
+  std::vector<double> lower(nlp->num_variables()), upper(lower.size());
+  nlp->VariableBounds(lower.data(), upper.data());
+  EXPECT_EQ(lower[nlp->ControlIndex(1, 2) + 1], -0.8);
+  EXPECT_EQ(upper[nlp->ControlIndex(1, 2) + 1], 1.1);
+  EXPECT_EQ(lower[nlp->ControlIndex(1, 2)], -0.6);
+  EXPECT_EQ(lower[nlp->StateIndex(0, 0) + 3], 2.0);
+  EXPECT_EQ(upper[nlp->StateIndex(0, 0) + 3], 2.0);
+  EXPECT_LT(lower[nlp->StateIndex(1, 0) + 3], upper[nlp->StateIndex(1, 0) + 3]);
+  const std::vector<double> x = TestPoint(*nlp);
+  std::vector<double> g(nlp->num_constraints());
+  nlp->Constraints(x.data(), g.data());
+  const double v = 1.7, dt_s = x[nlp->DurationIndex(1)] / 3;
+  const double* s = x.data() + nlp->StateIndex(1, 1);
+  const double* next = x.data() + nlp->StateIndex(1, 2);
+  const double* u = x.data() + nlp->ControlIndex(1, 1);
+  const double* defect = g.data() + 4 * 4 + 4 * 1;  // segment 1's defects after segment 0's
+  EXPECT_NEAR(defect[0], next[0] - s[0] - dt_s * (v * std::cos(s[2]) + 0.3), 1e-14);
+  EXPECT_NEAR(defect[1], next[1] - s[1] - dt_s * (v * std::sin(s[2]) - 0.5), 1e-14);
+  EXPECT_NEAR(defect[2], next[2] - s[2] - dt_s * u[0] / v, 1e-14);
+  EXPECT_NEAR(defect[3], next[3] - s[3] - dt_s * u[1], 1e-14);
+  // Segment 0's end rows: x, heading (wrapped) and z.
+  const double* end0 = x.data() + nlp->StateIndex(0, 4);
+  EXPECT_NEAR(g[nlp->EndRow(0)], end0[0] - 5.0, 1e-15);
+  EXPECT_NEAR(g[nlp->EndRow(0) + 1], WrapAngle(end0[2] - DegToRad(179.0)), 1e-15);
+  EXPECT_NEAR(g[nlp->EndRow(0) + 2], end0[3] - 6.0, 1e-15);
+  std::vector<double> lambda(nlp->num_constraints());
+  for (size_t r = 0; r < lambda.size(); ++r) lambda[r] = r + 1.0;
+  const EndMultipliers<DubinsAirplane> mult = nlp->Multipliers(lambda.data());
+  EXPECT_EQ(mult.equal[0],
+            AirplaneState(nlp->EndRow(0) + 1.0, 0.0, nlp->EndRow(0) + 2.0, nlp->EndRow(0) + 3.0));
+}
+
+// The straight line climbs evenly to each target's altitude, at the climb rate that takes.
+TEST(PeerAirplaneTranscription, StraightLinePointClimbs) {
+  const Problem<DubinsAirplane> problem = SmallAirplaneProblem(ShootingMode::kPinnedAtWaypoints);
+  auto nlp = AirplaneTranscription::Create(problem);
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  std::vector<double> x(nlp->num_variables());
+  nlp->StraightLinePoint(x.data());
+  const double from_z[2] = {2.0, 6.0}, to_z[2] = {6.0, 1.0};
+  const int steps[2] = {4, 3};
+  for (int j = 0; j < 2; ++j) {
+    const double climb_m_s =
+        std::clamp((to_z[j] - from_z[j]) / x[nlp->DurationIndex(j)], -0.8, 1.1);
+    for (int k = 0; k <= steps[j]; ++k) {
+      EXPECT_NEAR(x[nlp->StateIndex(j, k) + 3], from_z[j] + (to_z[j] - from_z[j]) * k / steps[j],
+                  1e-12)
+          << j << " " << k;
+      if (k < steps[j]) {
+        EXPECT_EQ(x[nlp->ControlIndex(j, k)], 0.0);
+        EXPECT_NEAR(x[nlp->ControlIndex(j, k) + 1], climb_m_s, 1e-15);
+      }
+    }
+  }
 }
 
 }  // namespace
