@@ -768,6 +768,7 @@ std::string StatusName(Ipopt::ApplicationReturnStatus status) {
 void SetOptions(const IpoptPeerOptions& options, Ipopt::OptionsList& list) {
   list.SetStringValue("sb", "yes");  // no banner
   list.SetNumericValue("tol", options.tolerance);
+  list.SetNumericValue("bound_relax_factor", options.bound_relax_factor);
   list.SetIntegerValue("max_iter", options.max_iterations);
   list.SetIntegerValue("print_level", options.print_level);
   list.SetStringValue("hessian_approximation", "exact");
@@ -792,6 +793,9 @@ absl::StatusOr<IpoptPeerResultOf<Model>> Solve(const Problem<Model>& problem,
   if (!nlp.ok()) return nlp.status();
   if (!(options.tolerance > 0)) return absl::InvalidArgumentError("tolerance must be > 0");
   if (options.max_iterations < 0) return absl::InvalidArgumentError("max_iterations must be >= 0");
+  if (!(options.bound_relax_factor >= 0)) {
+    return absl::InvalidArgumentError("bound_relax_factor must be >= 0");
+  }
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   SetOptions(options, *app->Options());

@@ -179,6 +179,11 @@ enum class PeerStart {
 
 struct IpoptPeerOptions {
   double tolerance = 1e-8;  // Ipopt's "tol"
+  // Ipopt's "bound_relax_factor": it solves with every bound moved out by this (relative, its
+  // default), then puts the point back within the original bounds; its reported cost is the
+  // relaxed problem's. 0: on the bounds themselves (a duration at its bound then costs what
+  // core's does, not ~1e-8 less relative).
+  double bound_relax_factor = 1e-8;
   int max_iterations = 3000;
   int print_level = 0;
   // "none", "first-order" or "second-order": Ipopt's own finite-difference check at the start.

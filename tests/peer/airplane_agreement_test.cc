@@ -25,6 +25,10 @@ namespace {
 constexpr double kCostRelTolerance = 1e-6;
 constexpr double kDurationTolerance_s = 1e-4;
 constexpr double kDefectTolerance = 1e-5;
+// With Ipopt's bound relaxation off (IpoptPeerOptions::bound_relax_factor 0) and no constraints:
+// the 3D optima put every duration on its 38 s bound, where the relaxed problem's cost is ~1e-8
+// relative lower; on the bounds both agree to ~2e-12.
+constexpr double kOnBoundsCostRelTolerance = 1e-10;
 // Under hard targets as tests/peer/constrained_agreement_test.cc: core's augmented Lagrangian
 // meets them to its 1e-6 tolerance.
 constexpr double kHardDefectTolerance = 1e-4;
@@ -71,11 +75,13 @@ Result<Model> SolveCore(const Problem<Model>& problem) {
 }
 
 template <class Model>
-IpoptPeerResultOf<Model> SolveIpopt(const Problem<Model>& problem,
-                                    const EndConstraints<Model>& constraints, PeerStart start) {
+IpoptPeerResultOf<Model> SolveIpopt(
+    const Problem<Model>& problem, const EndConstraints<Model>& constraints, PeerStart start,
+    double bound_relax_factor = IpoptPeerOptions().bound_relax_factor) {
   IpoptPeerOptions options;
   options.tolerance = 1e-10;
   options.start = start;
+  options.bound_relax_factor = bound_relax_factor;
   auto result = SolveWithIpopt(problem, constraints, options);
   EXPECT_TRUE(result.ok()) << result.status();
   if (!result.ok()) return {};
@@ -136,8 +142,7 @@ void ExpectSameCostFunction(const Problem<Model>& problem, const Result<Model>& 
 
 template <class Model>
 void ExpectSameOptimum(const Problem<Model>& problem, const Result<Model>& core,
-                       const IpoptPeerResultOf<Model>& ipopt,
-                       const EndConstraints<Model>& constraints, double defect_tolerance,
+                       const IpoptPeerResultOf<Model>& ipopt, double defect_tolerance,
                        const char* name) {
   ASSERT_EQ(core.segments.size(), problem.segments.size());
   ASSERT_EQ(ipopt.durations_s.size(), problem.segments.size());
@@ -156,21 +161,10 @@ void ExpectSameOptimum(const Problem<Model>& problem, const Result<Model>& core,
         << "segment " << j;
     absl::StrAppendFormat(&durations, " %.6f", ipopt.durations_s[j]);
   }
-  // Ipopt's cost is its objective before it moves the point back inside the bounds it relaxed
-  // (bound_relax_factor 1e-8: a duration at its 38 s bound may end 3.8e-7 s beyond it, which a
-  // climb's cost, falling with the duration, turns into ~1e-8 relative); the transcription's cost
-  // at the point Ipopt returns is on the bounds, as core's.
-  auto nlp = Transcription<Model>::Create(problem, constraints);
-  ASSERT_TRUE(nlp.ok()) << nlp.status();
-  const double at_point = nlp->Objective(ipopt.solution.data());
-  EXPECT_NEAR(core.cost, at_point, kCostRelTolerance * at_point);
   // The measured agreement, for the record (docs/performance.md's peer section).
-  std::printf(
-      "| %s | core %.9f | Ipopt %.9f (%.2e) | at Ipopt's point %.9f (%.2e) | %.1e s | "
-      "durations%s | iters %d / %d |\n",
-      name, core.cost, ipopt.cost, (core.cost - ipopt.cost) / ipopt.cost, at_point,
-      (core.cost - at_point) / at_point, max_duration_difference_s, durations.c_str(),
-      core.iterations, ipopt.iterations);
+  std::printf("| %s | core %.10f | Ipopt %.10f | %.2e | %.1e s | durations%s | iters %d / %d |\n",
+              name, core.cost, ipopt.cost, (core.cost - ipopt.cost) / ipopt.cost,
+              max_duration_difference_s, durations.c_str(), core.iterations, ipopt.iterations);
 }
 
 // Unconstrained: core's Solver and Ipopt, from core's first iterate and from the straight line.
@@ -182,9 +176,15 @@ void Compare(const Problem<Model>& problem, const std::string& name) {
     const IpoptPeerResultOf<Model> ipopt = SolveIpopt(problem, EndConstraints<Model>{}, start);
     const std::string label =
         name + (start == PeerStart::kStraightLine ? " (Ipopt from the line)" : "");
-    ExpectSameOptimum(problem, core, ipopt, EndConstraints<Model>{}, kDefectTolerance,
-                      label.c_str());
+    ExpectSameOptimum(problem, core, ipopt, kDefectTolerance, label.c_str());
   }
+  // On the bounds themselves (Ipopt's relaxation off): where durations end at their bounds, the
+  // ~1e-8 of the relaxed problem's cost goes.
+  const IpoptPeerResultOf<Model> exact =
+      SolveIpopt(problem, EndConstraints<Model>{}, PeerStart::kCoreFirstIterate, 0.0);
+  ExpectSameOptimum(problem, core, exact, kDefectTolerance,
+                    (name + " (Ipopt on the bounds)").c_str());
+  EXPECT_NEAR(core.cost, exact.cost, kOnBoundsCostRelTolerance * exact.cost);
 }
 
 // Both start from the same first iterate, in 3D and in wind: core stopped before its first step
@@ -273,9 +273,11 @@ TEST(PeerAirplaneAgreement, Scenario2WithAltitudesInCrosswindContinuousHard) {
                   .ok());
   ASSERT_EQ(core.status, SolveStatus::kConverged) << core.message;
   ExpectSameCostFunction(problem, core, ends.constraints);
+  std::printf("core: %d inner iterations, largest end defect %.1e\n", core.iterations,
+              core.max_defect);
   for (PeerStart start : {PeerStart::kCoreFirstIterate, PeerStart::kStraightLine}) {
     const AirplanePeerResult ipopt = SolveIpopt(problem, ends.constraints, start);
-    ExpectSameOptimum(problem, core, ipopt, ends.constraints, kHardDefectTolerance,
+    ExpectSameOptimum(problem, core, ipopt, kHardDefectTolerance,
                       start == PeerStart::kStraightLine
                           ? "scenario2_3d_crosswind_continuous_hard (Ipopt from the line)"
                           : "scenario2_3d_crosswind_continuous_hard");
@@ -283,6 +285,10 @@ TEST(PeerAirplaneAgreement, Scenario2WithAltitudesInCrosswindContinuousHard) {
       EXPECT_LT(defect.lpNorm<Eigen::Infinity>(), 1e-9);
     }
   }
+  const AirplanePeerResult exact =
+      SolveIpopt(problem, ends.constraints, PeerStart::kCoreFirstIterate, 0.0);
+  ExpectSameOptimum(problem, core, exact, kHardDefectTolerance,
+                    "scenario2_3d_crosswind_continuous_hard (Ipopt on the bounds)");
 }
 
 }  // namespace
