@@ -16,6 +16,7 @@
 #include "bench/ipopt_peer.h"
 #include "bench/missions.h"
 #include "bench/zone_missions.h"
+#include "core/airplane_mission.h"
 #include "core/mission.h"
 #include "core/solver.h"
 
@@ -31,9 +32,10 @@ Problem<PlanarUav> BuildOrDie(const Mission& mission) {
   return *std::move(problem);
 }
 
-void BM_Core(benchmark::State& state, const Problem<PlanarUav>& problem) {
-  Solver<PlanarUav> solver;
-  Result<PlanarUav> result;
+template <class Model>
+void BM_Core(benchmark::State& state, const Problem<Model>& problem) {
+  Solver<Model> solver;
+  Result<Model> result;
   const SolveOptions options;
   absl::Status status = solver.Solve(problem, options, &result);  // warm-up
   for (auto _ : state) {
@@ -50,10 +52,11 @@ void BM_Core(benchmark::State& state, const Problem<PlanarUav>& problem) {
   state.counters["iters"] = result.iterations;
 }
 
-void BM_Ipopt(benchmark::State& state, const Problem<PlanarUav>& problem) {
+template <class Model>
+void BM_Ipopt(benchmark::State& state, const Problem<Model>& problem) {
   peer::IpoptPeerOptions options;
   options.tolerance = 1e-10;  // tight enough for costs to agree to 1e-6 relative
-  absl::StatusOr<peer::IpoptPeerResult> result;
+  absl::StatusOr<peer::IpoptPeerResultOf<Model>> result;
   for (auto _ : state) {
     result = peer::SolveWithIpopt(problem, options);
     benchmark::ClobberMemory();
@@ -169,12 +172,45 @@ class SideBySideReporter : public benchmark::ConsoleReporter {
   std::vector<std::string> order_;
 };
 
+template <class Model>
+void RegisterProblem(const std::string& name, const Problem<Model>& problem) {
+  benchmark::RegisterBenchmark(("core/" + name).c_str(), BM_Core<Model>, problem)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark(("ipopt/" + name).c_str(), BM_Ipopt<Model>, problem)
+      ->Unit(benchmark::kMillisecond);
+}
+
 void RegisterCase(const std::string& name, const Mission& mission) {
-  const Problem<PlanarUav> problem = BuildOrDie(mission);
-  benchmark::RegisterBenchmark(("core/" + name).c_str(), BM_Core, problem)
-      ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark(("ipopt/" + name).c_str(), BM_Ipopt, problem)
-      ->Unit(benchmark::kMillisecond);
+  RegisterProblem(name, BuildOrDie(mission));
+}
+
+// A mission with altitudes, flown by the Dubins airplane.
+void RegisterAirplaneCase(const std::string& name, const Mission& mission) {
+  auto problem = BuildAirplaneProblem(mission);
+  if (!problem.ok()) {
+    std::fprintf(stderr, "bench_peer: %s\n", std::string(problem.status().message()).c_str());
+    std::exit(1);
+  }
+  RegisterProblem(name, *problem);
+}
+
+// Scenario 2 climbing from 0 m through 20 and 40 m to 30 m at up to 2 m/s either way.
+Mission Scenario2WithAltitudes() {
+  Mission m = PaperScenario2(true);
+  m.start.z_m = 0;
+  m.waypoints[0].z_m = 20;
+  m.waypoints[1].z_m = 40;
+  m.goal.z_m = 30;
+  m.max_climb_rate_m_s = 2;
+  m.max_sink_rate_m_s = 2;
+  return m;
+}
+
+// A 0.4 m/s crosswind from the south: 40 % of the paper's 1 m/s airspeed (a fixed-wing's 4 m/s
+// could not be flown against at 1 m/s).
+Mission InCrosswind(Mission m) {
+  m.wind = {0.0, 0.4};
+  return m;
 }
 
 void RegisterAll() {
@@ -187,6 +223,9 @@ void RegisterAll() {
   RegisterCase("scenario1_case1", PaperScenario1(1));
   RegisterCase("zigzag_10_waypoints", ZigzagMission(10, true, 180));
   RegisterCase("zigzag_30_waypoints", ZigzagMission(30, true, 180));
+  RegisterAirplaneCase("scenario2_3d", Scenario2WithAltitudes());
+  RegisterCase("scenario2_crosswind", InCrosswind(PaperScenario2(true)));
+  RegisterAirplaneCase("scenario2_3d_crosswind", InCrosswind(Scenario2WithAltitudes()));
   benchmark::RegisterBenchmark("core/scenario2_4zones", BM_CoreMission, Scenario2WithZones())
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("ipopt/scenario2_4zones", BM_IpoptMission, Scenario2WithZones())
