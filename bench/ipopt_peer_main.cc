@@ -1,13 +1,16 @@
 // Solves a mission with the Ipopt peer and prints the optimum, for comparison with core's solver.
 //   ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag WAYPOINTS | --hard KIND SEED]
 //              [--fixed] [--continuous] [--steps N] [--tol TOL] [--derivative-test]
-//              [--print-level L] [--straight-line] [--core] [--trace]
+//              [--print-level L] [--straight-line] [--core] [--trace] [--wind EAST NORTH]
+//              [--altitudes]
 // --hard: bench::HardMission (KIND 0 sharp turns, 1 behind, 2 random walk), solved as the server
 // does (continuous, hard targets: the mission's end constraints). --straight-line: Ipopt starts
 // from a straight line through the waypoints instead of core's first iterate. --core: also solve
 // with core's SolveMission and print its cost and durations, and core's solve without the
 // constraints (the penalties alone: the first inner solve, where the multi-start decides), with
-// --trace its iterations.
+// --trace its iterations. --wind: a constant wind, m/s. --altitudes (with --scenario2): the
+// Dubins airplane on scenario 2 climbing 0, 20, 40, 30 m at up to 2 m/s either way, its end
+// constraints MakeMissionConstraints's (no zones); --core then solves with SolveAirplaneMission.
 
 #include <cstdint>
 #include <cstdio>
@@ -16,8 +19,10 @@
 
 #include "bench/ipopt_peer.h"
 #include "bench/missions.h"
+#include "core/airplane_mission.h"
 #include "core/angles.h"
 #include "core/mission.h"
+#include "core/mission_constraints.h"
 #include "core/solver.h"
 
 namespace {
@@ -26,9 +31,48 @@ int Usage(const char* message) {
   std::fprintf(stderr,
                "ipopt_peer: %s\nusage: ipopt_peer [--scenario2 | --scenario1 CASE | --zigzag "
                "WAYPOINTS | --hard KIND SEED] [--fixed] [--continuous] [--steps N] [--tol TOL] "
-               "[--derivative-test] [--print-level L] [--straight-line] [--core] [--trace]\n",
+               "[--derivative-test] [--print-level L] [--straight-line] [--core] [--trace] "
+               "[--wind EAST NORTH] [--altitudes]\n",
                message);
   return 2;
+}
+
+// The airplane's run: core's SolveAirplaneMission (with --core) and Ipopt under the mission's end
+// constraints.
+int RunAirplane(const mspddp::Mission& mission, const mspddp::peer::IpoptPeerOptions& options,
+                bool core) {
+  auto problem = mspddp::BuildAirplaneProblem(mission);
+  if (!problem.ok()) return Usage(std::string(problem.status().message()).c_str());
+  mspddp::MissionConstraints<mspddp::DubinsAirplane> ends;
+  mspddp::MakeMissionConstraints(mission, *problem, &ends);
+  if (core) {
+    mspddp::Solver<mspddp::DubinsAirplane> solver;
+    mspddp::Result<mspddp::DubinsAirplane> plan;
+    if (auto status = mspddp::SolveAirplaneMission(mission, {}, &solver, &plan); !status.ok()) {
+      return Usage(std::string(status.message()).c_str());
+    }
+    std::printf("core: %s, %d iterations, %.3f ms, cost %.9f, max defect %.2e %s\n",
+                mspddp::SolveStatusName(plan.status), plan.iterations, plan.solve_time_ms,
+                plan.cost, plan.max_defect, plan.message.c_str());
+    for (size_t j = 0; j < plan.segments.size(); ++j) {
+      std::printf("core segment %zu: duration %.6f s, end z %.4f m\n", j,
+                  plan.segments[j].duration_s, plan.segments[j].end_state[3]);
+    }
+  }
+  auto result = mspddp::peer::SolveWithIpopt(*problem, ends.constraints, options);
+  if (!result.ok()) {
+    std::fprintf(stderr, "ipopt_peer: %s\n", std::string(result.status().message()).c_str());
+    return 1;
+  }
+  std::printf("status %s, %d iterations, %.3f ms\ncost %.9f, max constraint violation %.2e\n",
+              result->status.c_str(), result->iterations, result->solve_time_ms, result->cost,
+              result->max_constraint_violation);
+  for (size_t j = 0; j < result->durations_s.size(); ++j) {
+    const auto& e = result->end_defects[j];
+    std::printf("segment %zu: duration %.6f s, end defect (%.3e m, %.3e m, %.3e rad, %.3e m)\n", j,
+                result->durations_s[j], e[0], e[1], e[2], e[3]);
+  }
+  return result->solved ? 0 : 1;
 }
 
 bool ParseInt(const char* text, int* value) {
@@ -50,6 +94,8 @@ int main(int argc, char** argv) {
   bool steps_given = false;
   bool fixed = false;
   bool continuous = false;
+  bool altitudes = false;
+  mspddp::Wind wind;
   int steps = 180;
   mspddp::peer::IpoptPeerOptions options;
   options.tolerance = 1e-10;
@@ -79,6 +125,11 @@ int main(int argc, char** argv) {
       core = trace = true;
     } else if (arg == "--continuous") {
       continuous = true;
+    } else if (arg == "--altitudes") {
+      altitudes = true;
+    } else if (arg == "--wind" && i + 2 < argc) {
+      wind.east_m_s = std::strtod(argv[++i], nullptr);
+      wind.north_m_s = std::strtod(argv[++i], nullptr);
     } else if (arg == "--fixed") {
       fixed = true;
     } else if (arg == "--steps" && has_value) {
@@ -115,6 +166,17 @@ int main(int argc, char** argv) {
   mission.free_durations = !fixed;
   mission.steps_per_segment = steps;
   if (continuous) mission.shooting = mspddp::ShootingMode::kContinuous;
+  mission.wind = wind;
+  if (altitudes) {
+    if (kind != Kind::kScenario2) return Usage("--altitudes is for --scenario2");
+    mission.start.z_m = 0;
+    mission.waypoints[0].z_m = 20;
+    mission.waypoints[1].z_m = 40;
+    mission.goal.z_m = 30;
+    mission.max_climb_rate_m_s = 2;
+    mission.max_sink_rate_m_s = 2;
+    return RunAirplane(mission, options, core);
+  }
   auto problem = mspddp::BuildProblem(mission);
   if (!problem.ok()) return Usage(std::string(problem.status().message()).c_str());
   const mspddp::bench::MissionEndConstraints ends =

@@ -651,6 +651,11 @@ TEST(PeerTranscription, RejectsBadOptions) {
   result = SolveWithIpopt(SmallProblem(), options);
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.status().message().find("max_iterations"), std::string::npos);
+  options = IpoptPeerOptions();
+  options.bound_relax_factor = -1e-8;
+  result = SolveWithIpopt(SmallProblem(), options);
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.status().message().find("bound_relax_factor"), std::string::npos);
 }
 
 // The Dubins airplane's transcription (4 states, z last; 2 controls, the climb rate second) in a
@@ -838,6 +843,23 @@ TEST(PeerAirplaneTranscription, StraightLinePointClimbs) {
       }
     }
   }
+}
+
+// The airplane's problems and options are refused as the planar ones: by core's rules (a climb
+// rate's bounds crossed) and the peer's own.
+TEST(PeerAirplaneTranscription, RejectsBadProblemsAndOptions) {
+  Problem<DubinsAirplane> problem = SmallAirplaneProblem(ShootingMode::kPinnedAtWaypoints);
+  EXPECT_TRUE(AirplaneTranscription::Create(problem).ok());
+  problem.control_min[1] = 2.0;  // above control_max[1]
+  const absl::Status status = AirplaneTranscription::Create(problem).status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("control_min"), std::string::npos) << status;
+  EXPECT_FALSE(SolveWithIpopt(problem, IpoptPeerOptions()).ok());
+  IpoptPeerOptions options;
+  options.bound_relax_factor = -1e-8;
+  auto result = SolveWithIpopt(SmallAirplaneProblem(ShootingMode::kPinnedAtWaypoints), options);
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.status().message().find("bound_relax_factor"), std::string::npos);
 }
 
 }  // namespace
