@@ -305,6 +305,18 @@ TEST_P(PeerTranscriptionDerivatives, LagrangianHessianMatchesFiniteDifferences) 
   ExpectLagrangianHessianMatchesFiniteDifferences(*nlp);
 }
 
+// The planar transcription in a wind: the wind enters the defects' duration column.
+TEST_P(PeerTranscriptionModes, DerivativesInWindMatchFiniteDifferences) {
+  Problem<PlanarUav> problem = SmallProblem(GetParam());
+  problem.model.wind_x_m_s = -0.6;
+  problem.model.wind_y_m_s = 0.45;
+  auto nlp = PlanarUavTranscription::Create(problem, PathConstraints());
+  ASSERT_TRUE(nlp.ok()) << nlp.status();
+  ExpectGradientMatchesFiniteDifferences(*nlp);
+  ExpectJacobianMatchesFiniteDifferences(*nlp);
+  ExpectLagrangianHessianMatchesFiniteDifferences(*nlp);
+}
+
 TEST_P(PeerTranscriptionModes, InitialPointSatisfiesTheDefectsAndBounds) {
   auto nlp = PlanarUavTranscription::Create(SmallProblem(GetParam()));
   ASSERT_TRUE(nlp.ok()) << nlp.status();
