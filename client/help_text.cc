@@ -29,8 +29,10 @@ constexpr char kConnectionFlags[] =
 constexpr char kPlanFlags[] =
     "  --mission FILE         the mission: a PlanRequest in protobuf JSON (required)\n"
     "  --output FILE          PlanResult as protobuf JSON (proto field names)\n"
-    "  --csv FILE             trajectory as CSV: t_s,x_m,y_m,heading_deg,lateral_accel\n"
-    "  --svg FILE             plot: path, heading over time, segment durations; zones\n"
+    "  --csv FILE             trajectory as CSV: t_s,x_m,y_m,heading_deg,lateral_accel,z_m,\n"
+    "                         climb_rate_m_s,ground_speed_m_s,course_deg\n"
+    "  --svg FILE             plot: path, heading over time, segment durations; zones;\n"
+    "                         altitude over time (3D plans)\n"
     "  --export-plan FILE     QGroundControl .plan (geographic missions only, else exit 2):\n"
     "                         NAV_WAYPOINT items along the path, a point where the heading\n"
     "                         turned 15 deg, the path left the chord by 2 m, or after 200 m;\n"
@@ -66,6 +68,7 @@ const std::map<std::string, std::string>& SolverOptionNotes() {
       {"waypoint_tolerance_m", "metres: a waypoint counts as met within this (default 1)"},
       {"heading_tolerance_deg", "degrees: ... and its heading within this (default 5)"},
       {"time_weight", "cost per second of flight (default 0)"},
+      {"climb_weight", "R on the climb rate, 3D plans (default 1)"},
       {"shooting", "pinned|continuous (default continuous)"},
   };
   return kNotes;

@@ -164,10 +164,12 @@ std::string ProgressLine(const Progress& p) {
 }
 
 std::string TrajectoryCsv(const PlanResult& result) {
-  std::string csv = "t_s,x_m,y_m,heading_deg,lateral_accel\n";
+  std::string csv =
+      "t_s,x_m,y_m,heading_deg,lateral_accel,z_m,climb_rate_m_s,ground_speed_m_s,course_deg\n";
   for (const auto& p : result.trajectory()) {
-    absl::StrAppendFormat(&csv, "%.6f,%.6f,%.6f,%.6f,%.6f\n", p.t_s(), p.x_m(), p.y_m(),
-                          p.heading_deg(), p.lateral_accel());
+    absl::StrAppendFormat(&csv, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", p.t_s(), p.x_m(),
+                          p.y_m(), p.heading_deg(), p.lateral_accel(), p.z_m(), p.climb_rate_m_s(),
+                          p.ground_speed_m_s(), p.course_deg());
   }
   return csv;
 }
@@ -186,9 +188,12 @@ std::string ResultSummary(const PlanResult& r) {
     const planner::v1::WaypointResult& w = r.waypoint_results(i);
     const std::string end =
         i + 1 == r.waypoint_results_size() ? "goal" : absl::StrCat("waypoint ", i + 1);
-    absl::StrAppendFormat(&out, "  %-11s %-6s miss %.3g m, heading error %+.3g deg, at %.2f s\n",
+    absl::StrAppendFormat(&out, "  %-11s %-6s miss %.3g m, heading error %+.3g deg, at %.2f s%s\n",
                           end + ":", w.met() ? "met" : "MISSED", w.miss_distance_m(),
-                          w.heading_error_deg(), w.arrival_time_s());
+                          w.heading_error_deg(), w.arrival_time_s(),
+                          w.altitude_error_m() != 0
+                              ? absl::StrFormat(", altitude error %+.3g m", w.altitude_error_m())
+                              : "");
   }
   return out;
 }

@@ -31,7 +31,8 @@ absl::Status WriteTextFile(const std::string& path, const std::string& text);
 // segments), elapsed time.
 std::string ProgressLine(const planner::v1::Progress& progress);
 
-// t_s,x_m,y_m,heading_deg,lateral_accel with a header row.
+// t_s,x_m,y_m,heading_deg,lateral_accel,z_m,climb_rate_m_s,ground_speed_m_s,course_deg with a
+// header row (the last four 0 for a planar plan, but for the ground speed and course).
 std::string TrajectoryCsv(const planner::v1::PlanResult& result);
 
 // Status, iterations, cost, times, each segment's duration and end defect, and whether each

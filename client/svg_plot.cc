@@ -304,6 +304,34 @@ void AppendHeadingPanel(const std::vector<PlotSeries>& series, double left, std:
   }
 }
 
+// Whether any series flies a 3D plan off the ground plane (a planar plan reports z 0 throughout).
+bool HasAltitudes(const std::vector<PlotSeries>& series) {
+  for (const PlotSeries& s : series) {
+    for (const auto& p : s.result->trajectory()) {
+      if (p.z_m() != 0 || p.climb_rate_m_s() != 0) return true;
+    }
+  }
+  return false;
+}
+
+// A 3D plan's altitude over time (metres up from the local plane; a geographic plan's: above
+// home).
+void AppendAltitudePanel(const std::vector<PlotSeries>& series, double left, std::string* svg) {
+  Range tr, zr;
+  for (const PlotSeries& s : series) {
+    for (const auto& p : s.result->trajectory()) tr.Add(p.t_s()), zr.Add(p.z_m());
+  }
+  Axes a{left, kMarginT, kPanelW, kPanelH, tr.Padded(0.02), zr.Padded(0.08)};
+  AppendFrame(a, "(d) altitude", "t (s)", "z (m)", svg);
+  for (size_t k = 0; k < series.size(); ++k) {
+    std::vector<std::pair<double, double>> points;
+    for (const auto& p : series[k].result->trajectory())
+      points.emplace_back(a.Px(p.t_s()), a.Py(p.z_m()));
+    AppendPolyline(points, kSeriesColors[k % 4], k > 0, svg,
+                   series[k].result->segments_size() > 12 ? 1.0 : 1.8);
+  }
+}
+
 void AppendLegend(const PlanRequest& request, const std::vector<PlotSeries>& series,
                   std::string* svg) {
   // The zones' key after the series': each kind of zone present, and the margin if any.
@@ -348,18 +376,21 @@ void AppendLegend(const PlanRequest& request, const std::vector<PlotSeries>& ser
 }  // namespace
 
 std::string RenderSvg(const PlanRequest& request, const std::vector<PlotSeries>& series) {
+  const bool altitudes = HasAltitudes(series);
+  const double width = svg::kWidth + (altitudes ? kPanelW + svg::kGap : 0.0);
   std::string svg = absl::StrFormat(
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
       "viewBox=\"0 0 %.0f %.0f\" font-family=\"sans-serif\" font-size=\"12\">\n"
       "<rect width=\"100%%\" height=\"100%%\" fill=\"#fff\"/>\n",
-      svg::kWidth, kHeight, svg::kWidth, kHeight);
+      width, kHeight, width, kHeight);
   absl::StrAppendFormat(
       &svg, "<title>%s</title>\n",
       Escape(request.request_id().empty() ? "mspddp plan" : request.request_id()));
   AppendPathPanel(request, series, kMarginL, &svg);
   AppendHeadingPanel(series, kMarginL + kPanelW + svg::kGap, &svg);
   svg::AppendDurationPanel(series, kMarginL + 2 * (kPanelW + svg::kGap), &svg);
+  if (altitudes) AppendAltitudePanel(series, kMarginL + 3 * (kPanelW + svg::kGap), &svg);
   AppendLegend(request, series, &svg);
   svg += "</svg>\n";
   return svg;

@@ -22,6 +22,8 @@ const std::vector<VehicleFlag>& VehicleFlags() {
       {"min-turn-radius", "min_turn_radius_m", "m", "tightest turn radius at the airspeed"},
       {"max-lateral-accel", "max_lateral_accel_deg_s2", "deg/s^2",
        "|a_y| bound, deprecated form (default: file's)"},
+      {"max-climb-rate", "max_climb_rate_m_s", "m/s", "3D plans' fastest climb (default: V / 3)"},
+      {"max-sink-rate", "max_sink_rate_m_s", "m/s", "3D plans' fastest sink (default: V / 3)"},
   };
   return kVehicleFlags;
 }

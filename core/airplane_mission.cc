@@ -146,4 +146,15 @@ void SplitAltitude(const Result<DubinsAirplane>& airplane, Result<PlanarUav>* pl
   }
 }
 
+absl::Status SolveAnyMission(const Mission& mission, const SolveOptions& options,
+                             MissionSolvers* solvers, Result<PlanarUav>* result,
+                             AltitudeTrack* altitude) {
+  *altitude = AltitudeTrack{};
+  if (!HasAltitudes(mission)) return SolveMission(mission, options, &solvers->planar, result);
+  const absl::Status status =
+      SolveAirplaneMission(mission, options, &solvers->airplane, &solvers->airplane_result);
+  if (status.ok()) SplitAltitude(solvers->airplane_result, result, altitude);
+  return status;
+}
+
 }  // namespace mspddp

@@ -61,4 +61,18 @@ struct AltitudeTrack {
 void SplitAltitude(const Result<DubinsAirplane>& airplane, Result<PlanarUav>* planar,
                    AltitudeTrack* altitude);
 
+// Both models' solvers and the 3D result's storage, for a caller that solves missions of either
+// kind (a server's worker): each allocates its workspace on first use only.
+struct MissionSolvers {
+  Solver<PlanarUav> planar;
+  Solver<DubinsAirplane> airplane;
+  Result<DubinsAirplane> airplane_result;
+};
+
+// SolveMission, or SolveAirplaneMission where the mission has altitudes, its result split by
+// SplitAltitude into *result and *altitude (emptied for a planar plan).
+absl::Status SolveAnyMission(const Mission& mission, const SolveOptions& options,
+                             MissionSolvers* solvers, Result<PlanarUav>* result,
+                             AltitudeTrack* altitude);
+
 }  // namespace mspddp

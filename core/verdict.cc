@@ -11,6 +11,7 @@ namespace {
 
 bool Met(const EndVerdict& v, const EndTolerance& t) {
   if (!(v.miss_distance_m <= t.position_m)) return false;  // also false for NaN
+  if (!(std::abs(v.altitude_error_m) <= t.altitude_m)) return false;
   return !t.heading_deg || std::abs(v.heading_error_deg) <= *t.heading_deg;
 }
 
@@ -30,12 +31,14 @@ std::vector<EndTolerance> EndTolerances(const Mission& mission) {
                                                   : mission.waypoint_tolerance_m;
     t.heading_deg =
         spec.heading_free ? std::nullopt : std::optional<double>(mission.heading_tolerance_deg);
+    t.altitude_m = mission.waypoint_tolerance_m;
   }
   return tolerances;
 }
 
 std::vector<EndVerdict> JudgeEnds(const Result<PlanarUav>& result,
-                                  const std::vector<EndTolerance>& tolerances) {
+                                  const std::vector<EndTolerance>& tolerances,
+                                  const std::vector<double>& end_z_defects_m) {
   std::vector<EndVerdict> verdicts;
   if (result.segments.size() != tolerances.size()) return verdicts;
   verdicts.reserve(tolerances.size());
@@ -50,6 +53,7 @@ std::vector<EndVerdict> JudgeEnds(const Result<PlanarUav>& result,
     // A free heading has nothing to be off from.
     v.heading_error_deg = tolerances[i].heading_deg ? RadToDeg(WrapAngle(defect[2])) : 0.0;
     v.arrival_time_s = time_s;
+    if (i < end_z_defects_m.size()) v.altitude_error_m = end_z_defects_m[i];
     v.met = Met(v, tolerances[i]);
     verdicts.push_back(v);
   }
@@ -84,9 +88,15 @@ std::optional<std::string> FirstMiss(const std::vector<EndVerdict>& verdicts,
     absl::StrAppendFormat(&text, " missed by %.4g m (tolerance %g m)", v.miss_distance_m,
                           t.position_m);
   }
-  if (t.heading_deg && !(std::abs(v.heading_error_deg) <= *t.heading_deg)) {
+  const bool heading_missed = t.heading_deg && !(std::abs(v.heading_error_deg) <= *t.heading_deg);
+  if (heading_missed) {
     absl::StrAppendFormat(&text, "%s heading off by %.4g deg (tolerance %g deg)",
                           position_missed ? "," : " missed:", v.heading_error_deg, *t.heading_deg);
+  }
+  if (!(std::abs(v.altitude_error_m) <= t.altitude_m)) {
+    absl::StrAppendFormat(&text, "%s altitude off by %.4g m (tolerance %g m)",
+                          position_missed || heading_missed ? "," : " missed:", v.altitude_error_m,
+                          t.altitude_m);
   }
   if (missed > 1) absl::StrAppend(&text, "; ", missed - 1, " more missed");
   return text;

@@ -21,6 +21,7 @@ struct EndTolerance {
   double position_m = kDefaultWaypointTolerance_m;  // on the distance in the x-y plane
   // On |heading error|; unset: the heading is not judged (for waypoints whose heading is free).
   std::optional<double> heading_deg = kDefaultHeadingTolerance_deg;
+  double altitude_m = kDefaultWaypointTolerance_m;  // on |altitude error| (3D plans)
 };
 
 // One waypoint's (or the goal's) verdict: the fields of the proto's WaypointResult.
@@ -30,6 +31,7 @@ struct EndVerdict {
   // End heading - waypoint heading, wrapped to (-180, 180]; 0 where the heading is free.
   double heading_error_deg = 0.0;
   double arrival_time_s = 0.0;  // from the start: the durations up to this segment's end
+  double altitude_error_m = 0.0;  // end altitude - waypoint altitude (3D plans; else 0)
 };
 
 // How far beyond its acceptance radius an end still counts as within it: the augmented
@@ -43,9 +45,11 @@ inline constexpr double kRadiusSlack_m = 1e-3;
 std::vector<EndTolerance> EndTolerances(const Mission& mission);
 
 // One verdict per segment end of `result`, judged by `tolerances` (one per segment); empty when
-// the counts differ (a result that carries no segments).
+// the counts differ (a result that carries no segments). A 3D plan's altitude errors are its end
+// z defects, one per segment (AltitudeTrack::end_z_defect_m; empty for a planar plan).
 std::vector<EndVerdict> JudgeEnds(const Result<PlanarUav>& result,
-                                  const std::vector<EndTolerance>& tolerances);
+                                  const std::vector<EndTolerance>& tolerances,
+                                  const std::vector<double>& end_z_defects_m = {});
 
 // JudgeEnds(result, EndTolerances(mission)): one verdict per waypoint, then the goal's.
 std::vector<EndVerdict> JudgeMission(const Mission& mission, const Result<PlanarUav>& result);

@@ -17,7 +17,10 @@
 namespace mspddp::server {
 namespace {
 
-Pose2D ToPose(const pb::Pose2D& pose) { return {pose.x_m(), pose.y_m(), pose.heading_deg()}; }
+Pose2D ToPose(const pb::Pose2D& pose) {
+  return {pose.x_m(), pose.y_m(), pose.heading_deg(),
+          pose.has_z_m() ? std::optional<double>(pose.z_m()) : std::nullopt};
+}
 
 LocalFrame HomeFrame(const pb::PlanRequest& request) {
   const pb::GeoPose& home = request.home();
@@ -38,6 +41,9 @@ double SpeedOf(const pb::Vehicle& vehicle, double default_speed_m_s) {
 void ApplyVehicle(const pb::Vehicle& vehicle, Mission* mission) {
   const double default_speed_m_s = mission->speed_m_s;
   if (vehicle.speed_m_s() != 0) mission->speed_m_s = vehicle.speed_m_s();
+  if (vehicle.has_max_climb_rate_m_s()) mission->max_climb_rate_m_s = vehicle.max_climb_rate_m_s();
+  if (vehicle.has_max_sink_rate_m_s()) mission->max_sink_rate_m_s = vehicle.max_sink_rate_m_s();
+  mission->wind = {vehicle.wind().east_m_s(), vehicle.wind().north_m_s()};
   const std::vector<TurnLimit> limits = TurnLimits(vehicle, default_speed_m_s);
   if (limits.empty()) return;
   // The core bounds |a_y| by DegToRad(max_lateral_accel_deg_s2) m/s^2 (core/mission.cc).
@@ -69,7 +75,9 @@ std::optional<std::string> GeoPoseField(const std::string& mission_field) {
   if (dot == std::string::npos) return std::nullopt;
   const std::string owner = mission_field.substr(0, dot);
   const std::string member = mission_field.substr(dot + 1);
-  if (member != "x_m" && member != "y_m" && member != "heading_deg") return std::nullopt;
+  if (member != "x_m" && member != "y_m" && member != "heading_deg" && member != "z_m") {
+    return std::nullopt;
+  }
   std::string geo;
   if (owner == "start" || owner == "goal") {
     geo = owner + "_geo";
@@ -78,6 +86,7 @@ std::optional<std::string> GeoPoseField(const std::string& mission_field) {
   } else {
     return std::nullopt;
   }
+  if (member == "z_m") return geo + ".altitude_m";
   return member == "heading_deg" ? geo + ".heading_deg" : geo;
 }
 
@@ -113,6 +122,7 @@ void ApplyOptions(const pb::SolverOptions& options, Mission* mission) {
                           ? ShootingMode::kPinnedAtWaypoints
                           : ShootingMode::kContinuous;
   mission->time_weight = options.time_weight();
+  if (options.has_climb_weight()) mission->climb_weight = options.climb_weight();
   if (options.has_waypoint_tolerance_m()) {
     mission->waypoint_tolerance_m = options.waypoint_tolerance_m();
   }
@@ -149,6 +159,23 @@ Zone ToZone(const pb::Zone& zone, const LocalFrame* frame) {
     }
   }
   return out;
+}
+
+// A geographic mission is 3D where its heights above home differ (the climb is then planned);
+// at one height the planar model's answer is the 3D one's, and it is flown at that height.
+void SetAltitudesWhereTheyDiffer(const pb::PlanRequest& request, Mission* mission) {
+  std::vector<double> heights_m = {HeightAboveHome_m(request, request.start_geo())};
+  for (const auto& waypoint : request.waypoints()) {
+    heights_m.push_back(HeightAboveHome_m(request, waypoint.geo_pose()));
+  }
+  heights_m.push_back(HeightAboveHome_m(request, request.goal_geo()));
+  if (std::all_of(heights_m.begin(), heights_m.end(),
+                  [&](double h_m) { return h_m == heights_m.front(); })) {
+    return;
+  }
+  mission->start.z_m = heights_m.front();
+  for (size_t i = 0; i < mission->waypoints.size(); ++i) mission->waypoints[i].z_m = heights_m[i + 1];
+  mission->goal.z_m = heights_m.back();
 }
 
 }  // namespace
@@ -202,6 +229,7 @@ Mission ToMission(const pb::PlanRequest& request) {
     mission.waypoints.reserve(request.waypoints_size());
     for (const auto& waypoint : request.waypoints())
       mission.waypoints.push_back(ToPose(request, frame, waypoint.geo_pose()));
+    SetAltitudesWhereTheyDiffer(request, &mission);
   } else {
     mission.start = ToPose(request.start());
     mission.goal = ToPose(request.goal());
@@ -249,6 +277,7 @@ std::string ToRequestField(const std::string& mission_field) {
       pb::PlanRequest::descriptor()->FindFieldByName("goal_" + mission_field.substr(5))) {
     return "goal_" + mission_field.substr(5);  // the goal's TargetSpec: goal_acceptance_radius_m
   }
+  if (absl::StartsWith(mission_field, "wind.")) return "vehicle." + mission_field;
   // The Mission's vehicle and solver fields carry the names of Vehicle's and SolverOptions'.
   if (pb::Vehicle::descriptor()->FindFieldByName(mission_field) != nullptr) {
     return "vehicle." + mission_field;
@@ -340,13 +369,26 @@ void SetGeographic(const GeoOutput& geo, double height_above_home_m, pb::Traject
   p->set_latitude_deg(lat_lon.latitude_deg);
   p->set_longitude_deg(lat_lon.longitude_deg);
   p->set_altitude_m(height_above_home_m + geo.reference_offset_m);
-  p->set_course_deg(LocalToCompassHeadingDeg(p->heading_deg()));
+}
+
+// The ground velocity: V along the (air) heading plus the wind.
+void SetGroundVelocity(const Mission& mission, double heading_rad, pb::TrajectoryPoint* p) {
+  const double east_m_s = mission.speed_m_s * std::cos(heading_rad) + mission.wind.east_m_s;
+  const double north_m_s = mission.speed_m_s * std::sin(heading_rad) + mission.wind.north_m_s;
+  p->set_ground_speed_m_s(std::hypot(east_m_s, north_m_s));
+  p->set_course_deg(LocalToCompassHeadingDeg(RadToDeg(std::atan2(north_m_s, east_m_s))));
 }
 
 }  // namespace
 
 void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
                   const TrajectoryOutput& output, pb::PlanResult* out) {
+  ToPlanResult(mission, result, AltitudeTrack{}, output, out);
+}
+
+void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
+                  const AltitudeTrack& altitude, const TrajectoryOutput& output,
+                  pb::PlanResult* out) {
   out->set_status(ToPlanStatus(result.status));
   out->set_iterations(static_cast<uint32_t>(result.iterations));
   out->set_cost(result.cost);
@@ -355,13 +397,14 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
   out->set_solve_time_ms(result.solve_time_ms);
   out->set_message(result.message);
   const std::vector<EndTolerance> tolerances = EndTolerances(mission);
-  const std::vector<EndVerdict> verdicts = JudgeEnds(result, tolerances);
+  const std::vector<EndVerdict> verdicts = JudgeEnds(result, tolerances, altitude.end_z_defect_m);
   for (const EndVerdict& v : verdicts) {
     pb::WaypointResult* w = out->add_waypoint_results();
     w->set_met(v.met);
     w->set_miss_distance_m(v.miss_distance_m);
     w->set_heading_error_deg(v.heading_error_deg);
     w->set_arrival_time_s(v.arrival_time_s);
+    w->set_altitude_error_m(v.altitude_error_m);
   }
   if (std::optional<std::string> miss = FirstMiss(verdicts, tolerances)) {
     // Only a converged solve becomes WAYPOINTS_MISSED: it is the answer, and it misses. The
@@ -389,13 +432,17 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
     out->set_message(out->message().empty() ? *breach
                                             : absl::StrCat(*breach, "; ", out->message()));
   }
-  for (const auto& segment : result.segments) {
+  for (size_t j = 0; j < result.segments.size(); ++j) {
+    const SegmentResult<PlanarUav>& segment = result.segments[j];
     pb::Segment* s = out->add_segments();
     s->set_duration_s(segment.duration_s);
     s->set_initial_duration_s(segment.initial_duration_s);
     s->mutable_end_defect()->set_x_m(segment.end_defect[0]);
     s->mutable_end_defect()->set_y_m(segment.end_defect[1]);
     s->mutable_end_defect()->set_heading_rad(segment.end_defect[2]);
+    if (j < altitude.end_z_defect_m.size()) {
+      s->mutable_end_defect()->set_z_m(altitude.end_z_defect_m[j]);
+    }
   }
   if (output.omit) return;
   const size_t points = std::min(result.times_s.size(), result.states.size());
@@ -421,7 +468,13 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
     p->set_y_m(result.states[i][1]);
     p->set_heading_deg(RadToDeg(result.states[i][2]));
     if (i < result.controls.size()) p->set_lateral_accel(result.controls[i][0]);
-    if (output.geo) {
+    SetGroundVelocity(mission, result.states[i][2], p);
+    const bool three_d = i < altitude.z_m.size();
+    if (three_d) p->set_z_m(altitude.z_m[i]);
+    if (i < altitude.climb_rate_m_s.size()) p->set_climb_rate_m_s(altitude.climb_rate_m_s[i]);
+    if (output.geo && three_d) {
+      SetGeographic(*output.geo, altitude.z_m[i], p);
+    } else if (output.geo) {
       const size_t k = i < result.segment_of_point.size()
                            ? static_cast<size_t>(std::max(result.segment_of_point[i], 0))
                            : result.segments.size();

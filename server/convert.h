@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/airplane_mission.h"
 #include "core/mission.h"
 #include "core/planar_uav.h"
 #include "core/result.h"
@@ -95,6 +96,14 @@ TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request);
 // stopped or failed solve FAILED, the iteration limit MAX_ITERATIONS (both keep their status
 // whatever the verdicts: the solve did not finish), a converged one WAYPOINTS_MISSED when a
 // waypoint or the goal is missed (the message names the first), else CONVERGED.
+// A 3D plan (altitude from SplitAltitude, core/airplane_mission.h) adds each point's z_m and
+// climb_rate_m_s, its segments' Defect.z_m and its waypoints' altitude_error_m, and a geographic
+// one's altitudes are its z above home. Every point carries its ground speed and course (the air
+// velocity plus mission.wind).
+void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
+                  const AltitudeTrack& altitude, const TrajectoryOutput& output,
+                  pb::PlanResult* out);
+// A planar plan's (no altitudes).
 void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
                   const TrajectoryOutput& output, pb::PlanResult* out);
 

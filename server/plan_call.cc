@@ -129,7 +129,8 @@ void PlanCall::Run(WorkerContext& worker) {
   options.on_iteration = [this](const IterationInfo& info) {
     if (info.iteration % progress_every_ == 0) PostProgress(info);
   };
-  const absl::Status solved = SolveMission(mission_, options, &worker.solver, &worker.result);
+  const absl::Status solved =
+      SolveAnyMission(mission_, options, &worker.solvers, &worker.result, &worker.altitude);
   if (!solved.ok()) {
     FinishWith(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::string(solved.message())));
     return;
@@ -143,7 +144,7 @@ void PlanCall::Run(WorkerContext& worker) {
   }
   result_event_ = google::protobuf::Arena::CreateMessage<PlanEvent>(&arena_);
   pb::PlanResult* result = result_event_->mutable_result();
-  ToPlanResult(mission_, worker.result, trajectory_output_, result);
+  ToPlanResult(mission_, worker.result, worker.altitude, trajectory_output_, result);
   result->set_queue_time_ms(queue_ms_);
   result->set_request_id(request_id_);
   PostResult();

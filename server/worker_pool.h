@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/airplane_mission.h"
 #include "core/planar_uav.h"
 #include "core/result.h"
 #include "core/solver.h"
@@ -18,8 +19,9 @@ namespace mspddp::server {
 
 struct WorkerContext {
   int index = 0;
-  Solver<PlanarUav> solver;
-  Result<PlanarUav> result;
+  MissionSolvers solvers;
+  Result<PlanarUav> result;  // a 3D plan's horizontal part, beside its altitude
+  AltitudeTrack altitude;
 };
 
 class WorkerPool {

@@ -197,12 +197,13 @@ TEST_F(ClientCliTest, CsvAndSvgAreWrittenAndWellFormed) {
   const PlanResult result = ParseJson<PlanResult>(ReadFile(out));
   const std::vector<std::string> rows = Lines(ReadFile(csv));
   ASSERT_FALSE(rows.empty());
-  EXPECT_EQ(rows[0], "t_s,x_m,y_m,heading_deg,lateral_accel");
+  EXPECT_EQ(rows[0],
+            "t_s,x_m,y_m,heading_deg,lateral_accel,z_m,climb_rate_m_s,ground_speed_m_s,course_deg");
   EXPECT_EQ(static_cast<int>(rows.size()) - 1, result.trajectory_size());
   double last_t_s = -1;
   for (size_t i = 1; i < rows.size(); ++i) {
     const std::vector<std::string> cells = absl::StrSplit(rows[i], ',');
-    ASSERT_EQ(cells.size(), 5u) << rows[i];
+    ASSERT_EQ(cells.size(), 9u) << rows[i];
     for (const std::string& cell : cells) ASSERT_TRUE(std::isfinite(std::stod(cell))) << rows[i];
     EXPECT_GE(std::stod(cells[0]), last_t_s) << rows[i];
     last_t_s = std::stod(cells[0]);

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/airplane_mission.h"
 #include "core/solver.h"
 #include "google/protobuf/stubs/logging.h"
 #include "tests/fuzz/fuzz_common.h"
@@ -42,17 +43,29 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!mspddp::fuzz::Validate(request)) return 0;
   request = mspddp::fuzz::Capped(request);
   const mspddp::Mission mission = mspddp::server::ToMission(request);
-  absl::StatusOr<mspddp::Problem<mspddp::PlanarUav>> problem = mspddp::BuildProblem(mission);
-  mspddp::fuzz::Require(problem.ok(), "a validated request builds a problem");
   mspddp::SolveOptions options = mspddp::server::ToSolveOptions(request.options());
   options.max_iterations = std::min(options.max_iterations, 6);
-  // One solver reused across inputs, as a worker reuses its own.
-  static auto* solver = new mspddp::Solver<mspddp::PlanarUav>();
+  // One solver of each model reused across inputs, as a worker reuses its own.
+  static auto* solvers = new mspddp::MissionSolvers();
   static auto* result = new mspddp::Result<mspddp::PlanarUav>();
-  const absl::Status solved = solver->Solve(*problem, options, result);
+  static auto* altitude = new mspddp::AltitudeTrack();
+  *altitude = mspddp::AltitudeTrack{};
+  absl::Status solved;
+  if (mspddp::HasAltitudes(mission)) {
+    absl::StatusOr<mspddp::Problem<mspddp::DubinsAirplane>> problem =
+        mspddp::BuildAirplaneProblem(mission);
+    mspddp::fuzz::Require(problem.ok(), "a validated request builds a problem");
+    solved = solvers->airplane.Solve(*problem, options, &solvers->airplane_result);
+    mspddp::SplitAltitude(solvers->airplane_result, result, altitude);
+  } else {
+    absl::StatusOr<mspddp::Problem<mspddp::PlanarUav>> problem = mspddp::BuildProblem(mission);
+    mspddp::fuzz::Require(problem.ok(), "a validated request builds a problem");
+    solved = solvers->planar.Solve(*problem, options, result);
+  }
   mspddp::fuzz::Require(solved.ok(), "a built problem solves");
   pb::PlanResult out;
-  mspddp::server::ToPlanResult(mission, *result, mspddp::server::ToTrajectoryOutput(request), &out);
+  mspddp::server::ToPlanResult(mission, *result, *altitude,
+                               mspddp::server::ToTrajectoryOutput(request), &out);
   mspddp::fuzz::Require(out.status() != pb::PLAN_STATUS_UNSPECIFIED, "the result has a status");
   mspddp::fuzz::Require(AllFinite(out), "every number of the result is finite");
   return 0;

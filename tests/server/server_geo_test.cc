@@ -115,9 +115,17 @@ void ExpectSameDurations(const pb::PlanResult& a, const pb::PlanResult& b, doubl
 
 TEST_F(GeoPlanTest, GeographicScenario2PlansAsTheLocalOne) {
   ASSERT_NE(server_, nullptr);
-  const pb::PlanRequest local = Scenario2Request();
+  // Differing altitudes: both plan in 3D, the local request at the same z (climbs of up to 40 m
+  // in legs of ~15 s need 4 m/s).
+  pb::PlanRequest local = Scenario2Request();
   const std::vector<double> heights_m = {0, 40, 55, 30};  // start, two waypoints, goal
+  local.mutable_vehicle()->set_max_climb_rate_m_s(4);
+  local.mutable_vehicle()->set_max_sink_rate_m_s(4);
   const pb::PlanRequest geo = ToGeographicRequest(local, heights_m);
+  local.mutable_start()->set_z_m(heights_m[0]);
+  local.mutable_waypoints(0)->mutable_pose()->set_z_m(heights_m[1]);
+  local.mutable_waypoints(1)->mutable_pose()->set_z_m(heights_m[2]);
+  local.mutable_goal()->set_z_m(heights_m[3]);
   ASSERT_TRUE(IsGeographic(geo));
   const pb::PlanResult local_result = PlanOk(local);
   const pb::PlanResult geo_result = PlanOk(geo);
@@ -143,21 +151,23 @@ TEST_F(GeoPlanTest, GeographicScenario2PlansAsTheLocalOne) {
         << i;
     EXPECT_GE(g.course_deg(), 0);
     EXPECT_LT(g.course_deg(), 360);
-    // Between the lowest and highest pose, relative to home as the request's.
-    EXPECT_GE(g.altitude_m(), 0 - 1e-9) << i;
-    EXPECT_LE(g.altitude_m(), 55 + 1e-9) << i;
+    // The planned altitude, relative to home as the request's.
+    EXPECT_NEAR(g.altitude_m(), l.z_m(), 1e-6) << i;
+    EXPECT_NEAR(g.z_m(), l.z_m(), 1e-6) << i;
     EXPECT_EQ(l.latitude_deg(), 0);  // a local request's points carry none
   }
   EXPECT_NEAR(geo_result.trajectory(0).altitude_m(), heights_m.front(), 1e-9);
-  EXPECT_NEAR(geo_result.trajectory(geo_result.trajectory_size() - 1).altitude_m(),
-              heights_m.back(), 1e-9);
-  // At the end of the first segment the altitude is the first waypoint's.
-  const double first_end_s = geo_result.segments(0).duration_s();
-  for (const pb::TrajectoryPoint& p : geo_result.trajectory()) {
-    if (std::abs(p.t_s() - first_end_s) < 1e-9) {
-      EXPECT_NEAR(p.altitude_m(), heights_m[1], 1e-6);
-    }
+  // The paper's penalised ends: each segment's end altitude off its waypoint's by its z defect,
+  // which is small.
+  ASSERT_EQ(geo_result.segments_size(), 3);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(std::abs(geo_result.segments(k).end_defect().z_m()), 0.05) << k;
+    EXPECT_NEAR(geo_result.segments(k).end_defect().z_m(),
+                local_result.segments(k).end_defect().z_m(), 1e-6)
+        << k;
   }
+  EXPECT_NEAR(geo_result.trajectory(geo_result.trajectory_size() - 1).altitude_m(),
+              heights_m.back() + geo_result.segments(2).end_defect().z_m(), 1e-9);
   // Scenario 2 starts heading +x, east: a compass course of 90.
   EXPECT_NEAR(geo_result.trajectory(0).course_deg(), 90, 1e-9);
 }

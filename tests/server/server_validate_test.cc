@@ -428,7 +428,12 @@ TEST(ConvertTest, MissionFieldsMapToTheRequestsPaths) {
   EXPECT_EQ(ToRequestField("waypoints[12].y_m"), "waypoints[12].pose.y_m");
   EXPECT_EQ(ToRequestField("speed_m_s"), "vehicle.speed_m_s");
   EXPECT_EQ(ToRequestField("max_lateral_accel_deg_s2"), "vehicle.max_lateral_accel_deg_s2");
-  for (const char* field : {"steps_per_segment", "initial_segment_duration_s",
+  EXPECT_EQ(ToRequestField("waypoints[3].z_m"), "waypoints[3].pose.z_m");
+  EXPECT_EQ(ToRequestField("wind"), "vehicle.wind");
+  EXPECT_EQ(ToRequestField("wind.north_m_s"), "vehicle.wind.north_m_s");
+  EXPECT_EQ(ToRequestField("max_climb_rate_m_s"), "vehicle.max_climb_rate_m_s");
+  EXPECT_EQ(ToRequestField("max_sink_rate_m_s"), "vehicle.max_sink_rate_m_s");
+  for (const char* field : {"climb_weight", "steps_per_segment", "initial_segment_duration_s",
                             "min_segment_duration_s", "max_segment_duration_s", "waypoint_weight",
                             "control_weight", "waypoint_tolerance_m", "heading_tolerance_deg"}) {
     EXPECT_EQ(ToRequestField(field), std::string("options.") + field);
