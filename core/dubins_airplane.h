@@ -65,6 +65,94 @@ struct DubinsAirplane {
     (*h_xx)(2, 2) -= lambda[0] * (xdot[0] - wind_x_m_s) + lambda[1] * (xdot[1] - wind_y_m_s);
   }
 
+  // The linearised Euler step for the backward pass, with DenseLinearStep's members
+  // (core/model_hooks.h), sparse as PlanarUav::LinearStep's: Phi = I + p e_psi^T with
+  // p = (F_x(0, 2), F_x(1, 2), 0, 0) dt, and beta has only (2, 0) = dt / V and (3, 1) = dt.
+  class LinearStep {
+   public:
+    LinearStep(const DubinsAirplane& model, double dt_s)
+        : dt_s_(dt_s),
+          fu_(1.0 / model.speed_m_s),
+          b_(fu_ * dt_s),
+          wind_x_(model.wind_x_m_s),
+          wind_y_(model.wind_y_m_s) {}
+
+    void Linearize(const State& /*x*/, const Control& /*u*/, const State& xdot) {
+      fx0_ = -(xdot[1] - wind_y_);
+      fx1_ = xdot[0] - wind_x_;
+      p0_ = fx0_ * dt_s_;
+      p1_ = fx1_ * dt_s_;
+    }
+
+    // Phi^T v: only the heading row changes.
+    template <class Derived>
+    Eigen::Matrix<double, 4, Derived::ColsAtCompileTime> PhiTransposeTimes(
+        const Eigen::MatrixBase<Derived>& v) const {
+      Eigen::Matrix<double, 4, Derived::ColsAtCompileTime> out = v;
+      out.row(2) += p0_ * v.row(0) + p1_ * v.row(1);
+      return out;
+    }
+    template <class Derived>
+    Eigen::Matrix<double, 2, Derived::ColsAtCompileTime> BetaTransposeTimes(
+        const Eigen::MatrixBase<Derived>& v) const {
+      Eigen::Matrix<double, 2, Derived::ColsAtCompileTime> out;
+      out.row(0) = b_ * v.row(2);
+      out.row(1) = dt_s_ * v.row(3);
+      return out;
+    }
+    State FxTransposeTimes(const State& v) const {
+      return State(0.0, 0.0, fx0_ * v[0] + fx1_ * v[1], 0.0);
+    }
+    Control FuTransposeTimes(const State& v) const { return Control(fu_ * v[2], v[3]); }
+    template <class Derived>
+    InputMatrix TimesBeta(const Eigen::MatrixBase<Derived>& s) const {
+      InputMatrix out;
+      out.col(0) = b_ * s.col(2);
+      out.col(1) = dt_s_ * s.col(3);
+      return out;
+    }
+    // Phi^T S Phi = S + w e_psi^T + e_psi w^T + (p^T w) e_psi e_psi^T with w = S p (S symmetric).
+    template <class Derived>
+    StateMatrix Congruence(const Eigen::MatrixBase<Derived>& s) const {
+      const State w = p0_ * s.col(0) + p1_ * s.col(1);
+      StateMatrix out = s;
+      out.col(2) += w;
+      out.row(2) += w.transpose();
+      out(2, 2) += p0_ * w[0] + p1_ * w[1];
+      return out;
+    }
+
+   private:
+    double dt_s_;
+    double fu_, b_;  // F_u(2, 0) and beta's
+    double wind_x_, wind_y_;
+    double fx0_ = 0.0, fx1_ = 0.0;  // F_x(0, 2), F_x(1, 2)
+    double p0_ = 0.0, p1_ = 0.0;    // Phi's
+  };
+
+  // The forward-Euler rollout, with EulerRollout's members (core/model_hooks.h): the horizontal
+  // motion by PlanarUav::Rollout (its rotated heading, no sincos per step), z by z += w dt (z' = w
+  // does not depend on the state, so the order of the updates does not matter).
+  class Rollout {
+   public:
+    Rollout(const DubinsAirplane& model, const State& start)
+        : planar_(model.Planar(), Horizontal(start)), z_m_(start[3]) {}
+
+    State state() const {
+      const PlanarUav::State h = planar_.state();
+      return State(h[0], h[1], h[2], z_m_);
+    }
+    State Step(const Control& u, double dt_s) {
+      const PlanarUav::State h = planar_.Step(PlanarUav::Control(u[0]), dt_s);
+      z_m_ += u[1] * dt_s;
+      return State(h[0], h[1], h[2], u[1]);
+    }
+
+   private:
+    PlanarUav::Rollout planar_;  // keeps copies of the model's numbers, not a reference
+    double z_m_;
+  };
+
   State Difference(const State& a, const State& b) const {
     return State(a[0] - b[0], a[1] - b[1], WrapAngle(a[2] - b[2]), a[3] - b[3]);
   }
