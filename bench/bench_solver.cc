@@ -7,13 +7,18 @@
 //   allocs_per_solve heap allocations in one solve (warm instance, result storage reused)
 //   allocs_per_iter  heap allocations between the first and the last accepted iteration,
 //                    divided by the iterations in between
+// The model3d/* rows solve scenario 2 planar and with altitudes (the Dubins airplane), in still
+// air and in a 0.4 m/s crosswind, in the same run; the table at the end gives their medians and
+// the 3D/planar ratios.
 // The *_parallel rows run 1 and 2 threads at once and report solves/s over wall-clock time.
 
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,6 +26,8 @@
 #include "bench/alloc_counter.h"
 #include "bench/missions.h"
 #include "bench/zone_missions.h"
+#include "core/airplane_mission.h"
+#include "core/dubins_airplane.h"
 #include "core/mission.h"
 #include "core/solver.h"
 #include "core/zone_guess.h"
@@ -37,8 +44,18 @@ Problem<PlanarUav> BuildOrDie(const Mission& mission) {
   return *std::move(problem);
 }
 
-void SolveOrDie(Solver<PlanarUav>& solver, const Problem<PlanarUav>& problem,
-                const SolveOptions& options, Result<PlanarUav>* result) {
+Problem<DubinsAirplane> BuildAirplaneOrDie(const Mission& mission) {
+  auto problem = BuildAirplaneProblem(mission);
+  if (!problem.ok()) {
+    std::fprintf(stderr, "bench_solver: %s\n", std::string(problem.status().message()).c_str());
+    std::exit(1);
+  }
+  return *std::move(problem);
+}
+
+template <class Model>
+void SolveOrDie(Solver<Model>& solver, const Problem<Model>& problem, const SolveOptions& options,
+                Result<Model>* result) {
   if (absl::Status status = solver.Solve(problem, options, result); !status.ok()) {
     std::fprintf(stderr, "bench_solver: %s\n", std::string(status.message()).c_str());
     std::exit(1);
@@ -51,8 +68,9 @@ struct AllocationCount {
 };
 
 // One more solve on the warm instance, with snapshots of the allocation count at every iteration.
-AllocationCount CountAllocations(Solver<PlanarUav>& solver, const Problem<PlanarUav>& problem,
-                                 Result<PlanarUav>* result) {
+template <class Model>
+AllocationCount CountAllocations(Solver<Model>& solver, const Problem<Model>& problem,
+                                 Result<Model>* result) {
   long long first = -1, last = -1;
   int first_iteration = 0, last_iteration = 0;
   SolveOptions options;
@@ -75,9 +93,10 @@ AllocationCount CountAllocations(Solver<PlanarUav>& solver, const Problem<Planar
   return count;
 }
 
-void BM_Solve(benchmark::State& state, const Problem<PlanarUav>& problem) {
-  Solver<PlanarUav> solver;
-  Result<PlanarUav> result;
+template <class Model>
+void BM_Solve(benchmark::State& state, const Problem<Model>& problem) {
+  Solver<Model> solver;
+  Result<Model> result;
   const SolveOptions options;
   SolveOrDie(solver, problem, options, &result);  // warm-up: sizes the workspace and the result
   for (auto _ : state) {
@@ -171,12 +190,53 @@ void RegisterFormulations(const std::string& name, Mission mission) {
 }
 
 void Register(const std::string& name, const Mission& mission) {
-  benchmark::RegisterBenchmark(name.c_str(), BM_Solve, BuildOrDie(mission))
+  benchmark::RegisterBenchmark(name.c_str(), BM_Solve<PlanarUav>, BuildOrDie(mission))
       ->Unit(benchmark::kMicrosecond);
+}
+
+// Scenario 2 with altitudes: climbs of 20 m, 20 m and a 10 m descent at up to 2 m/s (the default
+// third of the airspeed is too slow for 20 m in the paper's 5-38 s at 1 m/s).
+Mission Scenario2WithAltitudes() {
+  Mission mission = PaperScenario2(true);
+  mission.start.z_m = 0.0;
+  mission.waypoints[0].z_m = 20.0;
+  mission.waypoints[1].z_m = 40.0;
+  mission.goal.z_m = 30.0;
+  mission.max_climb_rate_m_s = 2.0;
+  mission.max_sink_rate_m_s = 2.0;
+  return mission;
+}
+
+// Scenario 2 planar and in 3D, in still air and in a 0.4 m/s wind toward +y (north): 40 % of the
+// paper's 1 m/s airspeed, as a fixed-wing's 4 m/s crosswind is of its 10-15 m/s. Besides:
+// 3d_level, every pose at 10 m (the planar plan in 6 iterations: the 4-state model's cost per
+// iteration), and 3d_climb_weight_0.01, the climbs with R_w = 0.01 instead of 1 (at 1 the climb
+// cost dz^2 / (2 T) outweighs the rest and drives every duration to its 38 s bound, which takes 17
+// iterations; at 0.01 the durations stay near the planar ones).
+void RegisterModels() {
+  const Wind crosswind{0.0, 0.4};
+  Mission planar = PaperScenario2(true), airplane = Scenario2WithAltitudes();
+  Mission level = airplane, light_climb = airplane;
+  for (Pose2D* pose : {&level.start, &level.waypoints[0], &level.waypoints[1], &level.goal}) {
+    pose->z_m = 10.0;
+  }
+  light_climb.climb_weight = 0.01;
+  const auto add = [](const char* name, auto function, auto problem) {
+    benchmark::RegisterBenchmark(name, function, problem)->Unit(benchmark::kMicrosecond);
+  };
+  add("model3d/planar", BM_Solve<PlanarUav>, BuildOrDie(planar));
+  add("model3d/3d", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(airplane));
+  add("model3d/3d_level", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(level));
+  add("model3d/3d_climb_weight_0.01", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(light_climb));
+  planar.wind = crosswind;
+  airplane.wind = crosswind;
+  add("model3d/planar_crosswind", BM_Solve<PlanarUav>, BuildOrDie(planar));
+  add("model3d/3d_crosswind", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(airplane));
 }
 
 void RegisterAll() {
   Register("scenario2/mspddp", PaperScenario2(true));
+  RegisterModels();
   RegisterFormulations("formulation/scenario2", PaperScenario2(true));
   RegisterFormulations("formulation/zigzag_10", ZigzagMission(10, true, 180));
   RegisterFormulations("formulation/zigzag_100", ZigzagMission(100, true, 180));
@@ -216,6 +276,56 @@ void RegisterAll() {
   }
 }
 
+// The console output as usual, plus, where model3d/* rows ran, their medians (or single runs) side
+// by side with the 3D/planar ratios of the same run.
+class ModelRatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& run : runs) {
+      const bool is_median = run.run_type == Run::RT_Aggregate && run.aggregate_name == "median";
+      const bool single = run.run_type == Run::RT_Iteration && run.repetitions <= 1;
+      const std::string& name = run.run_name.function_name;
+      if ((!is_median && !single) || name.rfind("model3d/", 0) != 0 || run.error_occurred) continue;
+      Row& row = rows_[name.substr(8)];
+      row.cpu_us = run.GetAdjustedCPUTime();
+      row.iterations = Counter(run, "iters");
+      row.allocs_per_iter = Counter(run, "allocs_per_iter");
+      row.allocs_per_solve = Counter(run, "allocs_per_solve");
+      row.cost = Counter(run, "cost");
+    }
+  }
+
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    if (rows_.empty()) return;
+    std::printf("\nScenario 2, planar and 3D, same run (CPU us per solve, medians if repeated):\n");
+    std::printf("%-22s %10s %6s %10s %15s %16s %12s\n", "case", "cpu_us", "iters", "vs_planar",
+                "allocs_per_iter", "allocs_per_solve", "cost");
+    for (const char* name :
+         {"planar", "3d", "3d_level", "3d_climb_weight_0.01", "planar_crosswind", "3d_crosswind"}) {
+      if (!rows_.count(name)) continue;
+      const Row& row = rows_[name];
+      const std::string base =
+          std::string(name).find("crosswind") != std::string::npos ? "planar_crosswind" : "planar";
+      const double ratio = rows_.count(base) ? row.cpu_us / rows_[base].cpu_us : NAN;
+      std::printf("%-22s %10.2f %6.0f %10.2f %15.1f %16.0f %12.8f\n", name, row.cpu_us,
+                  row.iterations, ratio, row.allocs_per_iter, row.allocs_per_solve, row.cost);
+    }
+  }
+
+ private:
+  struct Row {
+    double cpu_us = NAN, iterations = NAN, allocs_per_iter = NAN, allocs_per_solve = NAN,
+           cost = NAN;
+  };
+  static double Counter(const Run& run, const char* key) {
+    auto it = run.counters.find(key);
+    return it == run.counters.end() ? NAN : it->second.value;
+  }
+  std::map<std::string, Row> rows_;
+};
+
 // The counter must see both kinds of allocation, or its zeros mean nothing.
 bool AllocationCounterWorks() {
   const long long before = HeapAllocations();
@@ -240,7 +350,8 @@ int main(int argc, char** argv) {
   mspddp::bench::RegisterAll();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
+  mspddp::bench::ModelRatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   return 0;
 }

@@ -13,6 +13,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -34,6 +35,7 @@ struct ConstantControl {
   double x0_m, y0_m, heading0_rad, z0_m;
   double accel, climb_m_s, dt_s;
   int steps;
+  const char* name;
 };
 
 // The Euler sums in closed form: psi_k = psi_0 + k a with a = (a_y / V) dt, so
@@ -102,15 +104,20 @@ INSTANTIATE_TEST_SUITE_P(
     Cases, ClosedFormTest,
     ::testing::Values(
         // Paper scale in the 0.4 m/s crosswind: scenario 2's step, a left turn, a climb.
-        ConstantControl{1.0, 0.0, 0.4, 0.0, 0.0, 0.0, 0.0, 0.3, 0.5, 0.09, 180},
+        ConstantControl{1.0, 0.0, 0.4, 0.0, 0.0, 0.0, 0.0, 0.3, 0.5, 0.09, 180,
+                        "PaperCrosswindLeftClimbing"},
         // A right turn in a quartering wind, sinking, over 2 000 steps.
-        ConstantControl{1.0, -0.3, 0.25, 3.0, -2.0, 2.0, 10.0, -0.45, -0.2, 0.05, 2000},
+        ConstantControl{1.0, -0.3, 0.25, 3.0, -2.0, 2.0, 10.0, -0.45, -0.2, 0.05, 2000,
+                        "QuarteringWindRightSinking"},
         // Straight (a = 0: the sums are N cos psi_0).
-        ConstantControl{1.0, 0.2, -0.1, 1.0, 1.0, -1.0, 5.0, 0.0, 1.0, 0.1, 300},
+        ConstantControl{1.0, 0.2, -0.1, 1.0, 1.0, -1.0, 5.0, 0.0, 1.0, 0.1, 300, "Straight"},
         // Fixed-wing scale: 15 m/s in a 4 m/s crosswind, a 40 m turn radius (5.625 m/s^2).
-        ConstantControl{15.0, 0.0, 4.0, 100.0, -50.0, 0.7, 120.0, 5.625, 3.0, 0.2, 500},
+        ConstantControl{15.0, 0.0, 4.0, 100.0, -50.0, 0.7, 120.0, 5.625, 3.0, 0.2, 500,
+                        "FixedWingCrosswind"},
         // Heading steps of 0.5 rad: the own rollouts' sincos fallback.
-        ConstantControl{2.0, 1.5, 0.5, 0.0, 0.0, 3.0, 0.0, 2.0, -1.0, 0.5, 400}));
+        ConstantControl{2.0, 1.5, 0.5, 0.0, 0.0, 3.0, 0.0, 2.0, -1.0, 0.5, 400,
+                        "HalfRadianHeadingSteps"}),
+    [](const ::testing::TestParamInfo<ConstantControl>& info) { return info.param.name; });
 
 // ---- (b) A 3D mission at one altitude flies the planar mission ----
 
@@ -160,7 +167,13 @@ TEST_P(OneAltitudeTest, Scenario2AtOneAltitudeGivesThePlanarAnswer) {
 INSTANTIATE_TEST_SUITE_P(Modes, OneAltitudeTest,
                          ::testing::Combine(::testing::Values(ShootingMode::kPinnedAtWaypoints,
                                                               ShootingMode::kContinuous),
-                                            ::testing::Values(0.0, 0.4)));
+                                            ::testing::Values(0.0, 0.4)),
+                         [](const ::testing::TestParamInfo<OneAltitudeTest::ParamType>& info) {
+                           const bool continuous =
+                               std::get<0>(info.param) == ShootingMode::kContinuous;
+                           return std::string(continuous ? "Continuous" : "Pinned") +
+                                  (std::get<1>(info.param) > 0.0 ? "Crosswind" : "Calm");
+                         });
 
 // ---- (c) Zero wind computes what no wind did ----
 
@@ -293,6 +306,7 @@ Mission MinimumTimeLeg(const Pose2D& to, Wind wind) {
 }
 
 struct WindLeg {
+  const char* name;
   Pose2D to;
   Wind wind;
   double speed_m_s = 1.0;
@@ -340,13 +354,29 @@ INSTANTIATE_TEST_SUITE_P(
     Legs, WindLimitTest,
     ::testing::Values(
         // min_time_test's issue legs in the 0.4 m/s crosswind, and in a headwind and a tailwind.
-        WindLeg{{0.0, 4.0, 180.0}, {0.0, 0.4}}, WindLeg{{10.0, 10.0, 90.0}, {0.0, 0.4}},
-        WindLeg{{10.0, 0.0, 180.0}, {0.0, 0.4}}, WindLeg{{2.0, 0.0, 180.0}, {0.0, 0.4}},
-        WindLeg{{10.0, 10.0, 90.0}, {-0.4, 0.0}}, WindLeg{{10.0, 10.0, 90.0}, {0.4, 0.0}},
+        WindLeg{"PaperLegUTurnCrosswind", {0.0, 4.0, 180.0}, {0.0, 0.4}},
+        WindLeg{"PaperLegQuarterTurnCrosswind", {10.0, 10.0, 90.0}, {0.0, 0.4}},
+        WindLeg{"PaperLegFarUTurnCrosswind", {10.0, 0.0, 180.0}, {0.0, 0.4}},
+        WindLeg{"PaperLegNearUTurnCrosswind", {2.0, 0.0, 180.0}, {0.0, 0.4}},
+        WindLeg{"PaperLegQuarterTurnHeadwind", {10.0, 10.0, 90.0}, {-0.4, 0.0}},
+        WindLeg{"PaperLegQuarterTurnTailwind", {10.0, 10.0, 90.0}, {0.4, 0.0}},
         // A fixed-wing's 500 m legs in a 4 m/s crosswind.
-        WindLeg{{500.0, 0.0, 0.0}, {0.0, 4.0}, 15.0, kFixedWingAccel_deg_s2},
-        WindLeg{{400.0, 300.0, 90.0}, {0.0, 4.0}, 15.0, kFixedWingAccel_deg_s2},
-        WindLeg{{0.0, 500.0, 180.0}, {0.0, 4.0}, 15.0, kFixedWingAccel_deg_s2}));
+        WindLeg{"FixedWingStraightCrosswind",
+                {500.0, 0.0, 0.0},
+                {0.0, 4.0},
+                15.0,
+                kFixedWingAccel_deg_s2},
+        WindLeg{"FixedWingDiagonalCrosswind",
+                {400.0, 300.0, 90.0},
+                {0.0, 4.0},
+                15.0,
+                kFixedWingAccel_deg_s2},
+        WindLeg{"FixedWingNorthUTurnCrosswind",
+                {0.0, 500.0, 180.0},
+                {0.0, 4.0},
+                15.0,
+                kFixedWingAccel_deg_s2}),
+    [](const ::testing::TestParamInfo<WindLeg>& info) { return info.param.name; });
 
 }  // namespace
 }  // namespace mspddp
