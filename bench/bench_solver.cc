@@ -347,11 +347,23 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_solver: the heap allocation counter does not count\n");
     return 1;
   }
+  // Before Initialize, which takes its flags out of argv. The ratio table is printed by a console
+  // reporter, which would override a chosen format or colour: with either flag, the library's own
+  // reporter and no table.
+  bool own_output = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    own_output |= arg.rfind("--benchmark_format", 0) == 0 || arg.rfind("--benchmark_color", 0) == 0;
+  }
   mspddp::bench::RegisterAll();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   mspddp::bench::ModelRatioReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
+  if (own_output) {
+    benchmark::RunSpecifiedBenchmarks();
+  } else {
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+  }
   benchmark::Shutdown();
   return 0;
 }
