@@ -2,20 +2,26 @@
 // against central differences of their Derivative (and of their Jacobians for the Hessian
 // contraction) at random states and controls; Difference wrapping the heading alone; and the
 // airplane's fast hooks (LinearStep, Rollout) against the generic ones they replace
-// (core/model_hooks.h). tests/core/model_test.cc checks the planar model in still air.
+// (core/model_hooks.h), alone and in whole solves. tests/core/model_test.cc checks the planar
+// model in still air.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
+#include "core/airplane_mission.h"
 #include "core/angles.h"
 #include "core/dubins_airplane.h"
+#include "core/mission.h"
 #include "core/model_hooks.h"
 #include "core/planar_uav.h"
+#include "core/solver_impl.h"
 
 namespace mspddp {
 namespace {
@@ -240,6 +246,117 @@ TEST(AirplaneRolloutTest, FollowsPlainEulerOverRandomSteps) {
     }
   }
 }
+
+// The airplane with only the basic model functions (and its first iterate): the solver falls back
+// to DenseLinearStep and EulerRollout.
+struct PlainAirplane {
+  static constexpr int kStateDim = DubinsAirplane::kStateDim;
+  static constexpr int kControlDim = DubinsAirplane::kControlDim;
+  using State = DubinsAirplane::State;
+  using Control = DubinsAirplane::Control;
+  using StateMatrix = DubinsAirplane::StateMatrix;
+  using InputMatrix = DubinsAirplane::InputMatrix;
+  using ControlMatrix = DubinsAirplane::ControlMatrix;
+  DubinsAirplane airplane;
+
+  State Derivative(const State& x, const Control& u) const { return airplane.Derivative(x, u); }
+  void Jacobians(const State& x, const Control& u, const State& xdot, StateMatrix* f_x,
+                 InputMatrix* f_u) const {
+    airplane.Jacobians(x, u, xdot, f_x, f_u);
+  }
+  void AddHessianContraction(const State& x, const Control& u, const State& xdot,
+                             const State& lambda, StateMatrix* h_xx, InputMatrix* h_xu,
+                             ControlMatrix* h_uu) const {
+    airplane.AddHessianContraction(x, u, xdot, lambda, h_xx, h_xu, h_uu);
+  }
+  Control SteadyTurnControl(const State& from, const State& to, double duration_s,
+                            int loops) const {
+    return airplane.SteadyTurnControl(from, to, duration_s, loops);
+  }
+  State Difference(const State& a, const State& b) const { return airplane.Difference(a, b); }
+  struct PathGuess : DubinsAirplane::PathGuess {
+    PathGuess(const PlainAirplane& model, const State& from, const State& to, double duration_s,
+              int loops)
+        : DubinsAirplane::PathGuess(model.airplane, from, to, duration_s, loops) {}
+  };
+};
+
+static_assert(std::is_same_v<LinearStepOf<PlainAirplane>::type, DenseLinearStep<PlainAirplane>>);
+static_assert(std::is_same_v<RolloutOf<PlainAirplane>::type, EulerRollout<PlainAirplane>>);
+
+Problem<PlainAirplane> WithoutHooks(const Problem<DubinsAirplane>& problem) {
+  Problem<PlainAirplane> plain;
+  plain.model.airplane = problem.model;
+  plain.start = problem.start;
+  for (const Segment<DubinsAirplane>& segment : problem.segments) {
+    Segment<PlainAirplane> copy;
+    copy.steps = segment.steps;
+    copy.target = segment.target;
+    copy.endpoint_weight = segment.endpoint_weight;
+    copy.endpoint_multiplier = segment.endpoint_multiplier;
+    copy.initial_duration_s = segment.initial_duration_s;
+    copy.min_duration_s = segment.min_duration_s;
+    copy.max_duration_s = segment.max_duration_s;
+    copy.duration_free = segment.duration_free;
+    plain.segments.push_back(copy);
+  }
+  plain.control_weight = problem.control_weight;
+  plain.state_weight = problem.state_weight;
+  plain.time_weight = problem.time_weight;
+  plain.control_min = problem.control_min;
+  plain.control_max = problem.control_max;
+  plain.shooting = problem.shooting;
+  plain.initial_guess = problem.initial_guess;
+  plain.initial_controls = problem.initial_controls;
+  plain.initial_starts = problem.initial_starts;
+  return plain;
+}
+
+// Scenario 2 with altitudes (climbs of 20 m at up to 2 m/s), calm and in the 0.4 m/s crosswind,
+// in both shooting modes, solved through the airplane's hooks and through the generic code: alike
+// to the solver's accuracy (as tests/core/model_hooks_test.cc's planar solves, for the same
+// reason: the arithmetic differs in its last bits).
+class AirplaneHooksSolveTest : public ::testing::TestWithParam<std::tuple<ShootingMode, double>> {};
+
+TEST_P(AirplaneHooksSolveTest, Scenario2WithAltitudesSolvesAlikeWithAndWithoutTheHooks) {
+  Mission mission = PaperScenario2(true);
+  mission.shooting = std::get<0>(GetParam());
+  mission.wind = {0.0, std::get<1>(GetParam())};
+  mission.start.z_m = 0.0;
+  mission.waypoints[0].z_m = 20.0;
+  mission.waypoints[1].z_m = 40.0;
+  mission.goal.z_m = 30.0;
+  mission.max_climb_rate_m_s = 2.0;
+  mission.max_sink_rate_m_s = 2.0;
+  const Problem<DubinsAirplane> problem = BuildAirplaneProblem(mission).value();
+  const Result<DubinsAirplane> fast =
+      Solver<DubinsAirplane>().Solve(problem, SolveOptions()).value();
+  const Result<PlainAirplane> plain =
+      Solver<PlainAirplane>().Solve(WithoutHooks(problem), SolveOptions()).value();
+  ASSERT_EQ(fast.status, SolveStatus::kConverged) << fast.message;
+  ASSERT_EQ(plain.status, SolveStatus::kConverged) << plain.message;
+  EXPECT_EQ(fast.iterations, plain.iterations);
+  EXPECT_NEAR(fast.cost, plain.cost, 1e-12 * plain.cost);
+  ASSERT_EQ(fast.segments.size(), plain.segments.size());
+  for (size_t j = 0; j < plain.segments.size(); ++j) {
+    EXPECT_NEAR(fast.segments[j].duration_s, plain.segments[j].duration_s, 1e-7) << j;
+    EXPECT_LT(MaxDifference(fast.segments[j].end_defect, plain.segments[j].end_defect), 1e-7) << j;
+  }
+}
+
+// Not the continuous mode in the crosswind: solved alone (penalised ends, no augmented Lagrangian)
+// it ends at the iteration limit with and without the hooks alike (399 iterations over two
+// attempts, 2026-12-16), and a comparison at an arbitrary stopping point is no check.
+INSTANTIATE_TEST_SUITE_P(
+    Modes, AirplaneHooksSolveTest,
+    ::testing::Values(std::make_tuple(ShootingMode::kPinnedAtWaypoints, 0.0),
+                      std::make_tuple(ShootingMode::kPinnedAtWaypoints, 0.4),
+                      std::make_tuple(ShootingMode::kContinuous, 0.0)),
+    [](const ::testing::TestParamInfo<AirplaneHooksSolveTest::ParamType>& info) {
+      const bool continuous = std::get<0>(info.param) == ShootingMode::kContinuous;
+      return std::string(continuous ? "Continuous" : "Pinned") +
+             (std::get<1>(info.param) > 0.0 ? "Crosswind" : "Calm");
+    });
 
 }  // namespace
 }  // namespace mspddp
