@@ -18,6 +18,10 @@ namespace mspddp {
 // the horizontal motion does not depend on z or w, so a mission at one altitude flies exactly the
 // planar model's path with w = 0. The climb rate's bounds are the control box's second row
 // (Problem::control_min/max: -sink, climb).
+//
+// A VehicleModel (core/vehicle_model.h) with its own LinearStep and Rollout (core/model_hooks.h,
+// checked against the generic ones in tests/core/airplane_model_test.cc); no backward pass of its
+// own: the solver's generic one runs (docs/performance.md, "3D and wind").
 struct DubinsAirplane {
   static constexpr int kStateDim = 4;
   static constexpr int kControlDim = 2;
