@@ -78,7 +78,8 @@ typename Model::State RollOut(const ConstantControl& c) {
   return rollout.state();
 }
 
-// To 1e-12 relative to the distance flown: the rollout adds N terms, each rounded.
+// To 1e-12 relative to the end point's coordinates (at least 1 m): the rollout adds N rounded
+// terms.
 template <class Model, class Rollout>
 void ExpectClosedForm(const ConstantControl& c, const char* name) {
   SCOPED_TRACE(name);
