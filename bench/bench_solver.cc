@@ -210,24 +210,24 @@ Mission Scenario2WithAltitudes() {
 // Scenario 2 planar and in 3D, in still air and in a 0.4 m/s wind toward +y (north): 40 % of the
 // paper's 1 m/s airspeed, as a fixed-wing's 4 m/s crosswind is of its 10-15 m/s. Besides:
 // 3d_level, every pose at 10 m (the planar plan in 6 iterations: the 4-state model's cost per
-// iteration), and 3d_climb_weight_0.01, the climbs with R_w = 0.01 instead of 1 (at 1 the climb
-// cost dz^2 / (2 T) outweighs the rest and drives every duration to its 38 s bound, which takes 17
-// iterations; at 0.01 the durations stay near the planar ones).
+// iteration), and 3d_climb_weight_1, the climbs with R_w = 1 instead of the default 0.01 (at 1 the
+// climb cost dz^2 / (2 T) outweighs the rest and drives every duration to its 38 s bound, which
+// takes 17 iterations; at 0.01 the durations stay near the planar ones).
 void RegisterModels() {
   const Wind crosswind{0.0, 0.4};
   Mission planar = PaperScenario2(true), airplane = Scenario2WithAltitudes();
-  Mission level = airplane, light_climb = airplane;
+  Mission level = airplane, heavy_climb = airplane;
   for (Pose2D* pose : {&level.start, &level.waypoints[0], &level.waypoints[1], &level.goal}) {
     pose->z_m = 10.0;
   }
-  light_climb.climb_weight = 0.01;
+  heavy_climb.climb_weight = 1.0;
   const auto add = [](const char* name, auto function, auto problem) {
     benchmark::RegisterBenchmark(name, function, problem)->Unit(benchmark::kMicrosecond);
   };
   add("model3d/planar", BM_Solve<PlanarUav>, BuildOrDie(planar));
   add("model3d/3d", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(airplane));
   add("model3d/3d_level", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(level));
-  add("model3d/3d_climb_weight_0.01", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(light_climb));
+  add("model3d/3d_climb_weight_1", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(heavy_climb));
   planar.wind = crosswind;
   airplane.wind = crosswind;
   add("model3d/planar_crosswind", BM_Solve<PlanarUav>, BuildOrDie(planar));
@@ -303,7 +303,7 @@ class ModelRatioReporter : public benchmark::ConsoleReporter {
     std::printf("%-22s %10s %6s %10s %15s %16s %12s\n", "case", "cpu_us", "iters", "vs_planar",
                 "allocs_per_iter", "allocs_per_solve", "cost");
     for (const char* name :
-         {"planar", "3d", "3d_level", "3d_climb_weight_0.01", "planar_crosswind", "3d_crosswind"}) {
+         {"planar", "3d", "3d_level", "3d_climb_weight_1", "planar_crosswind", "3d_crosswind"}) {
       if (!rows_.count(name)) continue;
       const Row& row = rows_[name];
       const std::string base =

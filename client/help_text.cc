@@ -62,7 +62,7 @@ const std::map<std::string, std::string>& SolverOptionNotes() {
       {"max_iterations", "iterations (default 200)"},
       {"tolerance", "convergence tolerance on the cost change (default 1e-5)"},
       {"waypoint_weight", "endpoint weight per segment (default 20)"},
-      {"control_weight", "R, weight of the control effort (default 1)"},
+      {"control_weight", "R, weight of the control effort (default 0.01)"},
       {"hard_waypoints", "true|false: every waypoint a hard constraint (default false)"},
       {"continuous_path", "true|false: the same as --shooting continuous (default false)"},
       {"waypoint_tolerance_m", "metres: a waypoint counts as met within this (default 1)"},

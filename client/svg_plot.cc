@@ -288,17 +288,31 @@ void AppendPathPanel(const PlanRequest& request, const std::vector<PlotSeries>& 
   }
 }
 
+// Headings unwrapped along the trajectory (a turn through 180 deg would otherwise jump by 360).
+std::vector<double> UnwrappedHeadings(const planner::v1::PlanResult& result) {
+  std::vector<double> out;
+  out.reserve(result.trajectory_size());
+  for (const auto& p : result.trajectory()) {
+    double h = p.heading_deg();
+    if (!out.empty()) h = out.back() + std::remainder(h - out.back(), 360.0);
+    out.push_back(h);
+  }
+  return out;
+}
+
 void AppendHeadingPanel(const std::vector<PlotSeries>& series, double left, std::string* svg) {
   Range tr, hr;
   for (const PlotSeries& s : series) {
-    for (const auto& p : s.result->trajectory()) tr.Add(p.t_s()), hr.Add(p.heading_deg());
+    for (const auto& p : s.result->trajectory()) tr.Add(p.t_s());
+    for (double h : UnwrappedHeadings(*s.result)) hr.Add(h);
   }
   Axes a{left, kMarginT, kPanelW, kPanelH, tr.Padded(0.02), hr.Padded(0.08)};
   AppendFrame(a, "(b) heading", "t (s)", "heading (deg)", svg);
   for (size_t k = 0; k < series.size(); ++k) {
     std::vector<std::pair<double, double>> points;
-    for (const auto& p : series[k].result->trajectory())
-      points.emplace_back(a.Px(p.t_s()), a.Py(p.heading_deg()));
+    const std::vector<double> headings = UnwrappedHeadings(*series[k].result);
+    for (int i = 0; i < series[k].result->trajectory_size(); ++i)
+      points.emplace_back(a.Px(series[k].result->trajectory(i).t_s()), a.Py(headings[i]));
     AppendPolyline(points, kSeriesColors[k % 4], k > 0, svg,
                    series[k].result->segments_size() > 12 ? 1.0 : 1.8);
   }
@@ -361,6 +375,17 @@ void AppendLegend(const PlanRequest& request, const std::vector<PlotSeries>& ser
                           "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
                           "stroke=\"#555\" %s/><text x=\"%.1f\" y=\"%.1f\">zone margin</text>\n",
                           x, y - 4, x + 30, y - 4, kMarginDash, x + 36, y);
+    x += 130;
+  }
+  const double east_m_s = request.vehicle().wind().east_m_s();
+  const double north_m_s = request.vehicle().wind().north_m_s();
+  if (east_m_s != 0 || north_m_s != 0) {
+    // Where the wind blows to, in the path panel's axes (x east, y north).
+    const double towards_deg =
+        std::fmod(450.0 - std::atan2(north_m_s, east_m_s) * 180.0 / std::numbers::pi, 360.0);
+    absl::StrAppendFormat(
+        svg, "<text x=\"%.1f\" y=\"%.1f\">wind %.3g m/s towards %.0f deg (compass)</text>\n", x, y,
+        std::hypot(east_m_s, north_m_s), towards_deg);
   }
   for (size_t k = 0; k < series.size(); ++k) {
     const double x = kMarginL + 160 * k, y = kHeight - 18;

@@ -21,7 +21,8 @@ Problem<DubinsAirplane> LiftToAirplane(const Problem<PlanarUav>& planar, const L
   out.model.wind_y_m_s = planar.model.wind_y_m_s;
   out.start = lift_state(planar.start, z(0));
   out.control_weight = Control(planar.control_weight[0], lift.climb_weight);
-  out.state_weight = State(planar.state_weight[0], planar.state_weight[1], planar.state_weight[2], 0);
+  out.state_weight =
+      State(planar.state_weight[0], planar.state_weight[1], planar.state_weight[2], 0);
   out.time_weight = planar.time_weight;
   out.control_min = Control(planar.control_min[0], -lift.max_sink_rate_m_s);
   out.control_max = Control(planar.control_max[0], lift.max_climb_rate_m_s);
@@ -35,8 +36,8 @@ Problem<DubinsAirplane> LiftToAirplane(const Problem<PlanarUav>& planar, const L
     segment.target = lift_state(in.target, z(j + 1));
     segment.endpoint_weight = State(in.endpoint_weight[0], in.endpoint_weight[1],
                                     in.endpoint_weight[2], lift.altitude_weight);
-    segment.endpoint_multiplier = State(in.endpoint_multiplier[0], in.endpoint_multiplier[1],
-                                        in.endpoint_multiplier[2], 0.0);
+    segment.endpoint_multiplier =
+        State(in.endpoint_multiplier[0], in.endpoint_multiplier[1], in.endpoint_multiplier[2], 0.0);
     segment.initial_duration_s = in.initial_duration_s;
     segment.min_duration_s = in.min_duration_s;
     segment.max_duration_s = in.max_duration_s;

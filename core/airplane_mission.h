@@ -26,8 +26,8 @@ struct Lift {
   std::vector<double> altitudes_m;  // start, then each segment's target
   double max_climb_rate_m_s = 1.0;
   double max_sink_rate_m_s = 1.0;
-  double climb_weight = 1.0;    // R on the climb rate: 1/2 R w^2 dt
-  double altitude_weight = 20.0;  // W on the end's z defect
+  double climb_weight = kDefaultClimbWeight;  // R on the climb rate: 1/2 R w^2 dt
+  double altitude_weight = 20.0;              // W on the end's z defect
 };
 
 // `planar` with z appended to every state (targets, start, initial starts) and the climb rate to

@@ -191,3 +191,6 @@ struct DubinsAirplane {
 };
 
 }  // namespace mspddp
+
+// The backward-pass specialisation must be seen wherever DubinsAirplane's solver is instantiated.
+#include "core/airplane_backward.h"  // IWYU pragma: export

@@ -26,8 +26,8 @@ PlanarUav::State ToState(const Pose2D& pose) {
 // With a time weight, along the shortest path at the turn-rate limit instead (the first iterate's
 // path then, InitialGuess::kShortestPath).
 // In wind, the flight time T to the air target (PlanarUav::AirTarget) drifted by the wind over T:
-// T = L(T) / V, solved by fixed-point iteration (a contraction: L moves by at most |w| dT, |w| < V).
-// A 3D leg takes at least climb_s, the time its altitude change needs at the climb limit.
+// T = L(T) / V, solved by fixed-point iteration (a contraction: L moves by at most |w| dT, |w| <
+// V). A 3D leg takes at least climb_s, the time its altitude change needs at the climb limit.
 double PathDuration(const Mission& m, const PlanarUav& model, const PlanarUav::State& from,
                     const PlanarUav::State& to, const DurationBounds& bounds, double climb_s) {
   double duration_s = kPaperSegmentDuration_s;
@@ -37,7 +37,8 @@ double PathDuration(const Mission& m, const PlanarUav& model, const PlanarUav::S
   } else {
     const auto biarc_s = [&](double t_s) {
       const PlanarUav::State air = model.AirTarget(to, t_s);
-      const std::optional<Biarc> biarc = FitBiarc(from[0], from[1], from[2], air[0], air[1], air[2]);
+      const std::optional<Biarc> biarc =
+          FitBiarc(from[0], from[1], from[2], air[0], air[1], air[2]);
       return biarc ? biarc->length_m() / m.speed_m_s : std::numeric_limits<double>::quiet_NaN();
     };
     duration_s = biarc_s(0.0);
@@ -142,7 +143,8 @@ DurationBounds LegDurationBounds(const Mission& mission, const PlanarUav::State&
   DurationBounds bounds;
   // Within kMaxSegmentDuration_s: a turn limit of 1e-307 makes the turn circle's time overflow
   // (found by fuzzing). A climb cannot be flown faster than climb_s.
-  bounds.min_s = std::min(std::max({0.5 * straight_s, climb_s, kShortest_s}), kMaxSegmentDuration_s);
+  bounds.min_s =
+      std::min(std::max({0.5 * straight_s, climb_s, kShortest_s}), kMaxSegmentDuration_s);
   bounds.max_s = std::max(2.0 * shortest_s + circle_s, 2.0 * bounds.min_s);
   if (!(bounds.max_s <= kMaxSegmentDuration_s)) bounds.max_s = kMaxSegmentDuration_s;
   return bounds;
@@ -221,9 +223,8 @@ absl::StatusOr<Problem<PlanarUav>> BuildProblem(const Mission& mission) {
         bounds.max_s = std::max(bounds.max_s, *initial_s);
       }
     }
-    segment.initial_duration_s =
-        initial_s.value_or(PathDuration(mission, problem.model, from, segment.target, bounds,
-                                        ClimbTime_s(mission, i)));
+    segment.initial_duration_s = initial_s.value_or(PathDuration(
+        mission, problem.model, from, segment.target, bounds, ClimbTime_s(mission, i)));
     segment.min_duration_s = bounds.min_s;
     segment.max_duration_s = bounds.max_s;
     segment.duration_free = mission.free_durations;
@@ -249,8 +250,8 @@ absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
                           MissionAlOptions(mission), result);
   }
   if (!ends.any) return solver->Solve(*problem, options, result);
-  return SolveWithEndConstraints(solver, *problem, ends.constraints, options, MissionAlOptions(mission),
-                                 result);
+  return SolveWithEndConstraints(solver, *problem, ends.constraints, options,
+                                 MissionAlOptions(mission), result);
 }
 
 Mission PaperScenario2(bool free_durations) {

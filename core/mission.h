@@ -36,6 +36,12 @@ struct Wind {
 // a fixed-wing's 15 m/s).
 inline constexpr double kDefaultClimbRatePerSpeed = 1.0 / 3.0;
 
+// A climb costs 1/2 R_w dz^2 / T over a leg of T seconds: it falls as the leg stretches, so a large
+// R_w buys slower climbs with longer, wandering legs (scenario 2 at 0/20/40/30 m: every leg at
+// its 38 s bound with R_w = 1). At 0.01 a climb within its limits leaves the horizontal plan as it
+// is (there: durations within 0.5% of the planar ones) while the bounds still hold the rate.
+inline constexpr double kDefaultClimbWeight = 0.01;
+
 inline constexpr double kPaperSegmentDuration_s = 18.0;  // the paper's initial (MSDDP: fixed)
 
 // When a plan counts as meeting a waypoint or the goal (core/verdict.h), unless the mission says.
@@ -107,7 +113,7 @@ struct Mission {
   // (unset: kDefaultClimbRatePerSpeed times the speed), and its weight R_w (1/2 R_w w^2 dt).
   std::optional<double> max_climb_rate_m_s;
   std::optional<double> max_sink_rate_m_s;
-  double climb_weight = 1.0;
+  double climb_weight = kDefaultClimbWeight;
 };
 
 // Whether the mission has altitudes (its start's z_m is set; MissionViolations checks the others).

@@ -30,6 +30,7 @@ namespace mspddp {
 template <>
 struct SegmentBackward<PlanarUav> {
   static constexpr bool kAvailable = true;
+  static bool Applies(const ddp::ValueExpansion<PlanarUav>& /*value*/) { return true; }
 
   // The value function's expansion in the state and the segment's duration: s, S (symmetric),
   // the mixed row M, and g, G in the duration.

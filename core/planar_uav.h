@@ -108,7 +108,7 @@ struct PlanarUav {
 
    private:
     double dt_s_;
-    double fu_, b_;                 // F_u(2, 0) and beta's
+    double fu_, b_;  // F_u(2, 0) and beta's
     double wind_x_, wind_y_;
     double fx0_ = 0.0, fx1_ = 0.0;  // F_x(0, 2), F_x(1, 2)
     double p0_ = 0.0, p1_ = 0.0;    // Phi's

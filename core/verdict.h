@@ -30,7 +30,7 @@ struct EndVerdict {
   double miss_distance_m = 0.0;  // |end position - waypoint position|
   // End heading - waypoint heading, wrapped to (-180, 180]; 0 where the heading is free.
   double heading_error_deg = 0.0;
-  double arrival_time_s = 0.0;  // from the start: the durations up to this segment's end
+  double arrival_time_s = 0.0;    // from the start: the durations up to this segment's end
   double altitude_error_m = 0.0;  // end altitude - waypoint altitude (3D plans; else 0)
 };
 

@@ -38,7 +38,8 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   constraints.along.assign(segments, {});
   for (size_t j = 0; j < segments; ++j) {
     for (const auto& keep : keeps) {
-      if (ZoneReaches<Model>(problem, static_cast<int>(j), keep)) constraints.along[j].push_back(&keep);
+      if (ZoneReaches<Model>(problem, static_cast<int>(j), keep))
+        constraints.along[j].push_back(&keep);
     }
   }
   if (constraints.equal.empty()) constraints.equal.assign(segments, Model::State::Zero());
@@ -92,13 +93,13 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   return absl::OkStatus();
 }
 
-#define MSPDDP_ZONE_SOLVE(Model)                                                                 \
-  template double ZoneShortfall(const KeepZone<Model>&, const std::vector<Zone>&,                \
-                                const std::vector<ZoneVerdict>&);                                \
-  template bool ZoneReaches(const Problem<Model>&, int, const KeepZone<Model>&);                 \
-  template absl::Status SolveWithZones(Solver<Model>*, const Problem<Model>&,                    \
-                                       EndConstraints<Model>, const std::vector<Zone>&,          \
-                                       const SolveOptions&, const AugmentedLagrangianOptions&,   \
+#define MSPDDP_ZONE_SOLVE(Model)                                                               \
+  template double ZoneShortfall(const KeepZone<Model>&, const std::vector<Zone>&,              \
+                                const std::vector<ZoneVerdict>&);                              \
+  template bool ZoneReaches(const Problem<Model>&, int, const KeepZone<Model>&);               \
+  template absl::Status SolveWithZones(Solver<Model>*, const Problem<Model>&,                  \
+                                       EndConstraints<Model>, const std::vector<Zone>&,        \
+                                       const SolveOptions&, const AugmentedLagrangianOptions&, \
                                        Result<Model>*, ZoneSolveReportOf<Model>*);
 MSPDDP_ZONE_SOLVE(PlanarUav)
 MSPDDP_ZONE_SOLVE(DubinsAirplane)

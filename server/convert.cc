@@ -174,7 +174,8 @@ void SetAltitudesWhereTheyDiffer(const pb::PlanRequest& request, Mission* missio
     return;
   }
   mission->start.z_m = heights_m.front();
-  for (size_t i = 0; i < mission->waypoints.size(); ++i) mission->waypoints[i].z_m = heights_m[i + 1];
+  for (size_t i = 0; i < mission->waypoints.size(); ++i)
+    mission->waypoints[i].z_m = heights_m[i + 1];
   mission->goal.z_m = heights_m.back();
 }
 

@@ -147,20 +147,18 @@ TEST_P(OneAltitudeTest, Scenario2AtOneAltitudeGivesThePlanarAnswer) {
   ASSERT_EQ(planar.status, SolveStatus::kConverged) << planar.message;
   ASSERT_EQ(airplane.status, SolveStatus::kConverged) << airplane.message;
   EXPECT_NEAR(airplane.cost, planar.cost, 1e-9);
-  // The durations to 1e-9 where the segments converge together (continuous). In the pinned mode
-  // each segment stops once its step is below the tolerance, and whether a last ~1e-8 s Newton
-  // step, whose merit change is at rounding level (the cost is flat in the duration at the
-  // optimum), is taken depends on the last bits of the planar model's fused backward pass
-  // against the airplane's generic one: 2.5e-8 s apart at the default tolerance, 1.3e-8 s at
-  // 1e-9, with the costs 2e-16 apart. model_hooks_test's 1e-7 for the same reason.
-  const double duration_tolerance_s = shooting == ShootingMode::kContinuous ? 1e-9 : 1e-7;
+  // The durations to 1e-9 in both modes: the airplane's backward pass runs the planar model's
+  // own for the horizontal part (core/airplane_backward.h), the same arithmetic. (Through the
+  // generic pass the pinned mode's durations came out 2.5e-8 s apart: whether a last ~1e-8 s
+  // Newton step, its merit change at rounding level, is taken depends on the last bits.)
+  const double duration_tolerance_s = 1e-9;
   ASSERT_EQ(airplane.segments.size(), planar.segments.size());
   for (size_t j = 0; j < planar.segments.size(); ++j) {
     EXPECT_NEAR(airplane.segments[j].duration_s, planar.segments[j].duration_s,
                 duration_tolerance_s)
         << j;
     const PlanarUav::State end = DubinsAirplane::Horizontal(airplane.segments[j].end_state);
-    EXPECT_LT((end - planar.segments[j].end_state).lpNorm<Eigen::Infinity>(), 1e-7) << j;
+    EXPECT_LT((end - planar.segments[j].end_state).lpNorm<Eigen::Infinity>(), 1e-9) << j;
     EXPECT_EQ(airplane.segments[j].end_state[3], 10.0) << j;  // never leaves its altitude
   }
 }

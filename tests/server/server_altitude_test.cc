@@ -205,8 +205,8 @@ TEST_F(AltitudeTest, MalformedAltitudesWindsAndClimbLimitsAreRefusedNamingTheFie
 
   pb::PlanRequest no_start = AltitudeRequest();
   no_start.mutable_start()->clear_z_m();
-  EXPECT_EQ(BadFields(no_start),
-            (std::vector<std::string>{"waypoints[0].pose.z_m", "waypoints[1].pose.z_m", "goal.z_m"}));
+  EXPECT_EQ(BadFields(no_start), (std::vector<std::string>{"waypoints[0].pose.z_m",
+                                                           "waypoints[1].pose.z_m", "goal.z_m"}));
 
   pb::PlanRequest huge = AltitudeRequest();
   huge.mutable_goal()->set_z_m(std::nan(""));
@@ -224,8 +224,8 @@ TEST_F(AltitudeTest, MalformedAltitudesWindsAndClimbLimitsAreRefusedNamingTheFie
   pb::PlanRequest no_climb = AltitudeRequest();
   no_climb.mutable_vehicle()->set_max_climb_rate_m_s(0);
   no_climb.mutable_vehicle()->set_max_sink_rate_m_s(-1);
-  EXPECT_EQ(BadFields(no_climb), (std::vector<std::string>{"vehicle.max_climb_rate_m_s",
-                                                           "vehicle.max_sink_rate_m_s"}));
+  EXPECT_EQ(BadFields(no_climb),
+            (std::vector<std::string>{"vehicle.max_climb_rate_m_s", "vehicle.max_sink_rate_m_s"}));
 
   pb::PlanRequest weightless = AltitudeRequest();
   weightless.mutable_options()->set_climb_weight(0);
