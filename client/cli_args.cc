@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
 #include "client/vehicle_flags.h"
 #include "google/protobuf/descriptor.h"
 
@@ -99,8 +100,9 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "mission" || name == "server" || name == "output" || name == "csv" || name == "svg" ||
       name == "export-plan" || name == "geojson" || name == "deadline" || name == "algorithm" ||
       name == "progress" || name == "progress-every" || name == "trajectory-stride" ||
-      name == "request-id" || name == "service" || TlsField(name, &out->tls) != nullptr ||
-      OverridableField(name) != nullptr || FindVehicleFlag(name) != nullptr) {
+      name == "request-id" || name == "service" || name == "wind" ||
+      TlsField(name, &out->tls) != nullptr || OverridableField(name) != nullptr ||
+      FindVehicleFlag(name) != nullptr) {
     v = value();
     if (!v.ok()) return v.status();
   } else {
@@ -133,6 +135,18 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
     absl::StatusOr<ProgressMode> mode = ParseProgressMode(*v);
     if (!mode.ok()) return mode.status();
     out->progress = *mode;
+  }
+  if (name == "wind") {
+    const std::vector<std::string> parts = absl::StrSplit(*v, ',');
+    if (parts.size() != 2) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(flag, ": '", *v, "' is not EAST,NORTH (two numbers, m/s)"));
+    }
+    absl::StatusOr<double> east = ParseDouble(flag, parts[0]);
+    if (!east.ok()) return east.status();
+    absl::StatusOr<double> north = ParseDouble(flag, parts[1]);
+    if (!north.ok()) return north.status();
+    out->wind_m_s = std::make_pair(*east, *north);
   }
   if (name == "progress-every") {
     absl::StatusOr<uint32_t> every = ParseUint32(flag, *v);
@@ -227,6 +241,10 @@ absl::Status ApplyOverrides(const CliArgs& args, PlanRequest* request) {
   if (args.trajectory_stride.has_value()) request->set_trajectory_stride(*args.trajectory_stride);
   if (args.request_id.has_value()) request->set_request_id(*args.request_id);
   if (absl::Status s = ApplyVehicleValues(args.vehicle_values, request); !s.ok()) return s;
+  if (args.wind_m_s) {
+    request->mutable_vehicle()->mutable_wind()->set_east_m_s(args.wind_m_s->first);
+    request->mutable_vehicle()->mutable_wind()->set_north_m_s(args.wind_m_s->second);
+  }
   const pb::Reflection* reflection = options->GetReflection();
   for (const auto& [field_name, text] : args.option_overrides) {
     const pb::FieldDescriptor* field = SolverOptions::descriptor()->FindFieldByName(field_name);

@@ -41,6 +41,8 @@ struct CliArgs {
   std::vector<std::pair<std::string, std::string>> option_overrides;
   // Vehicle field name -> value, from the vehicle flags (client/vehicle_flags.h).
   std::vector<std::pair<std::string, double>> vehicle_values;
+  // --wind EAST,NORTH (m/s): Vehicle.wind, replacing the file's.
+  std::optional<std::pair<double, double>> wind_m_s;
 };
 
 // Parses argv[1..]; errors name the offending flag.

@@ -92,12 +92,16 @@ std::string VehicleFlagLines() {
     absl::StrAppendFormat(&out, "  %-30s %s: %s\n", absl::StrCat("--", f.flag, " V"), f.unit,
                           f.help);
   }
+  absl::StrAppendFormat(&out,
+                        "  %-30s m/s: the air over the ground, east and north (default: calm)\n",
+                        "--wind EAST,NORTH");
   return out;
 }
 
 std::vector<std::string> VehicleFlagNames() {
   std::vector<std::string> names;
   for (const VehicleFlag& f : VehicleFlags()) names.push_back(absl::StrCat("--", f.flag));
+  names.push_back("--wind");
   return names;
 }
 

@@ -144,9 +144,34 @@ TEST(ClientVehicleFlagsTest, BankAngleAndTurnRadiusReplaceTheFilesLimit) {
   }
 }
 
+// --wind reaches the vehicle: every step's distance over time is |air velocity + wind|, so the
+// ground speeds spread around the airspeed (1 m/s) by up to the wind's 0.4 m/s, where in calm air
+// they are the airspeed.
+TEST(ClientVehicleFlagsTest, WindReachesTheVehicle) {
+  const std::vector<double> calm = GroundSpeeds(PlanScenario2({}));
+  const std::vector<double> windy = GroundSpeeds(PlanScenario2({"--wind", "0,0.4"}));
+  ASSERT_GT(calm.size(), 100u);
+  ASSERT_GT(windy.size(), 100u);
+  EXPECT_GT(calm.front(), 0.99);
+  EXPECT_LT(calm.back(), 1.0 + 1e-9);
+  EXPECT_GT(windy.back(), 1.3);  // heading north, the wind behind
+  EXPECT_LT(windy.front(), 1.1);
+  for (const std::string value : {"1", "1,2,3", "a,1", "1,nan", ""}) {
+    const ProcessResult r = Client(
+        {"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--wind=" + value});
+    EXPECT_EQ(r.exit_code, 2) << value << "\n" << Describe(r);
+    EXPECT_EQ(r.err.rfind("mspddp-client: --wind: '", 0), 0u) << value << "\n" << r.err;
+  }
+  // At the airspeed: the server's refusal, naming the field.
+  const ProcessResult gale = Client(
+      {"plan", "--embedded", "--mission", Mission("scenario2_mspddp.json"), "--wind=0.6,0.8"});
+  EXPECT_NE(gale.exit_code, 0) << Describe(gale);
+  EXPECT_NE(gale.err.find("vehicle.wind"), std::string::npos) << gale.err;
+}
+
 TEST(ClientVehicleFlagsTest, BadValuesAreRefusedNamingTheFlag) {
-  for (const std::string flag :
-       {"--speed", "--bank-angle", "--min-turn-radius", "--max-lateral-accel"}) {
+  for (const std::string flag : {"--speed", "--bank-angle", "--min-turn-radius",
+                                 "--max-lateral-accel", "--max-climb-rate", "--max-sink-rate"}) {
     for (const std::string value : {"0", "-1", "abc", "nan", "inf", ""}) {
       const ProcessResult r = Client({"plan", "--embedded", "--mission",
                                       Mission("scenario2_mspddp.json"), flag + "=" + value});
