@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -141,10 +142,9 @@ void BM_SolveInParallel(benchmark::State& state, const Problem<PlanarUav>& probl
 
 // A whole mission as the server solves it (SolveMission: with the augmented Lagrangian around
 // the solver where a target is hard or has an acceptance radius).
-void BM_SolveMission(benchmark::State& state, const Mission& mission) {
+void BM_SolveMission(benchmark::State& state, const Mission& mission, const SolveOptions& options) {
   Solver<PlanarUav> solver;
   Result<PlanarUav> result;
-  const SolveOptions options;
   const auto solve = [&] {
     if (absl::Status status = SolveMission(mission, options, &solver, &result); !status.ok()) {
       std::fprintf(stderr, "bench_solver: %s\n", std::string(status.message()).c_str());
@@ -182,10 +182,11 @@ void BM_GuessAroundZones(benchmark::State& state, const Mission& mission) {
 // penalised), on the same missions.
 void RegisterFormulations(const std::string& name, Mission mission) {
   mission.shooting = ShootingMode::kPinnedAtWaypoints;
-  benchmark::RegisterBenchmark((name + "/pinned").c_str(), BM_SolveMission, mission)
+  benchmark::RegisterBenchmark((name + "/pinned").c_str(), BM_SolveMission, mission, SolveOptions())
       ->Unit(benchmark::kMicrosecond);
   mission.shooting = ShootingMode::kContinuous;
-  benchmark::RegisterBenchmark((name + "/continuous_hard").c_str(), BM_SolveMission, mission)
+  benchmark::RegisterBenchmark((name + "/continuous_hard").c_str(), BM_SolveMission, mission,
+                               SolveOptions())
       ->Unit(benchmark::kMicrosecond);
 }
 
@@ -234,17 +235,36 @@ void RegisterModels() {
   add("model3d/3d_crosswind", BM_Solve<DubinsAirplane>, BuildAirplaneOrDie(airplane));
 }
 
+// Missions with every target behind the vehicle (bench/missions.h), as the server solves them, and
+// with the retries off (SolveOptions::retry_defect 0: no alternatives for the targets behind, no
+// retries after a miss): what finding the cheaper turns (core/alternative_starts.h) costs.
+void RegisterBehind() {
+  SolveOptions no_retries;
+  no_retries.retry_defect = 0.0;
+  for (std::uint32_t seed : {35u, 47u}) {
+    const Mission mission = bench::HardMission(bench::HardMissionKind::kBehind, seed, 50);
+    const std::string name = "behind/seed" + std::to_string(seed);
+    benchmark::RegisterBenchmark(name.c_str(), BM_SolveMission, mission, SolveOptions())
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark((name + "_no_retries").c_str(), BM_SolveMission, mission,
+                                 no_retries)
+        ->Unit(benchmark::kMicrosecond);
+  }
+}
+
 void RegisterAll() {
   Register("scenario2/mspddp", PaperScenario2(true));
+  RegisterBehind();
   RegisterModels();
   RegisterFormulations("formulation/scenario2", PaperScenario2(true));
   RegisterFormulations("formulation/zigzag_10", ZigzagMission(10, true, 180));
   RegisterFormulations("formulation/zigzag_100", ZigzagMission(100, true, 180));
   // Zones (issue 15): the whole SolveMission, first iterate around the zones included.
-  benchmark::RegisterBenchmark("zones/scenario2_4zones", BM_SolveMission, Scenario2WithZones())
+  benchmark::RegisterBenchmark("zones/scenario2_4zones", BM_SolveMission, Scenario2WithZones(),
+                               SolveOptions())
       ->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("zones/zigzag_100_fence_20discs", BM_SolveMission,
-                               FencedZigzag(100, 20))
+                               FencedZigzag(100, 20), SolveOptions())
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("zones/guess/scenario2_4zones", BM_GuessAroundZones,
                                Scenario2WithZones())

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/alternative_starts.h"
 #include "core/augmented_lagrangian.h"
 #include "core/mission_constraints.h"
 #include "core/zone_solve.h"
@@ -103,8 +104,8 @@ absl::Status SolveAirplaneMission(const Mission& mission, const SolveOptions& op
                           MissionAlOptions(mission), result);
   }
   if (!ends.any) return solver->Solve(problem, options, result);
-  return SolveWithEndConstraints(solver, problem, ends.constraints, options,
-                                 MissionAlOptions(mission), result);
+  return SolveWithAlternativeStarts(solver, problem, ends.constraints, options,
+                                    MissionAlOptions(mission), result);
 }
 
 void SplitAltitude(const Result<DubinsAirplane>& airplane, Result<PlanarUav>* planar,
@@ -128,6 +129,7 @@ void SplitAltitude(const Result<DubinsAirplane>& airplane, Result<PlanarUav>* pl
     out.end_defect = in.end_defect.head<3>();
     out.start_gap = in.start_gap.head<3>();
     out.cost_gradient_per_s = in.cost_gradient_per_s;
+    out.cost = in.cost;
     altitude->end_z_m[j] = in.end_state[3];
     altitude->end_z_defect_m[j] = in.end_defect[3];
   }

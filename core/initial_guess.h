@@ -29,6 +29,8 @@ struct GuessSpec {
   // Where set, every free segment starts at this duration (within its bounds) instead of its
   // initial_duration_s.
   std::optional<double> duration_s;
+  // For kShortestPath: widen the turns until each path lasts its duration (ShortestPathGuess).
+  bool fill_duration = false;
 };
 
 // A segment's first duration under `spec`.
@@ -61,7 +63,7 @@ void MakeInitialIterate(const Problem<Model>& problem, const GuessSpec& spec,
     const auto shortest = [&] {
       if constexpr (requires { typename Model::ShortestPathGuess; }) {
         return typename Model::ShortestPathGuess(problem.model, from, segment.target, duration_s,
-                                                 problem.control_max[0]);
+                                                 problem.control_max[0], spec.fill_duration);
       } else {
         return path;
       }

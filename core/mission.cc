@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/alternative_starts.h"
 #include "core/angles.h"
 #include "core/augmented_lagrangian.h"
 #include "core/biarc.h"
@@ -250,8 +251,8 @@ absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
                           MissionAlOptions(mission), result);
   }
   if (!ends.any) return solver->Solve(*problem, options, result);
-  return SolveWithEndConstraints(solver, *problem, ends.constraints, options,
-                                 MissionAlOptions(mission), result);
+  return SolveWithAlternativeStarts(solver, *problem, ends.constraints, options,
+                                    MissionAlOptions(mission), result);
 }
 
 Mission PaperScenario2(bool free_durations) {

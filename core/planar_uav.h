@@ -214,11 +214,15 @@ struct PlanarUav {
   // The minimum-time first iterate (InitialGuess::kShortestPath): along the shortest path at the
   // turn-rate limit (core/dubins.h, radius V^2 / a_max), its length flown in duration_s as
   // PathGuess flies the biarc's; PathGuess where there is none. In wind, to the air target.
+  // With `fill_duration`, the turn radius is widened instead until the shortest path lasts the
+  // duration: a wide turn at the gentlest controls that still meets the target at its end.
   class ShortestPathGuess {
    public:
     ShortestPathGuess(const PlanarUav& model, const State& from, const State& to, double duration_s,
-                      double max_accel)
-        : path_(AirPath(model, from, model.AirTarget(to, duration_s), max_accel)),
+                      double max_accel, bool fill_duration = false)
+        : path_(fill_duration ? FillingPath(model, from, model.AirTarget(to, duration_s), max_accel,
+                                            model.speed_m_s * duration_s)
+                              : AirPath(model, from, model.AirTarget(to, duration_s), max_accel)),
           fallback_(model, from, to, duration_s, 0),
           speed_m_s_(model.speed_m_s),
           duration_s_(duration_s) {}
@@ -265,6 +269,30 @@ struct PlanarUav {
         (reached(mid_s) ? hi_s : lo_s) = mid_s;
       }
       return hi_s;
+    }
+
+    // The shortest path at the radius (at least the tightest) that makes it length_m long, found
+    // by bisection: its length grows without bound with the radius. Where the length jumps (the
+    // shortest type ceases to exist), the path just past the jump: longer than length_m.
+    static std::optional<DubinsPath> FillingPath(const PlanarUav& model, const State& from,
+                                                 const State& to, double max_accel,
+                                                 double length_m) {
+      const auto at = [&](double radius_m) {
+        return ShortestDubinsPath(from[0], from[1], from[2], to[0], to[1], to[2], radius_m);
+      };
+      const auto long_enough = [&](double radius_m) {
+        const std::optional<DubinsPath> path = at(radius_m);
+        return path && path->total_m() >= length_m;
+      };
+      double lo_m = model.speed_m_s * model.speed_m_s / max_accel, hi_m = 2.0 * lo_m;
+      if (long_enough(lo_m)) return at(lo_m);
+      for (int i = 0; i < 40 && !long_enough(hi_m); ++i) hi_m *= 2.0;
+      if (!long_enough(hi_m)) return at(lo_m);
+      for (int i = 0; i < 50 && hi_m - lo_m > 1e-9 * hi_m; ++i) {
+        const double mid_m = 0.5 * (lo_m + hi_m);
+        (long_enough(mid_m) ? hi_m : lo_m) = mid_m;
+      }
+      return at(hi_m);
     }
 
     Control At(double fraction) const {

@@ -28,6 +28,8 @@ struct SegmentResult {
   // the pinned (paper) mode, where the end defect is the only mismatch.
   typename Model::State start_gap;
   double cost_gradient_per_s = 0.0;  // dJ/d(duration): the value function's g at the segment start
+  // The segment's share of the solved problem's cost (its running cost, time and end terms).
+  double cost = 0.0;
 };
 
 template <class Model>

@@ -224,6 +224,7 @@ void DdpSolver<Model>::FillResult(const Problem<Model>& problem,
     out.end_defect = it.end_defects[j];
     out.start_gap = it.gaps[j];
     out.cost_gradient_per_s = ws_.node_gradient[j];
+    out.cost = it.segment_costs[j];
     const double dt_s = out.duration_s / segment.steps;
     for (int k = 0; k < segment.steps; ++k, ++point) {
       result->times_s[point] = t_s + k * dt_s;

@@ -158,12 +158,10 @@ TEST(PeerHardMissions, DefaultStartCostsNoMoreThanIpoptOnSharpTurnsAndRandomWalk
   CompareWithIpopt({bench::HardMissionKind::kSharpTurns, bench::HardMissionKind::kRandomWalk});
 }
 
-// Open (issue 14): on 11 of the first 20 missions with waypoints behind the vehicle Ipopt finds
-// wide paths at the 38 s bound that cost less than core's tight turns (seed 35: 1.996
-// against 2.494), even from core's own first iterate on 8 of them: core's multistart retries only
-// missed targets, not met ones that a longer or other-way segment would make cheaper. Run it with
-// --gtest_also_run_disabled_tests.
-TEST(PeerHardMissions, DISABLED_DefaultStartCostsNoMoreThanIpoptBehindTheVehicle) {
+// Where a target is behind the vehicle each segment has a tight and a wide local optimum, and one
+// each way round; before core/alternative_starts.h core lost to Ipopt on 13 of these 26 (seed 35:
+// 2.494 against 1.996, a tight turn where Ipopt's is wide at the 38 s bound).
+TEST(PeerHardMissions, DefaultStartCostsNoMoreThanIpoptBehindTheVehicle) {
   CompareWithIpopt({bench::HardMissionKind::kBehind});
 }
 
