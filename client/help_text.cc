@@ -129,7 +129,8 @@ constexpr char kExitStatus[] =
     "6 converged but a waypoint or the goal missed (see --waypoint-tolerance-m,\n"
     "--heading-tolerance-deg), 7 an --output, --csv, --svg, --export-plan or --geojson file\n"
     "could not be written (each one named on stderr; the others are still written),\n"
-    "8 infeasible: no path keeps the zones, or the plan does not (the leg or zone named)\n";
+    "8 infeasible: no path keeps the zones, or the plan does not (the leg or zone named),\n"
+    "9 the server's time limit on a solve ran out (the plan so far is written; see info)\n";
 
 std::string PlanHelp() {
   return absl::StrCat(

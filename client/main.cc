@@ -43,6 +43,10 @@ enum ExitCode {
   kExitWriteFailed = 7,
   // No path keeps the zones, or the plan does not (PLAN_STATUS_INFEASIBLE): not to be flown.
   kExitInfeasible = 8,
+  // The server's time limit on a solve ran out (PLAN_STATUS_TIME_LIMIT, ServerInfo's
+  // limits.max_solve_s): not 1, since more iterations would not help; a looser tolerance, fewer
+  // steps or a server with a longer limit would.
+  kExitTimeLimit = 9,
 };
 
 constexpr double kInfoDeadline_s = 5.0;
@@ -202,6 +206,9 @@ int NotConvergedExit(const std::vector<const PlanResult*>& results) {
     }
     if (r->status() == planner::v1::PLAN_STATUS_INFEASIBLE) {
       return Fail(kExitInfeasible, absl::StrCat("infeasible: ", r->message()));
+    }
+    if (r->status() == planner::v1::PLAN_STATUS_TIME_LIMIT) {
+      return Fail(kExitTimeLimit, absl::StrCat("time limit: ", r->message()));
     }
     if (r->status() != planner::v1::PLAN_STATUS_CONVERGED) {
       return Fail(kExitNotConverged,

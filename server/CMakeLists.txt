@@ -13,6 +13,8 @@ add_library(mspddp_service
   metrics.cc
   memory_budget.cc
   plan_call.cc
+  request_parse.cc
+  send_deadline.cc
   planner_service.cc
   planner_server.cc
   tls.cc

@@ -325,7 +325,10 @@ pb::PlanStatus ToPlanStatus(SolveStatus status) {
       return pb::PLAN_STATUS_CONVERGED;
     case SolveStatus::kMaxIterations:
       return pb::PLAN_STATUS_MAX_ITERATIONS;
-    case SolveStatus::kStopped:  // the service turns a stop into CANCELLED/DEADLINE_EXCEEDED
+    // The service turns a cancel or the client's deadline into CANCELLED/DEADLINE_EXCEEDED and
+    // converts only a solve its time limit (--max_solve_s) stopped.
+    case SolveStatus::kStopped:
+      return pb::PLAN_STATUS_TIME_LIMIT;
     case SolveStatus::kFailed:
       return pb::PLAN_STATUS_FAILED;
     case SolveStatus::kInfeasible:

@@ -65,11 +65,87 @@ void GrpcLogToSpdlog(gpr_log_func_args* args) {
 
 std::string TextValue(const nlohmann::ordered_json& value) {
   return value.is_string()
-             ? value.get<std::string>()
+             ? EscapeForTextLog(value.get<std::string>())
              : value.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
+// The length of the well-formed UTF-8 sequence at the start of `s` that is not a control
+// character, or 0 (a lone continuation byte, an overlong or truncated form, a surrogate, U+0080
+// to U+009F).
+size_t PrintableUtf8Length(absl::string_view s) {
+  const auto byte = [&](size_t i) { return static_cast<unsigned char>(s[i]); };
+  const unsigned char lead = byte(0);
+  size_t length = 0;
+  uint32_t code = 0;
+  if (lead >= 0xc2 && lead <= 0xdf) {
+    length = 2, code = lead & 0x1f;
+  } else if (lead >= 0xe0 && lead <= 0xef) {
+    length = 3, code = lead & 0x0f;
+  } else if (lead >= 0xf0 && lead <= 0xf4) {
+    length = 4, code = lead & 0x07;
+  } else {
+    return 0;
+  }
+  if (s.size() < length) return 0;
+  for (size_t i = 1; i < length; ++i) {
+    if ((byte(i) & 0xc0) != 0x80) return 0;
+    code = (code << 6) | (byte(i) & 0x3f);
+  }
+  const uint32_t smallest[] = {0, 0, 0x80, 0x800, 0x10000};
+  if (code < smallest[length] || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return 0;
+  if (code <= 0x9f) return 0;  // a C1 control: some terminals act on them as on ESC
+  return length;
+}
+
+std::string CutMarker(size_t cut_bytes) { return absl::StrCat("...[cut ", cut_bytes, " bytes]"); }
+
 }  // namespace
+
+std::string CutForLog(absl::string_view value) {
+  if (value.size() <= kMaxLogValueBytes) return std::string(value);
+  return absl::StrCat(value.substr(0, kMaxLogValueBytes),
+                      CutMarker(value.size() - kMaxLogValueBytes));
+}
+
+std::string EscapeForTextLog(absl::string_view value) {
+  const absl::string_view kept = value.substr(0, kMaxLogValueBytes);
+  std::string out;
+  out.reserve(kept.size());
+  for (size_t i = 0; i < kept.size();) {
+    const unsigned char c = static_cast<unsigned char>(kept[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      if (c == '\\') out += '\\';
+      out += static_cast<char>(c);
+      ++i;
+      continue;
+    }
+    if (const size_t length = c >= 0x80 ? PrintableUtf8Length(kept.substr(i)) : 0; length > 0) {
+      out.append(kept.data() + i, length);
+      i += length;
+      continue;
+    }
+    switch (c) {
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        absl::StrAppend(&out, "\\x", absl::Hex(c, absl::kZeroPad2));
+    }
+    ++i;
+  }
+  if (value.size() > kept.size()) out += CutMarker(value.size() - kept.size());
+  return out;
+}
+
+std::string LogValue(absl::string_view value) {
+  return CurrentLogFormat() == LogFormat::kJson ? CutForLog(value) : EscapeForTextLog(value);
+}
 
 absl::StatusOr<LogFormat> ParseLogFormat(absl::string_view name) {
   // "" too: an entrypoint's unset environment variable means the default.

@@ -24,8 +24,19 @@ absl::StatusOr<LogFormat> ParseLogFormat(absl::string_view name);
 void UseLogFormat(LogFormat format);
 LogFormat CurrentLogFormat();
 
-// One line: `message` then `fields` (an object), as key=value pairs in text mode (strings bare),
-// as top-level keys in JSON mode.
+// A value a client controls (its request_id, its peer address, a message quoting its request)
+// made fit for one log line: at most kMaxLogValueBytes of it, the rest replaced by
+// "...[cut N bytes]". In text mode every control character (newline, ESC, NUL, DEL, the C1
+// controls), every byte that is not UTF-8, and the backslash itself are written escaped (\n,
+// \x1b, \\), so that a value can neither start a forged line nor reach a terminal raw; in JSON
+// mode the JSON writer escapes them (and replaces bytes that are not UTF-8).
+inline constexpr size_t kMaxLogValueBytes = 256;
+std::string LogValue(absl::string_view value);          // for the current format
+std::string EscapeForTextLog(absl::string_view value);  // the text mode's form, cut too
+std::string CutForLog(absl::string_view value);         // only cut (JSON mode)
+
+// One line: `message` then `fields` (an object), as key=value pairs in text mode (strings bare,
+// escaped as EscapeForTextLog), as top-level keys in JSON mode (strings cut as CutForLog).
 void LogEvent(spdlog::level::level_enum level, absl::string_view message,
               const nlohmann::ordered_json& fields);
 

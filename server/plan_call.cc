@@ -47,25 +47,31 @@ grpc::Status ReaderGone() {
 }  // namespace
 
 PlanCall::PlanCall(const Services& services, grpc::CallbackServerContext* context,
-                   const pb::PlanRequest& request, std::string request_id)
+                   const pb::PlanRequest& request, std::string request_id, grpc::Status refused)
     : services_(services),
+      context_(context),
       peer_(context->peer()),
       request_id_(std::move(request_id)),
       waypoints_(request.waypoints_size()),
       request_bytes_(request.ByteSizeLong()),
       algorithm_(request.options().algorithm()),
       deadline_(SteadyDeadline(context->deadline())),
-      outbox_(ReaderGone()) {
+      outbox_(ReaderGone()),
+      send_deadline_(context) {
   const uint32_t every = request.progress_every();
   progress_every_ = every > 0 ? static_cast<int>(std::min<uint32_t>(every, 1u << 30))
                               : std::max(1, services_.options->config.default_progress_every);
   services_.registry->Register(&cancel_);
   services_.drain->CallStarted(peer_);
-  Start(request);
+  Start(request, refused);
   HappensBefore(&constructed_);  // every reaction: gRPC runs none before the constructor returns
 }
 
-void PlanCall::Start(const pb::PlanRequest& request) {
+void PlanCall::Start(const pb::PlanRequest& request, const grpc::Status& refused) {
+  if (!refused.ok()) {
+    FinishWith(refused);
+    return;
+  }
   const google::rpc::BadRequest bad = ValidateRequest(request, services_.options->config.limits);
   if (bad.field_violations_size() > 0) {
     FinishWith(InvalidArgumentStatus(bad));
@@ -79,7 +85,7 @@ void PlanCall::Start(const pb::PlanRequest& request) {
     return;
   }
   WorkerPool* pool = services_.pool;
-  if (!pool->TrySubmit([this](WorkerContext& worker) { Run(worker); })) {
+  if (!pool->TrySubmit([this](WorkerContext& worker) { Run(worker); }, &ticket_)) {
     FinishWith(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                             absl::StrCat("solver queue is full (", pool->max_queue(), " waiting, ",
                                          pool->workers(), " workers); retry later")));
@@ -120,12 +126,20 @@ void PlanCall::Run(WorkerContext& worker) {
   queue_ms_ = MsSince(accepted_);
   queued_ = true;
   if (cancel_.load()) {
-    FinishWith(StoppedStatus());
+    FinishWith(StoppedStatus(/*queued=*/true));
     return;
   }
+  // The server's time limit runs from here, the solve's start: time spent queued is not the
+  // solve's, and a call past its client's deadline in the queue never gets this far.
+  const double max_solve_s = services_.options->config.limits.max_solve_s;
+  const Clock::time_point time_limit =
+      Clock::now() +
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(max_solve_s));
+  // The client's deadline, when earlier, stops the solve first (DEADLINE_EXCEEDED, no result).
+  const bool client_deadline_first = deadline_ && *deadline_ <= time_limit;
   SolveOptions options = solve_options_;
   options.cancel = &cancel_;
-  options.deadline = deadline_;
+  options.deadline = client_deadline_first ? *deadline_ : time_limit;
   options.on_iteration = [this](const IterationInfo& info) {
     if (info.iteration % progress_every_ == 0) PostProgress(info);
   };
@@ -139,8 +153,18 @@ void PlanCall::Run(WorkerContext& worker) {
   iterations_ = worker.result.iterations;
   solve_ms_ = worker.result.solve_time_ms;
   if (worker.result.status == SolveStatus::kStopped) {
-    FinishWith(StoppedStatus());
-    return;
+    // Stopped by the time limit alone: the plan reached so far is the answer (convert.cc maps the
+    // stop to PLAN_STATUS_TIME_LIMIT). Cancelled, shut down or past the client's deadline: none.
+    const bool time_ran_out = !client_deadline_first && !cancel_.load() &&
+                              !services_.registry->shutting_down() && Clock::now() >= time_limit;
+    if (!time_ran_out) {
+      FinishWith(StoppedStatus());
+      return;
+    }
+    worker.result.message = absl::StrFormat(
+        "the server's time limit of %g s per solve (--max_solve_s) ran out after "
+        "%d iterations",
+        max_solve_s, worker.result.iterations);
   }
   result_event_ = google::protobuf::Arena::CreateMessage<PlanEvent>(&arena_);
   pb::PlanResult* result = result_event_->mutable_result();
@@ -150,14 +174,17 @@ void PlanCall::Run(WorkerContext& worker) {
   PostResult();
 }
 
-grpc::Status PlanCall::StoppedStatus() const {
+grpc::Status PlanCall::StoppedStatus(bool queued) const {
   if (services_.registry->shutting_down()) {
     return grpc::Status(grpc::StatusCode::CANCELLED, "the server is shutting down");
   }
   if (deadline_ && Clock::now() >= *deadline_) {
-    return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed during the solve");
+    return grpc::Status(
+        grpc::StatusCode::DEADLINE_EXCEEDED,
+        queued ? "deadline passed in the queue" : "deadline passed during the solve");
   }
-  return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled by the client");
+  return grpc::Status(grpc::StatusCode::CANCELLED,
+                      queued ? "cancelled by the client in the queue" : "cancelled by the client");
 }
 
 void PlanCall::PostProgress(const IterationInfo& info) {
@@ -211,14 +238,15 @@ void PlanCall::Send(std::unique_lock<std::mutex>& lock, CallOutbox::Step step) {
       return;
     }
     case CallOutbox::Send::kResult:
+      ArmSendDeadline();
       if (services_.drain->HoldsStatusBack(peer_)) {
         lock.unlock();
         StartWrite(result_event_);  // OnWriteDone: kResultWritten
         return;
       }
       phase_ = Phase::kFinished;
+      finish_status_ = grpc::Status::OK;
       lock.unlock();
-      LogFinish(grpc::Status::OK);
       HappensBefore(this);  // OnDone
       StartWriteAndFinish(result_event_, grpc::WriteOptions(), grpc::Status::OK);
       return;
@@ -226,6 +254,7 @@ void PlanCall::Send(std::unique_lock<std::mutex>& lock, CallOutbox::Step step) {
       Linger(lock);
       return;
     case CallOutbox::Send::kStatus:
+      ArmSendDeadline();
       phase_ = Phase::kFinished;
       lock.unlock();
       DoFinish(*step.status);
@@ -267,6 +296,14 @@ void PlanCall::EndLinger(bool fired) {
 void PlanCall::OnCancel() {
   HappensAfter(&constructed_);
   cancel_.store(true);
+  // Gone (or past its deadline) while it waits: out of the queue now, its slot free for fresh
+  // calls. Withdrawn, the job never runs, so this reaction makes the worker's final post instead.
+  if (ticket_ != 0 && services_.pool->Withdraw(ticket_)) {
+    queue_ms_ = MsSince(accepted_);
+    FinishWith(StoppedStatus(/*queued=*/true));
+    HappensBefore(this);  // OnDone
+    return;
+  }
   // A call holding its status back ends now rather than at the linger's end: the client is gone,
   // and a shutdown past its grace waits for every call's end.
   std::unique_lock lock(mu_);
@@ -281,13 +318,36 @@ void PlanCall::OnCancel() {
 void PlanCall::OnDone() {
   HappensAfter(&constructed_);
   HappensAfter(this);  // every Finish and every other reaction
+  send_deadline_.Done();
+  // Logged and counted here, when the result is delivered or dropped, not when it is handed to
+  // gRPC: a result its client never got is a failed call.
+  LogFinish(DeliveredStatus());
   services_.registry->Unregister(&cancel_);
-  services_.memory->Release(reserved_bytes_);
+  services_.memory->Release(reserved_bytes_);  // held until now, the result's bytes included
   delete this;
 }
 
+void PlanCall::ArmSendDeadline() {
+  if (!(services_.options->config.max_send_s > 0)) return;  // no bound
+  const auto bound = std::chrono::duration_cast<std::chrono::system_clock::duration>(
+      std::chrono::duration<double>(services_.options->config.max_send_s));
+  send_deadline_.Arm(std::chrono::system_clock::now() + bound);
+}
+
+grpc::Status PlanCall::DeliveredStatus() const {
+  if (!finish_status_.ok() || !context_->IsCancelled()) return finish_status_;
+  if (send_deadline_.expired()) {
+    return grpc::Status(
+        grpc::StatusCode::CANCELLED,
+        absl::StrFormat("the client did not read its result within %g s (--max_send_s): dropped",
+                        services_.options->config.max_send_s));
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED,
+                      "the result was not delivered: the client left or the stream broke");
+}
+
 void PlanCall::DoFinish(const grpc::Status& status) {
-  LogFinish(status);
+  finish_status_ = status;
   HappensBefore(this);  // OnDone
   Finish(status);       // `this` may be deleted from here on, unless in a reaction
 }
@@ -311,8 +371,8 @@ void PlanCall::LogFinish(const grpc::Status& status) const {
   }
   if (!logs) return;
   if (CurrentLogFormat() == LogFormat::kJson) {
-    nlohmann::ordered_json fields = {{"request_id", request_id_},
-                                     {"peer", peer_},
+    nlohmann::ordered_json fields = {{"request_id", LogValue(request_id_)},
+                                     {"peer", LogValue(peer_)},
                                      {"waypoints", waypoints_},
                                      {"code", code},
                                      {"plan_status", result ? plan_status : "-"},
@@ -321,16 +381,16 @@ void PlanCall::LogFinish(const grpc::Status& status) const {
                                      {"solve_ms", solve_ms_},
                                      {"request_bytes", request_bytes_},
                                      {"result_bytes", result_bytes}};
-    if (!status.ok()) fields["message"] = status.error_message();
+    if (!status.ok()) fields["message"] = LogValue(status.error_message());
     LogEvent(spdlog::level::info, "PlanTrajectory", fields);
     return;
   }
   spdlog::info(
       "PlanTrajectory request_id={} peer={} waypoints={} status={} plan_status={} iterations={} "
       "queue_ms={:.1f} solve_ms={:.1f} request_bytes={} result_bytes={}{}{}",
-      request_id_, peer_, waypoints_, code, result ? plan_status : "-", iterations, queue_ms_,
-      solve_ms_, request_bytes_, result_bytes,
-      status.ok() ? "" : " message=", status.error_message());
+      LogValue(request_id_), LogValue(peer_), waypoints_, code, result ? plan_status : "-",
+      iterations, queue_ms_, solve_ms_, request_bytes_, result_bytes,
+      status.ok() ? "" : " message=", status.ok() ? "" : LogValue(status.error_message()));
 }
 
 }  // namespace mspddp::server

@@ -24,6 +24,7 @@
 #include "mspddp/planner/v1/planner.grpc.pb.h"
 #include "server/convert.h"
 #include "server/outbox.h"
+#include "server/send_deadline.h"
 
 namespace mspddp::server {
 
@@ -50,8 +51,11 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
     MemoryBudget* memory;
   };
 
+  // `refused`, when not OK: the call ends with it at once (its request's bytes did not parse:
+  // `request` is empty), logged like any refused call.
   PlanCall(const Services& services, grpc::CallbackServerContext* context,
-           const ::mspddp::planner::v1::PlanRequest& request, std::string request_id);
+           const ::mspddp::planner::v1::PlanRequest& request, std::string request_id,
+           grpc::Status refused = grpc::Status::OK);
 
   void OnWriteDone(bool ok) override;
   void OnCancel() override;
@@ -68,9 +72,10 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
   };
   using CallOutbox = Outbox<PlanEvent, grpc::Status>;
 
-  void Start(const ::mspddp::planner::v1::PlanRequest& request);
+  void Start(const ::mspddp::planner::v1::PlanRequest& request, const grpc::Status& refused);
   void Run(WorkerContext& worker);
-  grpc::Status StoppedStatus() const;
+  // How a stopped call ends; `queued`: it never reached the solver.
+  grpc::Status StoppedStatus(bool queued = false) const;
   // Reserves the plan's estimated memory in the server's budget, or says why not.
   grpc::Status ReserveMemory();
   // The worker's posts; PostResult and FinishWith are its last touch of the call.
@@ -82,17 +87,23 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
   // After the result's write when the status is held back: finishes OK at the drain policy's
   // LingerEnd (CANCELLED at once if the call is cancelled first).
   void Linger(std::unique_lock<std::mutex>& lock);
-  void EndLinger(bool fired);                 // the alarm's callback
+  void EndLinger(bool fired);  // the alarm's callback
+  void ArmSendDeadline();      // the final item goes to gRPC: it has max_send_s to arrive
   void DoFinish(const grpc::Status& status);  // `this` may be deleted once it returns
-  // The call's end, once, just before it finishes: its log line and its metrics.
+  // What the call's end came to, at OnDone: the status it finished with, unless that was OK and
+  // the client never got it (it left, the stream broke, or it did not read within max_send_s).
+  grpc::Status DeliveredStatus() const;
+  // The call's end, once, at OnDone: its log line and its metrics.
   void LogFinish(const grpc::Status& status) const;
 
   const Services services_;
+  grpc::CallbackServerContext* const context_;
   const std::string peer_;
   const std::string request_id_;
   const int waypoints_;
   const size_t request_bytes_;
   int64_t reserved_bytes_ = 0;  // of the memory budget, given back at OnDone
+  uint64_t ticket_ = 0;         // the queued job's (WorkerPool::Withdraw); 0 = never queued
   const ::mspddp::planner::v1::Algorithm algorithm_;
   const std::optional<Clock::time_point> deadline_;
   int progress_every_ = 1;
@@ -118,6 +129,9 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
   CallOutbox outbox_;
   std::unique_ptr<grpc::Alarm> linger_alarm_;  // made by Linger only
   bool cancel_linger_ = false;                 // OnCancel came in kSettingLinger
+  // Set when Finish (or StartWriteAndFinish) is called, read at OnDone.
+  grpc::Status finish_status_;
+  SendDeadline send_deadline_;  // armed when the final item goes to gRPC
 };
 
 }  // namespace mspddp::server

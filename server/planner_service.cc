@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/plan_call.h"
+#include "server/request_parse.h"
 
 namespace mspddp::server {
 namespace {
@@ -21,7 +22,14 @@ PlannerService::PlannerService(ServiceOptions options, WorkerPool* pool, Metrics
       drain_(std::chrono::duration_cast<std::chrono::milliseconds>(
                  std::chrono::duration<double>(options_.config.drain_linger_s)),
              options_.config.max_connection_age_s, options_.config.max_connection_age_grace_s),
-      memory_(std::max<int64_t>(0, options_.config.memory_budget_mb) * 1024 * 1024) {}
+      memory_(std::max<int64_t>(0, options_.config.memory_budget_mb) * 1024 * 1024) {
+  // In place of the generated handler (method 0, as the generated service numbers it): one that
+  // hands calls whose bytes do not parse to PlanTrajectory as well (server/request_parse.h).
+  MarkMethodCallback(0, new PlanRequestHandler([this](grpc::CallbackServerContext* context,
+                                                      const pb::PlanRequest* request) {
+                       return PlanTrajectory(context, request);
+                     }));
+}
 
 std::string PlannerService::NextRequestId() {
   return absl::StrCat(options_.config.instance_id, "-", next_call_.fetch_add(1));
@@ -30,9 +38,13 @@ std::string PlannerService::NextRequestId() {
 grpc::ServerWriteReactor<pb::PlanEvent>* PlannerService::PlanTrajectory(
     grpc::CallbackServerContext* context, const pb::PlanRequest* request) {
   std::string request_id = request->request_id().empty() ? NextRequestId() : request->request_id();
+  const char* unparsed = UnparsedRequestReason();  // then the request is empty
   // Deletes itself in its OnDone.
   return new PlanCall({&options_, pool_, &calls_, &drain_, metrics_, &memory_}, context, *request,
-                      std::move(request_id));
+                      std::move(request_id),
+                      unparsed == nullptr
+                          ? grpc::Status::OK
+                          : grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, unparsed));
 }
 
 grpc::ServerUnaryReactor* PlannerService::GetServerInfo(grpc::CallbackServerContext* context,
@@ -48,6 +60,7 @@ grpc::ServerUnaryReactor* PlannerService::GetServerInfo(grpc::CallbackServerCont
   info->mutable_limits()->set_max_request_bytes(options_.config.max_request_bytes);
   info->mutable_limits()->set_memory_budget_mb(
       static_cast<uint64_t>(std::max<int64_t>(0, options_.config.memory_budget_mb)));
+  info->mutable_limits()->set_max_solve_s(options_.config.limits.max_solve_s);
   info->set_workers(pool_->workers());
   info->set_instance_id(options_.config.instance_id);
   info->set_default_progress_every(options_.config.default_progress_every);

@@ -23,6 +23,10 @@ struct ServerConfig {
   // (server/memory_budget.h); a call that would exceed it ends RESOURCE_EXHAUSTED before it is
   // queued. 0 = no budget (max_total_steps and the workers still bound one solve each).
   int64_t memory_budget_mb = 0;
+  // Seconds a call's final item (its result, or its status) may take to reach a client that does
+  // not read it before the call is cancelled (server/send_deadline.h): what bounds the time an
+  // unread result holds its memory, and its share of the memory budget. 0 = no bound.
+  double max_send_s = 60;
   int default_progress_every = 1;
   double grace_s = 10;  // drain time on shutdown
   // During a drain, and on a connection old enough that max_connection_age may have sent it its

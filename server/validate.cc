@@ -267,6 +267,10 @@ absl::Status ValidateLimits(const RequestLimits& limits) {
     return absl::InvalidArgumentError("max_request_id_chars must be >= 0");
   }
   if (limits.max_iterations < 1) return absl::InvalidArgumentError("max_iterations must be >= 1");
+  if (!(limits.max_solve_s > 0 && limits.max_solve_s <= 86400)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_solve_s must be in (0, 86400] seconds (got ", limits.max_solve_s, ")"));
+  }
   return absl::OkStatus();
 }
 

@@ -22,6 +22,11 @@ struct RequestLimits {
   int max_total_steps = 2000000;  // steps_per_segment x (waypoints + 1)
   int max_request_id_chars = 128;
   int max_iterations = 100000;
+  // The longest one solve may run on a worker (mspddp-server --max_solve_s), counted from the
+  // moment a worker takes the call, whatever the client's deadline (a call without one would hold
+  // its worker for hours at tolerance 0): past it the call ends with the plan reached so far,
+  // PLAN_STATUS_TIME_LIMIT. In (0, 86400].
+  double max_solve_s = 60;
 };
 
 // InvalidArgument naming the first limit that would refuse every request (e.g. a

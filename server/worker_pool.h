@@ -4,6 +4,7 @@
 // Solver (and Result) so that its workspace is allocated once and kept.
 
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <mutex>
@@ -34,9 +35,17 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
+  // Names a submitted job, for Withdraw; 0 is never one.
+  using Ticket = uint64_t;
+
   // False, without running the job, when max_queue jobs already wait for a busy worker or the
-  // pool is stopping.
-  bool TrySubmit(Job job);
+  // pool is stopping. `ticket` (optional) gets the job's name.
+  bool TrySubmit(Job job, Ticket* ticket = nullptr);
+  // Takes the job out of the queue if it still waits there: true when it will never run (its
+  // slot is free at once), false when a worker has taken it (or it was never queued). A call
+  // whose client left, or whose deadline passed, while it waited uses it so that it does not
+  // hold a slot fresh calls need until a worker reaches it.
+  bool Withdraw(Ticket ticket);
   // Blocks until every thread has built its solver.
   void WaitReady();
   // Runs every job already queued, then joins the threads. Idempotent.
@@ -56,7 +65,12 @@ class WorkerPool {
   mutable std::mutex mu_;
   std::condition_variable wake_;
   std::condition_variable ready_cv_;
-  std::deque<Job> queue_;
+  struct Queued {
+    Ticket ticket;
+    Job job;
+  };
+  std::deque<Queued> queue_;
+  Ticket last_ticket_ = 0;
   int ready_ = 0;
   int running_ = 0;
   bool stopping_ = false;

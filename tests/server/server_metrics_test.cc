@@ -87,7 +87,17 @@ TEST(MetricsTest, CountsMoveByTheCallsMade) {
   const CallOutcome refused = Plan(stub.get(), invalid);
   ASSERT_EQ(refused.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 
-  const std::string after = Scrape(server->metrics_port());
+  // A call is counted at its OnDone, once its result is delivered, which may follow the client's
+  // status by a moment. Bounded: 500 scrapes 20 ms apart.
+  std::string after;
+  for (int i = 0; i < 500; ++i) {
+    after = Scrape(server->metrics_port());
+    if (Count(after, ok_series) - Count(before, ok_series) >= 1 &&
+        Count(after, invalid_series) - Count(before, invalid_series) >= 1) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   EXPECT_EQ(Count(after, converged_series) - Count(before, converged_series), 1) << after;
   EXPECT_EQ(Count(after, ok_series) - Count(before, ok_series), 1) << after;
   EXPECT_EQ(Count(after, invalid_series) - Count(before, invalid_series), 1) << after;

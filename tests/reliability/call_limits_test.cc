@@ -1,0 +1,380 @@
+// What one call may take and leave behind (issue 20): a solve's time (--max_solve_s), a queued
+// call's slot once its client left or its deadline passed, a result its client does not read
+// (ServerConfig::max_send_s), the log lines a client's values reach, and request bytes that are
+// not a PlanRequest. A real server on a loopback port; counts and times bounded, outcomes checked
+// (never durations), every wait a bounded poll for the state it needs.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "google/protobuf/util/json_util.h"
+#include "grpcpp/grpcpp.h"
+#include "grpcpp/impl/codegen/sync_stream.h"
+#include "server/memory_budget.h"
+#include "spdlog/sinks/base_sink.h"
+#include "spdlog/spdlog.h"
+#include "tests/reliability/reliability_util.h"
+#include "tests/support/process_util.h"
+#include "tests/support/server_util.h"
+
+namespace mspddp::reliability {
+namespace {
+
+using server::ServerConfig;
+using server::testing::CallOutcome;
+using server::testing::LoopbackChannel;
+using server::testing::Plan;
+using server::testing::Scenario2Request;
+using server::testing::SlowRequest;
+using server::testing::StreamingCall;
+using server::testing::WaitForQueued;
+
+// A long solve: 13 segments of 50 000 steps (each iteration a few hundred ms), an unreachable
+// tolerance, iterations enough for hours; converging takes tens of iterations. No trajectory.
+pb::PlanRequest LongRequest() {
+  pb::PlanRequest request = SlowRequest(/*max_iterations=*/100000, /*steps_per_segment=*/50000);
+  request.mutable_options()->set_tolerance(1e-300);
+  request.set_omit_trajectory(true);
+  return request;
+}
+
+// A solve that cannot end within a millisecond: 13 x 40 000 steps, whose first rollout alone
+// takes longer. Against --max_solve_s=0.001 it always runs out of time; every 1000th trajectory
+// point is returned.
+constexpr double kTinyMaxSolve_s = 0.001;
+pb::PlanRequest LongerThanAMillisecondRequest() {
+  pb::PlanRequest request = SlowRequest(/*max_iterations=*/100000, /*steps_per_segment=*/1000);
+  request.mutable_options()->set_steps_per_segment(40000);
+  request.set_trajectory_stride(1000);
+  return request;
+}
+
+// A result of 13 x 40 000 trajectory points (about 26 MB serialised), past every HTTP/2 window:
+// its write stalls while its client does not read. Two iterations: the solve itself is short.
+// Not scaled for sanitizers: the size is the point.
+pb::PlanRequest LargeResultRequest(uint32_t max_iterations = 2) {
+  pb::PlanRequest request = SlowRequest(max_iterations, 1000);
+  request.mutable_options()->set_steps_per_segment(40000);
+  request.set_progress_every(1000000);
+  return request;
+}
+
+// The log lines of the in-process server, kept for the test to read.
+class CapturingSink final : public spdlog::sinks::base_sink<std::mutex> {
+ public:
+  std::string text() {
+    std::lock_guard lock(mutex_);
+    return text_;
+  }
+
+ protected:
+  void sink_it_(const spdlog::details::log_msg& msg) override {
+    spdlog::memory_buf_t line;
+    formatter_->format(msg, line);
+    text_.append(line.data(), line.size());
+  }
+  void flush_() override {}
+
+ private:
+  std::string text_;
+};
+
+// Adds a capturing sink to spdlog's default logger for the test's life.
+class LogCapture {
+ public:
+  LogCapture() : sink_(std::make_shared<CapturingSink>()) {
+    spdlog::default_logger()->sinks().push_back(sink_);
+  }
+  ~LogCapture() {
+    auto& sinks = spdlog::default_logger()->sinks();
+    sinks.erase(std::remove(sinks.begin(), sinks.end(), sink_), sinks.end());
+  }
+  std::string text() { return sink_->text(); }
+  // Polls (at most 1000 times, 20 ms apart) until a line contains `needle`; that line, or "".
+  std::string WaitForLine(const std::string& needle) {
+    for (int i = 0; i < 1000; ++i) {
+      const std::string all = text();
+      const size_t at = all.find(needle);
+      if (at != std::string::npos) {
+        const size_t begin = all.rfind('\n', at);
+        const size_t end = all.find('\n', at);
+        return all.substr(begin == std::string::npos ? 0 : begin + 1,
+                          end == std::string::npos
+                              ? std::string::npos
+                              : end - (begin == std::string::npos ? 0 : begin + 1));
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return "";
+  }
+
+ private:
+  std::shared_ptr<CapturingSink> sink_;
+};
+
+// PlanTrajectory with `bytes` as its request, whatever they are; the call's status.
+grpc::Status RawPlan(const std::shared_ptr<grpc::Channel>& channel, const std::string& bytes) {
+  const grpc::internal::RpcMethod method("/mspddp.planner.v1.TrajectoryPlanner/PlanTrajectory",
+                                         grpc::internal::RpcMethod::SERVER_STREAMING);
+  grpc::Slice slice(bytes.data(), bytes.size());
+  const grpc::ByteBuffer request(&slice, 1);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  std::unique_ptr<grpc::ClientReader<grpc::ByteBuffer>> reader(
+      grpc::internal::ClientReaderFactory<grpc::ByteBuffer>::Create(channel.get(), method, &context,
+                                                                    request));
+  for (grpc::ByteBuffer event; reader->Read(&event);) {
+  }
+  return reader->Finish();
+}
+
+std::unique_ptr<server::PlannerServer> Server(ServerConfig config) {
+  return server::testing::StartLoopbackServer(std::move(config));
+}
+
+// Row "two requests with tolerance 0 and no deadline held both workers for hours": the server's
+// time limit ends the solve with the plan so far, its status saying so (before: the solve ran on,
+// here to its convergence, with no limit at all).
+TEST(CallLimitsTest, ASolvePastMaxSolveSecondsEndsWithThePlanSoFarAndTimeLimit) {
+  ServerConfig config;
+  config.workers = 1;
+  config.limits.max_solve_s = kTinyMaxSolve_s;
+  const auto server = Server(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const std::optional<pb::ServerInfo> info = FetchInfo(stub.get());
+  ASSERT_TRUE(info);
+  EXPECT_EQ(info->limits().max_solve_s(), kTinyMaxSolve_s);
+
+  const pb::PlanRequest request = LongerThanAMillisecondRequest();
+  // The client's deadline is far past the limit: only the server's limit can end it in time.
+  const CallOutcome outcome = Plan(stub.get(), request, std::chrono::seconds(120));
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_NE(outcome.result(), nullptr);
+  const pb::PlanResult& result = *outcome.result();
+  EXPECT_EQ(result.status(), pb::PLAN_STATUS_TIME_LIMIT) << result.message();
+  EXPECT_NE(result.message().find("--max_solve_s"), std::string::npos) << result.message();
+  // The plan reached: every segment and its trajectory.
+  EXPECT_EQ(result.segments_size(), request.waypoints_size() + 1);
+  EXPECT_GT(result.trajectory_size(), 0);
+  EXPECT_EQ(result.waypoint_results_size(), request.waypoints_size() + 1);
+  EXPECT_TRUE(WaitIdle(stub.get()));
+}
+
+// The program's flag reaches the limit, is refused out of range naming it, and the client exits 9
+// (its own code) on a plan out of time.
+TEST(CallLimitsTest, ServerFlagSetsTheLimitAndTheClientExitsNineOnATimeLimit) {
+  const testing_util::ProcessResult refused = testing_util::RunProcess(
+      {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:0", "--workers=1", "--max_solve_s=0"}, 60);
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE((refused.out + refused.err).find("max_solve_s"), std::string::npos)
+      << refused.out << refused.err;
+
+  ServerConfig config;
+  config.workers = 1;
+  config.limits.max_solve_s = kTinyMaxSolve_s;
+  const auto server = Server(config);
+  ASSERT_NE(server, nullptr);
+  pb::PlanRequest request = LongerThanAMillisecondRequest();
+  request.set_omit_trajectory(true);
+  std::string json;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(request, &json).ok());
+  const std::string mission = testing_util::UniqueTempPath(".json");
+  std::ofstream(mission) << json;
+  const testing_util::ProcessResult run =
+      testing_util::RunProcess({MSPDDP_CLIENT_BIN, "plan", "--mission", mission, "--server",
+                                "127.0.0.1:" + std::to_string(server->port())},
+                               240);
+  EXPECT_EQ(run.exit_code, 9) << run.out << run.err;
+  EXPECT_NE(run.err.find("time limit"), std::string::npos) << run.err;
+}
+
+// Row "calls whose deadline passed in the queue keep their slots": a queued call whose deadline
+// passes, or whose client cancels, leaves the queue at once, and a fresh call takes its slot.
+TEST(CallLimitsTest, QueuedCallsPastTheirDeadlineOrCancelledFreeTheirSlotAtOnce) {
+  ServerConfig config;
+  config.workers = 1;
+  config.max_queue = 1;
+  config.limits.max_solve_s = 3600;
+  const auto server = Server(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+
+  // The only worker is held until the test cancels its call.
+  StreamingCall held(stub.get(), LongRequest(), std::chrono::seconds(600));
+  ASSERT_TRUE(held.WaitForProgress());
+  {
+    StreamingCall expiring(stub.get(), Scenario2Request(), std::chrono::milliseconds(1000));
+    // Queued, or (on a slow machine) already past its deadline on arrival: either way it ends so.
+    EXPECT_EQ(expiring.Finish().status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  }
+  // The worker is still busy: only leaving the queue frees the slot.
+  EXPECT_TRUE(WaitForQueued(stub.get(), 0)) << "the expired call kept its queue slot";
+  StreamingCall fresh(stub.get(), Scenario2Request(), std::chrono::seconds(600));
+  ASSERT_TRUE(WaitForQueued(stub.get(), 1)) << "the fresh call was not queued";
+  fresh.Cancel();
+  EXPECT_EQ(fresh.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_TRUE(WaitForQueued(stub.get(), 0)) << "the cancelled call kept its queue slot";
+  // And the slot is usable again.
+  StreamingCall again(stub.get(), Scenario2Request(), std::chrono::seconds(600));
+  ASSERT_TRUE(WaitForQueued(stub.get(), 1));
+  held.Cancel();
+  EXPECT_EQ(held.Finish().status.error_code(), grpc::StatusCode::CANCELLED);
+  const CallOutcome served = again.Finish();
+  EXPECT_TRUE(served.status.ok()) << served.status.error_message();
+}
+
+// Row "request_id with a newline and a forged log line; with ESC/NUL; of 1 MB": escaped, and cut.
+TEST(CallLimitsTest, ClientValuesInTheLogAreEscapedAndCut) {
+  LogCapture log;
+  ServerConfig config;
+  config.workers = 1;
+  const auto server = Server(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+
+  pb::PlanRequest forged = Scenario2Request();
+  const std::string forged_id =
+      std::string("id\nPlanTrajectory request_id=forged status=OK\x1b[2J") + '\0' + "end\\";
+  forged.set_request_id(forged_id);
+  const CallOutcome served = Plan(stub.get(), forged);
+  EXPECT_TRUE(served.status.ok()) << served.status.error_message();
+  pb::PlanRequest long_id = Scenario2Request();
+  long_id.set_request_id(std::string(100000, 'x'));
+  EXPECT_EQ(Plan(stub.get(), long_id).status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  ASSERT_NE(log.WaitForLine("xxxx"), "");
+  server->Shutdown();
+
+  const std::string text = log.text();
+  EXPECT_EQ(text.find("\nPlanTrajectory request_id=forged"), std::string::npos) << text;
+  EXPECT_NE(
+      text.find("request_id=id\\nPlanTrajectory request_id=forged status=OK\\x1b[2J\\x00end\\\\ "),
+      std::string::npos)
+      << text;
+  EXPECT_EQ(text.find('\x1b'), std::string::npos);
+  EXPECT_EQ(text.find('\0'), std::string::npos);
+  EXPECT_NE(text.find(std::string(256, 'x') + "...[cut 99744 bytes]"), std::string::npos);
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_LT(line.size(), 2000u) << line.substr(0, 300);
+  }
+}
+
+// Row "bytes that are not a PlanRequest": INVALID_ARGUMENT with a message, logged as a refused
+// call; bad UTF-8 in a string field is refused naming the field, not logged by protobuf.
+TEST(CallLimitsTest, BytesThatAreNotAPlanRequestAreRefusedAsInvalidArgumentAndLogged) {
+  LogCapture log;
+  ServerConfig config;
+  config.workers = 1;
+  const auto server = Server(config);
+  ASSERT_NE(server, nullptr);
+  const auto channel = LoopbackChannel(server->port());
+
+  const grpc::Status garbage = RawPlan(channel, "\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff");
+  EXPECT_EQ(garbage.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << garbage.error_message();
+  EXPECT_NE(garbage.error_message().find("not a PlanRequest"), std::string::npos)
+      << garbage.error_message();
+  const std::string line = log.WaitForLine("not a PlanRequest");
+  EXPECT_NE(line.find("PlanTrajectory request_id="), std::string::npos) << line;
+  EXPECT_NE(line.find("status=INVALID_ARGUMENT"), std::string::npos) << line;
+
+  // request_id (field 1... whatever its number: serialised by the real message) not UTF-8.
+  pb::PlanRequest request = Scenario2Request();
+  request.set_request_id("marker");
+  std::string bytes = request.SerializeAsString();
+  const size_t at = bytes.find("marker");
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, 6, "mark\xff\xfe");
+  const grpc::Status utf8 = RawPlan(channel, bytes);
+  EXPECT_EQ(utf8.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << utf8.error_message();
+  EXPECT_NE(utf8.error_message().find("PlanRequest.request_id is not valid UTF-8"),
+            std::string::npos)
+      << utf8.error_message();
+  EXPECT_NE(log.WaitForLine("PlanRequest.request_id is not valid UTF-8"), "");
+
+  // A good request on the same channel is still served.
+  auto stub = pb::TrajectoryPlanner::NewStub(channel);
+  EXPECT_TRUE(Plan(stub.get(), Scenario2Request()).status.ok());
+}
+
+// Row "results larger than the client's receive limit ... log a failed send as a failed call":
+// the client leaves while its result is being sent; the call's line says CANCELLED, not OK.
+TEST(CallLimitsTest, AResultItsClientLeftBeforeReadingIsLoggedAsAFailedCall) {
+  LogCapture log;
+  ServerConfig config;
+  config.workers = 1;
+  const auto server = Server(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+
+  pb::PlanRequest request = LargeResultRequest();
+  request.set_request_id("left-before-reading");
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(600));
+  std::unique_ptr<grpc::ClientReader<pb::PlanEvent>> unread =
+      stub->PlanTrajectory(&context, request);  // never read
+  ASSERT_TRUE(WaitRunning(stub.get(), 1));
+  // The worker has handed the result to gRPC, whose write waits for a reader.
+  ASSERT_TRUE(WaitIdle(stub.get(), /*tries=*/9000));
+  context.TryCancel();
+  EXPECT_EQ(unread->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  const std::string line = log.WaitForLine("request_id=left-before-reading");
+  EXPECT_NE(line.find("status=CANCELLED"), std::string::npos) << line;
+  EXPECT_EQ(line.find("status=OK"), std::string::npos) << line;
+  EXPECT_NE(line.find("not delivered"), std::string::npos) << line;
+}
+
+// Row "10 clients ask for a max-size plan and never read it": an unread result holds its share
+// of the memory budget until max_send_s after it was handed to gRPC, then its call is cancelled
+// and the share given back: a call the budget refused beside it is then admitted.
+TEST(CallLimitsTest, AnUnreadResultIsDroppedAfterMaxSendSecondsAndGivesItsMemoryBack) {
+  const pb::PlanRequest large = LargeResultRequest();
+  const int64_t segments = large.waypoints_size() + 1;
+  const int64_t steps = segments * large.options().steps_per_segment();
+  const int64_t estimate_mib = server::EstimatePlanBytes(steps, steps + segments + 1) >> 20;
+  ServerConfig config;
+  config.workers = 1;
+  config.max_send_s = 1;
+  config.memory_budget_mb = estimate_mib * 3 / 2;  // one such call fits, two do not
+  const auto server = Server(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(600));
+  std::unique_ptr<grpc::ClientReader<pb::PlanEvent>> unread =
+      stub->PlanTrajectory(&context, large);  // not read until the end
+  ASSERT_TRUE(WaitRunning(stub.get(), 1));
+  ASSERT_TRUE(WaitIdle(stub.get(), /*tries=*/9000));
+
+  // Refused while the unread result holds its share; admitted once it is dropped. Bounded: 300
+  // tries 100 ms apart, far past max_send_s.
+  pb::PlanRequest next = LargeResultRequest(/*max_iterations=*/1);
+  next.set_omit_trajectory(false);
+  bool admitted = false;
+  for (int i = 0; i < 300 && !admitted; ++i) {
+    const CallOutcome outcome = Plan(stub.get(), next, std::chrono::seconds(120));
+    admitted = outcome.status.ok();
+    if (!admitted) {
+      ASSERT_EQ(outcome.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
+          << outcome.status.error_message();
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  EXPECT_TRUE(admitted) << "the unread result kept its share of the memory budget";
+  // Its client reads at last: the call was cancelled, the result dropped.
+  for (pb::PlanEvent event; unread->Read(&event);) {
+  }
+  EXPECT_EQ(unread->Finish().error_code(), grpc::StatusCode::CANCELLED);
+}
+
+}  // namespace
+}  // namespace mspddp::reliability
