@@ -18,6 +18,7 @@
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/impl/codegen/sync_stream.h"
+#include "server/log_format.h"
 #include "server/memory_budget.h"
 #include "spdlog/sinks/base_sink.h"
 #include "spdlog/spdlog.h"
@@ -266,6 +267,20 @@ TEST(CallLimitsTest, ClientValuesInTheLogAreEscapedAndCut) {
   for (std::string line; std::getline(lines, line);) {
     EXPECT_LT(line.size(), 2000u) << line.substr(0, 300);
   }
+}
+
+// The escaping itself: UTF-8 text kept, every control and stray byte escaped, the cut marked.
+TEST(CallLimitsTest, LogEscapingKeepsUtf8AndEscapesEveryControlByte) {
+  using server::CutForLog;
+  using server::EscapeForTextLog;
+  EXPECT_EQ(EscapeForTextLog("a\nb\r\t\x1b[1m\x7f\\"), "a\\nb\\r\\t\\x1b[1m\\x7f\\\\");
+  EXPECT_EQ(EscapeForTextLog(std::string("nul\0", 4)), "nul\\x00");
+  EXPECT_EQ(EscapeForTextLog("h\xc3\xa9llo \xe2\x9c\x93"), "h\xc3\xa9llo \xe2\x9c\x93");
+  EXPECT_EQ(EscapeForTextLog("\xc2\x9b"), "\\xc2\\x9b");           // U+009B, a C1 control (CSI)
+  EXPECT_EQ(EscapeForTextLog("\xff\xe2\x9c"), "\\xff\\xe2\\x9c");  // not UTF-8, truncated
+  EXPECT_EQ(EscapeForTextLog(std::string(300, 'a')), std::string(256, 'a') + "...[cut 44 bytes]");
+  EXPECT_EQ(CutForLog(std::string(300, 'a')), std::string(256, 'a') + "...[cut 44 bytes]");
+  EXPECT_EQ(CutForLog("short\n"), "short\n");
 }
 
 // Row "bytes that are not a PlanRequest": INVALID_ARGUMENT with a message, logged as a refused

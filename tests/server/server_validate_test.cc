@@ -597,6 +597,8 @@ TEST(ConvertTest, ResultHeadingsInDegreesDefectsInRadians) {
   EXPECT_DOUBLE_EQ(out.trajectory(1).t_s(), 1.0);
   EXPECT_EQ(ToPlanStatus(SolveStatus::kConverged), pb::PLAN_STATUS_CONVERGED);
   EXPECT_EQ(ToPlanStatus(SolveStatus::kFailed), pb::PLAN_STATUS_FAILED);
+  // The service converts a stopped solve only when its time limit stopped it.
+  EXPECT_EQ(ToPlanStatus(SolveStatus::kStopped), pb::PLAN_STATUS_TIME_LIMIT);
 }
 
 // The status precedence (server/convert.h): only a converged result that misses becomes
@@ -669,6 +671,44 @@ TEST(WorkerPoolTest, RejectsWhenTheQueueIsFullAndRunsQueuedJobsOnStop) {
   pool.Stop();
   EXPECT_EQ(ran, 2);
   EXPECT_FALSE(pool.TrySubmit([](WorkerContext&) {}));  // stopped
+}
+
+// A withdrawn job never runs and its slot is free at once; a running one cannot be withdrawn.
+TEST(WorkerPoolTest, AWithdrawnJobNeverRunsAndFreesItsSlot) {
+  WorkerPool pool(1, 1);
+  pool.WaitReady();
+  std::mutex mu;
+  std::condition_variable cv;
+  bool release = false, started = false;
+  int ran = 0;
+  WorkerPool::Ticket running = 0, queued = 0, again = 0;
+  ASSERT_TRUE(pool.TrySubmit(
+      [&](WorkerContext&) {
+        std::unique_lock lock(mu);
+        started = true;
+        cv.notify_all();
+        cv.wait(lock, [&] { return release; });
+      },
+      &running));
+  {
+    std::unique_lock lock(mu);
+    cv.wait(lock, [&] { return started; });
+  }
+  ASSERT_TRUE(pool.TrySubmit([&](WorkerContext&) { ++ran; }, &queued));
+  EXPECT_FALSE(pool.TrySubmit([](WorkerContext&) {}));  // queue full
+  EXPECT_FALSE(pool.Withdraw(running));
+  EXPECT_TRUE(pool.Withdraw(queued));
+  EXPECT_FALSE(pool.Withdraw(queued));  // once
+  EXPECT_EQ(pool.queued(), 0);
+  ASSERT_TRUE(pool.TrySubmit([](WorkerContext&) {}, &again));  // the slot is free
+  EXPECT_NE(again, queued);
+  {
+    std::lock_guard lock(mu);
+    release = true;
+  }
+  cv.notify_all();
+  pool.Stop();
+  EXPECT_EQ(ran, 0);
 }
 
 }  // namespace
