@@ -38,10 +38,11 @@ using server::testing::SlowRequest;
 using server::testing::StreamingCall;
 using server::testing::WaitForQueued;
 
-// A long solve: 13 segments of 50 000 steps (each iteration a few hundred ms), an unreachable
-// tolerance, iterations enough for hours; converging takes tens of iterations. No trajectory.
+// A solve far longer than any test: a waypoint out of reach at an unreachable tolerance never
+// converges (measured: 13 865 iterations of about 7 ms in 100 s, so some 12 minutes to its 100 000
+// iterations), and each iteration is short, so a cancel ends it at once. No trajectory.
 pb::PlanRequest LongRequest() {
-  pb::PlanRequest request = SlowRequest(/*max_iterations=*/100000, /*steps_per_segment=*/50000);
+  pb::PlanRequest request = FarWaypointRequest(/*steps_per_segment=*/50000);
   request.mutable_options()->set_tolerance(1e-300);
   request.set_omit_trajectory(true);
   return request;
