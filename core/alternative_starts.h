@@ -116,7 +116,13 @@ absl::Status SolveWithAlternativeStarts(Solver<Model>* solver, const Problem<Mod
   bool mixed = false;
   Problem<Model> start = problem;
   InitialIterate<Model> first;
+  // Each solve gets what is left of the plan's iteration budget; none is tried once it is spent.
   const auto solve_from = [&](const Problem<Model>& from, Result<Model>* out) -> absl::Status {
+    inner.max_iterations = options.max_iterations - iterations;
+    if (inner.max_iterations <= 0) {
+      out->status = SolveStatus::kMaxIterations;
+      return absl::OkStatus();
+    }
     absl::Status status = SolveWithEndConstraints(solver, from, constraints, inner, al, out);
     iterations += out->iterations;
     solve_ms += out->solve_time_ms;

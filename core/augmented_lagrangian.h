@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/al_terms.h"
 #include "core/inequality.h"
@@ -144,6 +145,11 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
       terms[j].penalty = penalty;
       paths[j].penalty = penalty;
     }
+    inner.max_iterations = options.max_iterations - iterations;  // the plan's budget is shared
+    if (inner.max_iterations <= 0) {
+      result->status = SolveStatus::kMaxIterations;
+      break;
+    }
     if (absl::Status status = solver->Solve(working, inner, result); !status.ok()) return status;
     // The first inner solve's start is the plan's; later ones start where the last one ended.
     if (outer == 0) {
@@ -198,6 +204,12 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
     result->message =
         absl::StrFormat("the constraints are met only to %.3g (tolerance %g) after %d iterations",
                         violation, al.tolerance, iterations);
+  }
+  if (result->status == SolveStatus::kMaxIterations) {
+    // The budget is the whole plan's (every outer iteration's inner solve), not the last one's.
+    result->message = violation < al.tolerance
+                          ? IterationLimitMessage(options)
+                          : absl::StrCat(IterationLimitMessage(options), "; ", result->message);
   }
   if (multipliers_out != nullptr) {
     m.along.resize(segments);

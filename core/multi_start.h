@@ -27,8 +27,8 @@ namespace mspddp {
 template <VehicleModel Model>
 class MultiStart {
  public:
-  // Solves a valid problem (Solver checks it), retrying as above; the result counts every
-  // attempt's iterations and time.
+  // Solves a valid problem (Solver checks it), retrying as above within options.max_iterations
+  // for all attempts together; the result counts every attempt's iterations and time.
   void Solve(const Problem<Model>& problem, const SolveOptions& options, Result<Model>* result);
 
  private:
@@ -71,8 +71,10 @@ void MultiStart<Model>::Attempt(const Problem<Model>& problem, const SolveOption
 template <VehicleModel Model>
 bool MultiStart<Model>::Retry(const Problem<Model>& problem, const SolveOptions& options,
                               const GuessSpec& spec, int* total_iterations, Result<Model>* result) {
+  const SolveOptions rest = WithIterationsLeft(options, *total_iterations);
+  if (rest.max_iterations <= 0) return false;  // the plan's budget is spent
   clock_.iteration_offset = *total_iterations;
-  Attempt(problem, options, spec, &retry_result_);
+  Attempt(problem, rest, spec, &retry_result_);
   *total_iterations += retry_result_.iterations;
   // Meeting more targets comes first, then the cost: a penalty weak against the rest of the cost
   // (a time weight, a hard target's first penalty) can make a miss the cheaper plan.
@@ -123,6 +125,7 @@ void MultiStart<Model>::Solve(const Problem<Model>& problem, const SolveOptions&
   }
   result->iterations = total_iterations;
   result->solve_time_ms = clock_.ElapsedMs();
+  RestateIterationLimit(options, result);
 }
 
 }  // namespace mspddp

@@ -6,9 +6,11 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
 #include "core/dubins_airplane.h"
 #include "core/planar_uav.h"
 #include "core/problem.h"
@@ -42,7 +44,9 @@ enum class DynamicsCurvature {
 
 // Defaults are the paper's Table 1.
 struct SolveOptions {
-  int max_iterations = 200;
+  // For the whole plan: every attempt, retry and augmented-Lagrangian or zone round together (the
+  // paper's Table 1 gives 200 for one solve; a plan with retries and hard targets takes several).
+  int max_iterations = 1000;
   double tolerance = 1e-5;                // stopping threshold on the step and the defects
   double merit_weight = 10.0;             // mu in eq. 18, on the l1 norm of the shooting gaps
   double state_regularization = 1e-5;     // rho_mu in eq. 17, the initial value
@@ -76,6 +80,30 @@ struct SolveOptions {
   const std::atomic<bool>* cancel = nullptr;
   std::optional<std::chrono::steady_clock::time_point> deadline;
 };
+
+// The options for a further solve within a plan that has used `used` iterations: the rest of
+// its iteration budget (at most 0: none is left, do not solve).
+inline SolveOptions WithIterationsLeft(const SolveOptions& options, int used) {
+  SolveOptions rest = options;
+  rest.max_iterations = options.max_iterations - used;
+  return rest;
+}
+
+// The message of a plan that has used up its budget of options.max_iterations.
+inline std::string IterationLimitMessage(const SolveOptions& options) {
+  return absl::StrCat("iteration limit ", options.max_iterations, " reached");
+}
+
+// A result that ran out of iterations within a part of the plan (a solve given the rest of the
+// budget) says the plan's limit instead of the part's: the rest of its message is kept.
+template <class Model>
+void RestateIterationLimit(const SolveOptions& options, Result<Model>* result) {
+  if (result->status != SolveStatus::kMaxIterations) return;
+  const size_t detail = result->message.find("; ");
+  result->message = detail == std::string::npos
+                        ? IterationLimitMessage(options)
+                        : IterationLimitMessage(options) + result->message.substr(detail);
+}
 
 template <VehicleModel Model>
 class MultiStart;

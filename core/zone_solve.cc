@@ -58,6 +58,11 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   Problem<Model> working = problem;
   std::vector<double> start_s;  // where the first solve started each duration: the plan's start
   for (int round = 0; round <= kMaxZoneTightenings; ++round) {
+    inner.max_iterations = options.max_iterations - iterations;  // the plan's budget is shared
+    if (inner.max_iterations <= 0) {                             // the last round's plan stands
+      result->status = SolveStatus::kMaxIterations;
+      break;
+    }
     if (absl::Status status =
             SolveWithEndConstraints(solver, working, constraints, inner, al, result,
                                     report != nullptr ? &report->multipliers : nullptr);
@@ -86,6 +91,7 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
     if (report != nullptr) ++report->tightenings;
     WarmStart(*result, &working);
   }
+  RestateIterationLimit(options, result);
   if (report != nullptr) {
     report->extra_m.clear();
     for (const auto& keep : keeps) report->extra_m.push_back(keep.extra_m);
