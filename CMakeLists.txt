@@ -50,6 +50,9 @@ find_package(absl REQUIRED)
 if(MSPDDP_BUILD_SERVICE)
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)
+  # gRPC's own TLS library (Debian's libgrpc29 links libssl3): server/tls.cc reads the server's
+  # certificate and key with it at start.
+  find_package(OpenSSL REQUIRED)
   find_package(spdlog REQUIRED)
   find_package(prometheus-cpp CONFIG REQUIRED)  # the server's metrics (its pull exposer)
   find_package(nlohmann_json 3 REQUIRED)        # the server's JSON log lines

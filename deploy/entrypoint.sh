@@ -39,6 +39,9 @@ for pair in \
   max_connection_age_grace=MSPDDP_MAX_CONNECTION_AGE_GRACE_S \
   metrics_listen=MSPDDP_METRICS_LISTEN \
   health_listen=MSPDDP_HEALTH_LISTEN \
+  max_concurrent_streams=MSPDDP_MAX_CONCURRENT_STREAMS \
+  reflection=MSPDDP_REFLECTION \
+  accept_check_s=MSPDDP_ACCEPT_CHECK_S \
   ; do
   flag=${pair%%=*}
   var=${pair#*=}

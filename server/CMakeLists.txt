@@ -17,13 +17,15 @@ add_library(mspddp_service
   planner_server.cc
   tls.cc
   health_port.cc
+  accept_watchdog.cc
+  open_file_limit.cc
 )
 target_include_directories(mspddp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_service PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mspddp_service
   PUBLIC mspddp_core mspddp_proto gRPC::grpc++ absl::statusor absl::strings
   absl::flat_hash_map nlohmann_json::nlohmann_json spdlog::spdlog PkgConfig::GEOGRAPHICLIB
-  PRIVATE gRPC::grpc++_reflection absl::str_format prometheus-cpp::pull)
+  PRIVATE gRPC::grpc++_reflection absl::str_format prometheus-cpp::pull OpenSSL::Crypto)
 
 add_executable(mspddp-server main.cc)
 target_link_libraries(mspddp-server PRIVATE mspddp_service spdlog::spdlog absl::flags

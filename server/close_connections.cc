@@ -14,8 +14,9 @@ namespace mspddp::server {
 // that this one wraps; the server's Shutdown has begun (the C API allows the call only then: the
 // drain's thread starts just before Shutdown and waits DrainPolicy::kQuiet at least; core takes
 // the server's lock for the call, so Shutdown may be under way on another thread). The calls it
-// ends are gRPC's own (health watches, reflection): the caller makes sure that no PlanTrajectory
-// call is left, whose client would see UNAVAILABLE instead of its result.
+// ends are gRPC's own (health watches, reflection), and past the grace PlanTrajectory calls
+// whose clients stopped reading: otherwise the caller makes sure that no PlanTrajectory call is
+// left, whose client would see UNAVAILABLE instead of its result.
 void CloseAllConnections(grpc::Server& server) { grpc_server_cancel_all_calls(server.c_server()); }
 
 }  // namespace mspddp::server

@@ -27,12 +27,27 @@ std::chrono::system_clock::time_point DrainPolicy::LingerEnd() const {
   return draining_.load() ? std::min(end, drain_deadline_) : end;
 }
 
-void DrainPolicy::WaitUntilIdle(CallRegistry& calls) const {
+DrainPolicy::Idle DrainPolicy::WaitUntilIdle(CallRegistry& calls,
+                                             const std::function<bool()>& solving) const {
   const auto deadline = drain_deadline_;  // BeginDrain came first: the caller's thread is newer
-  if (!calls.WaitForQuiet(kQuiet, deadline)) {
-    calls.CancelAll();
-    calls.WaitForQuiet(kQuiet, deadline + kBackstop);
+  if (calls.WaitForQuiet(kQuiet, deadline)) return Idle::kQuiet;
+  calls.CancelAll();
+  const auto backstop = deadline + kBackstop;
+  constexpr auto kPoll = std::chrono::milliseconds(50);
+  auto no_solve_since = std::chrono::system_clock::time_point::max();
+  while (
+      !calls.WaitForQuiet(kQuiet, std::min(backstop, std::chrono::system_clock::now() + kPoll))) {
+    const auto now = std::chrono::system_clock::now();
+    if (now >= backstop) return Idle::kBackstop;
+    if (solving == nullptr || solving()) {
+      no_solve_since = std::chrono::system_clock::time_point::max();
+    } else if (no_solve_since == std::chrono::system_clock::time_point::max()) {
+      no_solve_since = now;
+    } else if (now - no_solve_since >= kUnread) {
+      return Idle::kUnread;
+    }
   }
+  return Idle::kQuiet;
 }
 
 }  // namespace mspddp::server

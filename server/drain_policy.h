@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <string>
 
 #include "server/call_registry.h"
@@ -18,9 +19,16 @@ namespace mspddp::server {
 
 class DrainPolicy {
  public:
-  // Past the grace, gRPC's own cancel comes this much later: the backstop for a call that does not
-  // end when cancelled (e.g. its client stopped reading); clients see that one as UNAVAILABLE.
+  // Past the grace, the calls still in flight are cancelled: a solve ends CANCELLED within an
+  // iteration. This bounds how long the drain waits for them after that (a max-size solve's
+  // iteration under ASan takes seconds, hence 15 s: 8b8d65d), before gRPC's own cancel ends
+  // whatever is left, as UNAVAILABLE. It is not waited out for calls whose solve is over (a
+  // client that stopped reading its result: nothing but that cancel ends them): see kUnread.
   static constexpr std::chrono::seconds kBackstop{15};
+  // Once no solve has run or waited for this long past the grace, the calls left are taken for
+  // calls whose clients do not read, and their connections are closed: long enough for the
+  // CANCELLED status of a just-stopped solve to reach a client that does read.
+  static constexpr std::chrono::seconds kUnread{1};
   // A drain closes the idle connections once no call has been in flight for this long: longer
   // than a GOAWAY takes to reach a client that is still sending.
   static constexpr std::chrono::milliseconds kQuiet{250};
@@ -41,10 +49,17 @@ class DrainPolicy {
   // Now plus the linger, at most the grace's end.
   std::chrono::system_clock::time_point LingerEnd() const;
 
-  // In a drain: returns once the connections left are idle, so that they can be closed: no call
-  // has been in flight for kQuiet. At the grace's end it cancels the calls still in flight (they
-  // end CANCELLED within an iteration) and waits for them up to kBackstop more.
-  void WaitUntilIdle(CallRegistry& calls) const;
+  // How WaitUntilIdle ended.
+  enum class Idle {
+    kQuiet,     // no call has been in flight for kQuiet
+    kUnread,    // calls left with no solve running for kUnread past the grace (see kUnread)
+    kBackstop,  // calls left at the grace's end plus kBackstop
+  };
+  // In a drain: returns once the connections left can be closed: no call has been in flight for
+  // kQuiet. At the grace's end it cancels the calls still in flight (they end CANCELLED within
+  // an iteration) and waits for them up to kBackstop more, or kUnread once `solving` (whether a
+  // solve runs or waits; null: taken as always) has been false that long.
+  Idle WaitUntilIdle(CallRegistry& calls, const std::function<bool()>& solving = nullptr) const;
 
  private:
   const std::chrono::milliseconds linger_;

@@ -1,4 +1,5 @@
-// mspddp-server: the TrajectoryPlanner gRPC service. SIGTERM/SIGINT drain it and exit 0.
+// mspddp-server: the TrajectoryPlanner gRPC service. SIGTERM/SIGINT/SIGHUP drain it and exit 0;
+// when gRPC stops accepting connections it drains and exits 3 (to be restarted).
 
 #include <pthread.h>
 
@@ -18,6 +19,7 @@
 #include "absl/strings/match.h"
 #include "absl/synchronization/mutex.h"
 #include "server/log_format.h"
+#include "server/open_file_limit.h"
 #include "server/planner_server.h"
 #include "spdlog/spdlog.h"
 
@@ -71,6 +73,16 @@ ABSL_FLAG(std::string, health_listen, kDefault.health_listen,
           "host:port of a plaintext port serving only grpc.health.v1, for probes when --listen "
           "uses (mutual) TLS; empty = off");
 ABSL_FLAG(std::string, log_format, "text", "text (or empty), or json: one JSON object a line");
+ABSL_FLAG(int, max_concurrent_streams, kDefault.max_concurrent_streams,
+          "HTTP/2 streams (calls) one client connection may have open at once; more wait in the "
+          "client");
+ABSL_FLAG(bool, reflection, kDefault.reflection,
+          "serve grpc.reflection.v1alpha on --listen (gRPC 1.51's answers grow with each request "
+          "on a stream: for trusted clients only)");
+ABSL_FLAG(
+    double, accept_check_s, kDefault.accept_check_s,
+    "seconds between checks that gRPC still accepts connections on --listen; when it does "
+    "not (e.g. after running out of file descriptors) the server drains and exits 3; 0 = off");
 
 namespace {
 
@@ -127,7 +139,8 @@ void PrintHelp() {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
-      "mspddp-server: gRPC trajectory planning service (MSPDDP). SIGTERM/SIGINT drain it.\n"
+      "mspddp-server: gRPC trajectory planning service (MSPDDP). SIGTERM/SIGINT/SIGHUP drain "
+      "it.\n"
       "Usage: mspddp-server [--flag=value ...]");
   absl::FlagsUsageConfig usage;
   usage.contains_helpshort_flags = IsOurFlagFile;
@@ -164,7 +177,20 @@ int main(int argc, char** argv) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
+  // A hang-up (a closed terminal, a supervisor's reload) would otherwise end the process at once,
+  // without a drain; there is nothing to reload (certificates are read at start).
+  sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  // Each connection holds a descriptor; at the soft limit gRPC 1.51 stops accepting for good.
+  const mspddp::server::OpenFileLimit open_files = mspddp::server::RaiseOpenFileLimit();
+  if (open_files.after != open_files.before) {
+    spdlog::info("raised the soft limit on open files (RLIMIT_NOFILE) from {} to {} (the hard one)",
+                 open_files.before, open_files.after);
+  } else if (open_files.after >= 0 && open_files.after < open_files.hard) {
+    spdlog::warn("could not raise the soft limit on open files (RLIMIT_NOFILE) from {} to {}",
+                 open_files.before, open_files.hard);
+  }
 
   mspddp::server::ServerConfig config;
   config.listen_address = absl::GetFlag(FLAGS_listen);
@@ -191,6 +217,9 @@ int main(int argc, char** argv) {
   config.max_connection_age_grace_s = absl::GetFlag(FLAGS_max_connection_age_grace);
   config.metrics_listen = absl::GetFlag(FLAGS_metrics_listen);
   config.health_listen = absl::GetFlag(FLAGS_health_listen);
+  config.max_concurrent_streams = absl::GetFlag(FLAGS_max_concurrent_streams);
+  config.reflection = absl::GetFlag(FLAGS_reflection);
+  config.accept_check_s = absl::GetFlag(FLAGS_accept_check_s);
   // spdlog's from_str maps any unknown name to "off": check the name first.
   const std::string log_level = absl::GetFlag(FLAGS_log_level);
   const auto level = spdlog::level::from_str(log_level);
@@ -210,11 +239,24 @@ int main(int argc, char** argv) {
     spdlog::error("cannot start: {}", server.status().ToString());
     return EXIT_FAILURE;
   }
-  int signal_number = 0;
-  sigwait(&signals, &signal_number);
-  spdlog::info("received signal {}", signal_number);
+  // A signal, or gRPC no longer accepting connections (looked at every second).
+  constexpr int kNotAccepting = 3;
+  int exit_code = EXIT_SUCCESS;
+  while (true) {
+    const timespec second{1, 0};
+    const int signal_number = sigtimedwait(&signals, nullptr, &second);
+    if (signal_number > 0) {
+      spdlog::info("received signal {}", signal_number);
+      break;
+    }
+    if ((*server)->accepting_stopped()) {
+      spdlog::error("not accepting connections: draining, then exit {}", kNotAccepting);
+      exit_code = kNotAccepting;
+      break;
+    }
+  }
   (*server)->Shutdown();
   (*server)->Wait();
   server->reset();
-  return EXIT_SUCCESS;
+  return exit_code;
 }

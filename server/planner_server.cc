@@ -2,22 +2,28 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <mutex>
 #include <random>
 #include <thread>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/impl/server_builder_option.h"
+#include "grpcpp/impl/server_builder_plugin.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
+#include "server/accept_watchdog.h"
 #include "server/close_connections.h"
 #include "server/drain_policy.h"
 #include "server/health_port.h"
 #include "server/log_format.h"
 #include "server/metrics.h"
+#include "server/open_file_limit.h"
 #include "server/planner_service.h"
 #include "server/tls.h"
 #include "server/worker_pool.h"
@@ -36,6 +42,21 @@ std::string GeneratedInstanceId() {
   std::random_device random;
   return absl::StrFormat("%s-%06x", host[0] ? host : "mspddp", random() & 0xffffff);
 }
+
+// Drops the reflection plugin, which linking grpc++_reflection registers for every server (a
+// static initialiser in gRPC's plugin: InitProtoReflectionServerBuilderPlugin only makes sure it
+// is linked), unless ServerConfig::reflection asks for it.
+class WithoutReflection final : public grpc::ServerBuilderOption {
+ public:
+  void UpdateArguments(grpc::ChannelArguments* /*args*/) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    plugins->erase(std::remove_if(plugins->begin(), plugins->end(),
+                                  [](const std::unique_ptr<grpc::ServerBuilderPlugin>& plugin) {
+                                    return absl::StrContains(plugin->name(), "reflection");
+                                  }),
+                   plugins->end());
+  }
+};
 
 absl::Status CheckConfig(const ServerConfig& c) {
   if (c.workers < 0) return absl::InvalidArgumentError("workers must be >= 0");
@@ -57,6 +78,12 @@ absl::Status CheckConfig(const ServerConfig& c) {
   }
   if (!(c.max_connection_age_grace_s >= 0 && c.max_connection_age_grace_s < 2e6)) {
     return absl::InvalidArgumentError("max_connection_age_grace_s must be in [0, 2e6)");
+  }
+  if (c.max_concurrent_streams < 1) {
+    return absl::InvalidArgumentError("--max_concurrent_streams must be >= 1");
+  }
+  if (!(c.accept_check_s >= 0 && c.accept_check_s <= 3600)) {
+    return absl::InvalidArgumentError("--accept_check_s must be in [0, 3600] (0: off)");
   }
   if (!c.metrics_listen.empty()) {
     if (absl::Status s = CheckListenAddress("metrics_listen", c.metrics_listen); !s.ok()) return s;
@@ -103,11 +130,20 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
+  if (!config.reflection) builder.SetOption(std::make_unique<WithoutReflection>());
   // gRPC sets SO_REUSEPORT by default: a second server on a taken port would then start and
   // silently share the traffic. Make binding a taken port an error instead.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   // Bounds what one request can make the server buffer before validation sees it.
   builder.SetMaxReceiveMessageSize(config.max_request_bytes);
+  // gRPC 1.51 inflates a compressed request whole before it compares its size with the limit
+  // above (a 1 MB gzip request of 200 MB cost 200 MB and more). With no algorithm but identity
+  // enabled, a compressed request ends UNIMPLEMENTED ("Compression algorithm 'gzip' is
+  // disabled") when its headers arrive, before its message is read. Results are not compressed
+  // either (clients told to accept identity only); requests are small, results are doubles.
+  builder.SetCompressionAlgorithmSupportStatus(GRPC_COMPRESS_DEFLATE, false);
+  builder.SetCompressionAlgorithmSupportStatus(GRPC_COMPRESS_GZIP, false);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, config.max_concurrent_streams);
   if (config.max_connection_age_s > 0) {
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
                                static_cast<int>(config.max_connection_age_s * 1000));
@@ -131,6 +167,22 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   self->SetServing(false);  // until every worker holds its solver
   self->pool_->WaitReady();
   self->SetServing(true);
+  if (config.accept_check_s > 0 && self->port_ > 0) {
+    const auto period =
+        std::chrono::milliseconds(static_cast<int64_t>(config.accept_check_s * 1000));
+    // Patience: a live gRPC takes a connection within milliseconds, even under load.
+    self->accept_watchdog_ = std::make_unique<AcceptWatchdog>(
+        self->port_, period, std::chrono::seconds(5), [server = self.get()] {
+          LogEvent(spdlog::level::err,
+                   absl::StrFormat("--listen: gRPC stopped accepting connections on port %d (after "
+                                   "an accept error such as EMFILE, gRPC 1.51 never accepts "
+                                   "again): health NOT_SERVING, to be replaced",
+                                   server->port_),
+                   {{"accepting", false}});
+          server->accepting_stopped_.store(true);
+          server->SetServing(false);
+        });
+  }
   const bool tls = !config.tls_cert_file.empty();
   const std::string listen = config.listen_address.empty() ? "(in-process)" : config.listen_address;
   // The message as before (scripts and tests wait for "listening on"); the fields it already
@@ -153,6 +205,14 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   fields["max_connection_age_s"] = config.max_connection_age_s;
   fields["metrics_port"] = self->metrics_port_;
   fields["health_port"] = self->health_port();
+  fields["max_concurrent_streams"] = config.max_concurrent_streams;
+  fields["reflection"] = config.reflection;
+  fields["request_compression"] = false;
+  fields["max_open_files"] = OpenFileSoftLimit();
+  fields["accept_check_s"] =
+      self->accept_watchdog_ != nullptr && self->accept_watchdog_->sockets() > 0
+          ? config.accept_check_s
+          : 0.0;
   LogEvent(spdlog::level::info,
            absl::StrFormat("mspddp-server %s instance %s listening on %s port %d with %d workers, "
                            "queue %d",
@@ -180,6 +240,8 @@ std::shared_ptr<grpc::Channel> PlannerServer::InProcessChannel() {
 void PlannerServer::Shutdown() {
   std::call_once(shutdown_once_, [this] {
     spdlog::info("shutting down: draining for up to {} s", config_.grace_s);
+    // First: it holds the numbers of gRPC's listening descriptors, closed by the shutdown.
+    if (accept_watchdog_ != nullptr) accept_watchdog_->Stop();
     SetServing(false);
     const auto grace = std::chrono::duration_cast<std::chrono::system_clock::duration>(
         std::chrono::duration<double>(config_.grace_s));
@@ -196,10 +258,21 @@ void PlannerServer::Shutdown() {
       service_->calls().WaitForQuiet(DrainPolicy::kQuiet,
                                      std::chrono::system_clock::now() + linger);
     }
-    // The drain policy says when the connections left are idle; gRPC's own cancel at the
-    // backstop ends whatever is left then.
+    // The drain policy says when the connections left can be closed: idle, or holding only
+    // calls whose clients do not read their results (no solve left); closing them ends those
+    // calls at once instead of at gRPC's own cancel at the backstop.
     std::thread close_idle([&] {
-      service_->drain().WaitUntilIdle(service_->calls());
+      const DrainPolicy::Idle idle = service_->drain().WaitUntilIdle(
+          service_->calls(), [pool = pool_.get()] { return pool->running() + pool->queued() > 0; });
+      if (idle != DrainPolicy::Idle::kQuiet) {
+        spdlog::warn(
+            "drain: {} call(s) still in flight past the grace ({}): closing their "
+            "connections",
+            service_->calls().in_flight(),
+            idle == DrainPolicy::Idle::kUnread
+                ? "no solve left: their clients do not read their results"
+                : "at the backstop");
+      }
       CloseAllConnections(*server_);
     });
     server_->Shutdown(deadline + DrainPolicy::kBackstop);

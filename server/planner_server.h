@@ -3,6 +3,7 @@
 // Runs the planner service: the worker pool, the gRPC server (health, reflection) and an
 // in-process channel. Used by mspddp-server, the client's --embedded mode and the tests.
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -14,6 +15,7 @@
 
 namespace mspddp::server {
 
+class AcceptWatchdog;
 class HealthPort;
 class Metrics;
 class PlannerService;
@@ -28,6 +30,9 @@ class PlannerServer {
   int metrics_port() const { return metrics_port_; }  // 0 without metrics_listen
   int health_port() const;                            // 0 without health_listen
   const std::string& instance_id() const { return instance_id_; }
+  // gRPC stopped accepting connections on the port (server/accept_watchdog.h): health reads
+  // NOT_SERVING; the owner should shut the server down so that it is replaced.
+  bool accepting_stopped() const { return accepting_stopped_.load(); }
   std::shared_ptr<grpc::Channel> InProcessChannel();  // a channel to this server without a socket
   // NOT_SERVING; keep the port open for drain_linger_s (within grace_s, and while calls are in
   // flight) so that health probes read NOT_SERVING rather than a refused connection; stop
@@ -54,7 +59,9 @@ class PlannerServer {
   std::unique_ptr<PlannerService> service_;
   std::unique_ptr<Metrics> metrics_;
   std::unique_ptr<grpc::Server> server_;
-  std::unique_ptr<HealthPort> health_port_;  // health_listen's; null without
+  std::unique_ptr<HealthPort> health_port_;          // health_listen's; null without
+  std::unique_ptr<AcceptWatchdog> accept_watchdog_;  // null without accept_check_s or a port
+  std::atomic<bool> accepting_stopped_{false};
   std::once_flag shutdown_once_;
 };
 

@@ -46,6 +46,17 @@ struct ServerConfig {
   // host:port with port 0 = any; "" = off.
   std::string metrics_listen;
   std::string health_listen;
+  // What one client connection may hold (docs/security.md): HTTP/2 streams open at once; more
+  // wait in the client until one ends. Each stream can hold at most one result the client has
+  // not read (the memory budget counts it), so this bounds a connection's unread results.
+  int max_concurrent_streams = 100;
+  // grpc.reflection.v1alpha on the main port. Off: Debian's gRPC 1.51 reflection service answers
+  // the n-th request on a stream with the n answers so far (1 000 requests: 1.4 GB for 37 KB).
+  bool reflection = false;
+  // Every this many seconds, a check that gRPC still accepts connections on listen_address
+  // (server/accept_watchdog.h); when it does not, health turns NOT_SERVING and
+  // PlannerServer::accepting_stopped() true (mspddp-server then drains and exits 3). 0 = off.
+  double accept_check_s = 10;
 };
 
 }  // namespace mspddp::server

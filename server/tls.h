@@ -18,7 +18,10 @@ struct ServerTlsFiles {
   std::string client_ca_file;  // PEM CA(s) for client certificates; "" = no client auth
 };
 
-// InvalidArgument naming the flag (tls_cert_file, ...) for a missing pair or an unreadable file.
+// InvalidArgument naming the flag and its config field (`--tls_key (tls_key_file)`, ...) and the
+// file for a missing pair, an unreadable file, a file that holds no certificate or key, a key
+// that does not match the certificate, and a server certificate outside its validity period.
+// gRPC 1.51 itself would only fail at bind time ("cannot listen") or at the first handshake.
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
     const ServerTlsFiles& files);
 

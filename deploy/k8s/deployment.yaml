@@ -122,6 +122,15 @@ spec:
             # pods (scale-up, rollout) get traffic; long-lived HTTP/2 connections would pin to old pods.
             - name: MSPDDP_MAX_CONNECTION_AGE_S
               value: "300"
+            # One connection holds at most this many calls at once (docs/security.md row 6): with
+            # 2 workers and a queue of 64, more would only wait in the queue or be refused.
+            - name: MSPDDP_MAX_CONCURRENT_STREAMS
+              value: "32"
+            # When gRPC stops accepting connections (it never retries after running out of file
+            # descriptors), the server drains and exits 3 within about this long, and the kubelet
+            # restarts the container (docs/security.md row 5).
+            - name: MSPDDP_ACCEPT_CHECK_S
+              value: "10"
           volumeMounts:
             - name: tls
               mountPath: /etc/mspddp/tls

@@ -25,6 +25,7 @@ class ServerProcess {
   ServerProcess& operator=(ServerProcess&&) = delete;
   ~ServerProcess();  // SIGKILL if still running
 
+  int pid() const { return pid_; }  // -1 once reaped
   int port() const { return startup_.value("port", 0); }
   int metrics_port() const { return startup_.value("metrics_port", 0); }
   int health_port() const { return startup_.value("health_port", 0); }
