@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <iostream>
 #include <functional>
 #include <optional>
 #include <string>
@@ -151,6 +152,7 @@ TEST(ProgramTest, ADrainWithAClientThatStoppedReadingEndsSoonAfterTheGrace) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
   EXPECT_EQ(exit_code, 0) << server->log();
   EXPECT_LT(exit_s, 12.0) << server->log();
+  std::cout << "exit " << exit_s << " s after SIGTERM at --grace=1 with a client not reading\n";
   EXPECT_TRUE(LogHas(*server, "their clients do not read their results")) << server->log();
   stalled_context.TryCancel();
   pb::PlanEvent event;
@@ -316,6 +318,8 @@ TEST(ProgramTest, CompressedRequestsAreRefusedBeforeTheyAreInflated) {
       server::testing::Plan(compressing.get(), server::testing::Scenario2Request());
   EXPECT_EQ(small.status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
   const int64_t peak_growth = PeakResidentBytes(server->pid()) - peak_before;
+  std::cout << "server peak RSS growth for a 64 MiB gzip bomb: " << (peak_growth >> 10)
+            << " KiB\n";
   EXPECT_LT(peak_growth, int64_t{32} << 20) << "the server's peak RSS grew by " << peak_growth;
 
   const CallOutcome served =
