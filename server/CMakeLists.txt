@@ -19,6 +19,7 @@ add_library(mspddp_service
   health_port.cc
   accept_watchdog.cc
   open_file_limit.cc
+  memory_release.cc
 )
 target_include_directories(mspddp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_service PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")

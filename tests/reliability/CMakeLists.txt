@@ -8,7 +8,7 @@ target_link_libraries(reliability_util PUBLIC mspddp_test_server mspddp_test_pro
 set(programs
   MSPDDP_SERVER_BIN="$<TARGET_FILE:mspddp-server>"
   MSPDDP_CLIENT_BIN="$<TARGET_FILE:mspddp-client>")
-foreach(name load sigterm edge tls limits memory_budget program tls_start)
+foreach(name load sigterm edge tls limits memory_budget program tls_start memory_release)
   set(test reliability_${name}_test)
   add_executable(${test} ${name}_test.cc)
   target_link_libraries(${test} PRIVATE reliability_util mspddp_client_lib

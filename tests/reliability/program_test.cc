@@ -15,8 +15,8 @@
 
 #include <chrono>
 #include <fstream>
-#include <iostream>
 #include <functional>
+#include <iostream>
 #include <optional>
 #include <string>
 #include <thread>
@@ -102,6 +102,19 @@ grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, double t
     return grpc::Status(grpc::StatusCode::UNAVAILABLE, "NOT_SERVING");
   }
   return status;
+}
+
+// The flags of these rows refuse values that would disable what they bound, naming the flag.
+TEST(ProgramTest, BadValuesOfTheseFlagsAreRefusedNamingTheFlag) {
+  for (const std::string arg :
+       {"--max_concurrent_streams=0", "--accept_check_s=-1", "--accept_check_s=1e9"}) {
+    const testing_util::ProcessResult run = testing_util::RunProcess(
+        {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:0", "--workers=1", arg}, 60);
+    EXPECT_EQ(run.exit_code, 1) << arg << ": " << run.out << run.err;
+    const std::string flag = arg.substr(0, arg.find('='));
+    EXPECT_NE((run.out + run.err).find(flag), std::string::npos)
+        << arg << ": " << run.out << run.err;
+  }
 }
 
 // Row "SIGHUP: exits at once with no drain". A call that needs far more than the grace is in
@@ -318,8 +331,7 @@ TEST(ProgramTest, CompressedRequestsAreRefusedBeforeTheyAreInflated) {
       server::testing::Plan(compressing.get(), server::testing::Scenario2Request());
   EXPECT_EQ(small.status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
   const int64_t peak_growth = PeakResidentBytes(server->pid()) - peak_before;
-  std::cout << "server peak RSS growth for a 64 MiB gzip bomb: " << (peak_growth >> 10)
-            << " KiB\n";
+  std::cout << "server peak RSS growth for a 64 MiB gzip bomb: " << (peak_growth >> 10) << " KiB\n";
   EXPECT_LT(peak_growth, int64_t{32} << 20) << "the server's peak RSS grew by " << peak_growth;
 
   const CallOutcome served =
