@@ -38,7 +38,7 @@ TEST(DrainPolicyTest, WaitUntilIdleReturnsOnceNoCallIsInFlight) {
   CallRegistry calls;
   policy.BeginDrain(SystemClock::now() + std::chrono::seconds(10));
   const auto start = SystemClock::now();
-  policy.WaitUntilIdle(calls);
+  EXPECT_EQ(policy.WaitUntilIdle(calls), DrainPolicy::Idle::kQuiet);
   EXPECT_GE(SystemClock::now() - start, DrainPolicy::kQuiet);
   EXPECT_FALSE(calls.shutting_down());
 }
@@ -53,9 +53,22 @@ TEST(DrainPolicyTest, WaitUntilIdleCancelsTheCallsStillInFlightAtTheGracesEnd) {
     while (!cancel.load()) std::this_thread::sleep_for(milliseconds(1));
     calls.Unregister(&cancel);  // the call ends once cancelled
   });
-  policy.WaitUntilIdle(calls);
+  EXPECT_EQ(policy.WaitUntilIdle(calls), DrainPolicy::Idle::kQuiet);
   call.join();
   EXPECT_TRUE(calls.shutting_down());
+}
+
+// A call left past the grace with no solve running (its client does not read its result) ends
+// the wait after kUnread, not at the backstop: the drain then closes its connection.
+TEST(DrainPolicyTest, PastTheGraceACallWithNoSolveLeftIsTakenForUnread) {
+  DrainPolicy policy(milliseconds(1000), 0, 600);
+  CallRegistry calls;
+  std::atomic<bool> cancel{false};
+  calls.Register(&cancel);  // cancelled, but it never ends on its own
+  policy.BeginDrain(SystemClock::now() + milliseconds(20));
+  EXPECT_EQ(policy.WaitUntilIdle(calls, [] { return false; }), DrainPolicy::Idle::kUnread);
+  EXPECT_TRUE(cancel.load());
+  calls.Unregister(&cancel);
 }
 
 }  // namespace
