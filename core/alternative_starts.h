@@ -118,7 +118,8 @@ absl::Status SolveWithAlternativeStarts(Solver<Model>* solver, const Problem<Mod
   InitialIterate<Model> first;
   // Each solve gets what is left of the plan's iteration budget; none is tried once it is spent.
   const auto solve_from = [&](const Problem<Model>& from, Result<Model>* out) -> absl::Status {
-    inner.max_iterations = options.max_iterations - iterations;
+    inner.max_plan_iterations = options.max_plan_iterations - iterations;
+    inner.max_iterations = std::min(options.max_iterations, inner.max_plan_iterations);
     if (inner.max_iterations <= 0) {
       out->status = SolveStatus::kMaxIterations;
       return absl::OkStatus();

@@ -145,7 +145,9 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
       terms[j].penalty = penalty;
       paths[j].penalty = penalty;
     }
-    inner.max_iterations = options.max_iterations - iterations;  // the plan's budget is shared
+    // The plan's budget is shared: what is left of it, each solve at most max_iterations.
+    inner.max_plan_iterations = options.max_plan_iterations - iterations;
+    inner.max_iterations = std::min(options.max_iterations, inner.max_plan_iterations);
     if (inner.max_iterations <= 0) {
       result->status = SolveStatus::kMaxIterations;
       break;
@@ -205,8 +207,8 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
         absl::StrFormat("the constraints are met only to %.3g (tolerance %g) after %d iterations",
                         violation, al.tolerance, iterations);
   }
-  if (result->status == SolveStatus::kMaxIterations) {
-    // The budget is the whole plan's (every outer iteration's inner solve), not the last one's.
+  if (result->status == SolveStatus::kMaxIterations && iterations >= options.max_plan_iterations) {
+    // The budget spent is the whole plan's (every outer iteration's inner solve).
     result->message = violation < al.tolerance
                           ? IterationLimitMessage(options)
                           : absl::StrCat(IterationLimitMessage(options), "; ", result->message);

@@ -27,7 +27,7 @@ namespace mspddp {
 template <VehicleModel Model>
 class MultiStart {
  public:
-  // Solves a valid problem (Solver checks it), retrying as above within options.max_iterations
+  // Solves a valid problem (Solver checks it), retrying as above within options.max_plan_iterations
   // for all attempts together; the result counts every attempt's iterations and time.
   void Solve(const Problem<Model>& problem, const SolveOptions& options, Result<Model>* result);
 
@@ -95,7 +95,7 @@ void MultiStart<Model>::Solve(const Problem<Model>& problem, const SolveOptions&
                               Result<Model>* result) {
   clock_ = ddp::AttemptClock{std::chrono::steady_clock::now(), 0};
   GuessSpec spec{problem.initial_guess, {}, std::nullopt};
-  Attempt(problem, options, spec, result);
+  Attempt(problem, WithIterationsLeft(options, 0), spec, result);
   if (!(options.retry_defect > 0.0) || problem.initial_guess == InitialGuess::kZero ||
       !problem.initial_controls.empty() || result->status == SolveStatus::kStopped) {
     return;

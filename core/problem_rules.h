@@ -100,6 +100,9 @@ inline std::vector<FieldViolation> OptionsViolations(const SolveOptions& options
   if (options.max_iterations < 0) {
     c.Add("max_iterations", absl::StrCat("must be >= 0, got ", options.max_iterations));
   }
+  if (options.max_plan_iterations < 0) {
+    c.Add("max_plan_iterations", absl::StrCat("must be >= 0, got ", options.max_plan_iterations));
+  }
   c.Positive("tolerance", options.tolerance);
   c.NonNegative("merit_weight", options.merit_weight);
   if (!(options.line_search_factor > 0.0 && options.line_search_factor < 1.0)) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -44,9 +45,10 @@ enum class DynamicsCurvature {
 
 // Defaults are the paper's Table 1.
 struct SolveOptions {
-  // For the whole plan: every attempt, retry and augmented-Lagrangian or zone round together (the
-  // paper's Table 1 gives 200 for one solve; a plan with retries and hard targets takes several).
-  int max_iterations = 1000;
+  int max_iterations = 200;  // of one solve
+  // Of the whole plan: every attempt, retry and augmented-Lagrangian or zone round together (each
+  // solve also at most max_iterations). The server sets both to a request's max_iterations.
+  int max_plan_iterations = 5000;
   double tolerance = 1e-5;                // stopping threshold on the step and the defects
   double merit_weight = 10.0;             // mu in eq. 18, on the l1 norm of the shooting gaps
   double state_regularization = 1e-5;     // rho_mu in eq. 17, the initial value
@@ -81,24 +83,28 @@ struct SolveOptions {
   std::optional<std::chrono::steady_clock::time_point> deadline;
 };
 
-// The options for a further solve within a plan that has used `used` iterations: the rest of
-// its iteration budget (at most 0: none is left, do not solve).
+// The options for a further solve within a plan that has used `used` iterations: what is left of
+// the plan's budget (at most 0: none is left, do not solve), each solve at most max_iterations.
 inline SolveOptions WithIterationsLeft(const SolveOptions& options, int used) {
   SolveOptions rest = options;
-  rest.max_iterations = options.max_iterations - used;
+  rest.max_plan_iterations = options.max_plan_iterations - used;
+  rest.max_iterations = std::min(options.max_iterations, rest.max_plan_iterations);
   return rest;
 }
 
-// The message of a plan that has used up its budget of options.max_iterations.
+// The message of a plan that has used up its budget.
 inline std::string IterationLimitMessage(const SolveOptions& options) {
-  return absl::StrCat("iteration limit ", options.max_iterations, " reached");
+  return absl::StrCat("iteration limit ", options.max_plan_iterations, " reached");
 }
 
-// A result that ran out of iterations within a part of the plan (a solve given the rest of the
-// budget) says the plan's limit instead of the part's: the rest of its message is kept.
+// A result that has used up the plan's budget within a part of the plan (a solve given the rest)
+// says the plan's limit instead of the part's; the rest of its message is kept.
 template <class Model>
 void RestateIterationLimit(const SolveOptions& options, Result<Model>* result) {
-  if (result->status != SolveStatus::kMaxIterations) return;
+  if (result->status != SolveStatus::kMaxIterations ||
+      result->iterations < options.max_plan_iterations) {
+    return;
+  }
   const size_t detail = result->message.find("; ");
   result->message = detail == std::string::npos
                         ? IterationLimitMessage(options)

@@ -58,8 +58,10 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   Problem<Model> working = problem;
   std::vector<double> start_s;  // where the first solve started each duration: the plan's start
   for (int round = 0; round <= kMaxZoneTightenings; ++round) {
-    inner.max_iterations = options.max_iterations - iterations;  // the plan's budget is shared
-    if (inner.max_iterations <= 0) {                             // the last round's plan stands
+    // The plan's budget is shared: what is left of it, each solve at most max_iterations.
+    inner.max_plan_iterations = options.max_plan_iterations - iterations;
+    inner.max_iterations = std::min(options.max_iterations, inner.max_plan_iterations);
+    if (inner.max_iterations <= 0) {  // the last round's plan stands
       result->status = SolveStatus::kMaxIterations;
       break;
     }

@@ -25,6 +25,7 @@ for pair in \
   max_steps=MSPDDP_MAX_STEPS \
   max_total_steps=MSPDDP_MAX_TOTAL_STEPS \
   max_request_bytes=MSPDDP_MAX_REQUEST_BYTES \
+  max_solve_s=MSPDDP_MAX_SOLVE_S \
   memory_budget_mb=MSPDDP_MEMORY_BUDGET_MB \
   tls_cert=MSPDDP_TLS_CERT \
   tls_key=MSPDDP_TLS_KEY \

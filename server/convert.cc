@@ -302,8 +302,10 @@ std::string ToRequestField(const std::string& mission_field, const pb::PlanReque
 
 SolveOptions ToSolveOptions(const pb::SolverOptions& options) {
   SolveOptions solve;
-  if (options.has_max_iterations())
+  if (options.has_max_iterations()) {  // one solve's and the whole plan's (retries, rounds)
     solve.max_iterations = static_cast<int>(options.max_iterations());
+    solve.max_plan_iterations = solve.max_iterations;
+  }
   if (options.has_tolerance()) solve.tolerance = options.tolerance();
   return solve;
 }

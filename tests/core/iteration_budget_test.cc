@@ -1,8 +1,8 @@
-// SolveOptions::max_iterations bounds the whole plan: the first solve, the retries
-// (core/multi_start.h), the alternatives for targets behind (core/alternative_starts.h), the
-// augmented Lagrangian's rounds and the zone rounds together, and the result reports the true
-// total. Before, each of them had the whole limit to itself (a limit of 100 000 on a mission that
-// retried reported 200 000 iterations).
+// SolveOptions::max_plan_iterations (a request's max_iterations) bounds the whole plan: the first
+// solve, the retries (core/multi_start.h), the alternatives for targets behind
+// (core/alternative_starts.h), the augmented Lagrangian's rounds and the zone rounds together, and
+// the result reports the true total. Before, each of them had the whole limit to itself (a limit of
+// 100 000 on a mission that retried reported 200 000 iterations).
 
 #include <gtest/gtest.h>
 
@@ -32,8 +32,9 @@ struct Counted {
 };
 
 Counted Solve(const Mission& mission, int max_iterations, double tolerance = 1e-5) {
-  SolveOptions options;
+  SolveOptions options;  // as the server sets a request's max_iterations
   options.max_iterations = max_iterations;
+  options.max_plan_iterations = max_iterations;
   options.tolerance = tolerance;
   Counted out;
   options.on_iteration = [&](const IterationInfo& info) {

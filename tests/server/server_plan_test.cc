@@ -275,8 +275,9 @@ TEST_F(PlanTest, NonConvergedSolveIsStillAResult) {
   // The same as the core's own solve with the same cap.
   auto problem = BuildProblem(PaperScenario2(true));
   ASSERT_TRUE(problem.ok());
-  SolveOptions options;
+  SolveOptions options;  // as the server sets a request's max_iterations: the plan's too
   options.max_iterations = 1;
+  options.max_plan_iterations = 1;
   auto core = Solver<PlanarUav>().Solve(*problem, options);
   ASSERT_TRUE(core.ok());
   EXPECT_EQ(core->status, SolveStatus::kMaxIterations);
