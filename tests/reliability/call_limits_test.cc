@@ -202,8 +202,8 @@ TEST(CallLimitsTest, ServerFlagSetsTheLimitAndTheClientExitsNineOnATimeLimit) {
 // Row "calls whose deadline passed in the queue keep their slots": a queued call whose deadline
 // passes, or whose client cancels, leaves the queue at once, and a fresh call takes its slot.
 // max_iterations bounds the whole plan: a mission that retries (its far waypoint is missed, and
-// at a tolerance no step meets no solve converges) reports at most that many iterations, and its
-// progress never counts past them. Before, every retry and hard-target round had the whole limit
+// the first solve does not converge within the limit) reports exactly that many iterations, and
+// its progress never counts past them. Before, every retry and hard-target round had the whole limit
 // (the attacker's 100 000 came back as 200 000).
 TEST(CallLimitsTest, MaxIterationsBoundsThePlanRetriesAndRoundsIncluded) {
   ServerConfig config;
@@ -212,7 +212,10 @@ TEST(CallLimitsTest, MaxIterationsBoundsThePlanRetriesAndRoundsIncluded) {
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
   for (const pb::Shooting shooting : {pb::SHOOTING_PINNED, pb::SHOOTING_CONTINUOUS}) {
-    pb::PlanRequest request = FarWaypointRequest(/*steps_per_segment=*/50, /*max_iterations=*/40);
+    // A limit below what the first solve needs (it converges in more, pinned, or never), at a
+    // fixed 50 steps (not scaled down for the sanitizers: fewer steps converge sooner).
+    pb::PlanRequest request = FarWaypointRequest(/*steps_per_segment=*/50, /*max_iterations=*/4);
+    request.mutable_options()->set_steps_per_segment(50);
     request.mutable_options()->set_tolerance(1e-300);
     request.mutable_options()->set_shooting(shooting);
     request.set_omit_trajectory(true);
@@ -221,15 +224,14 @@ TEST(CallLimitsTest, MaxIterationsBoundsThePlanRetriesAndRoundsIncluded) {
     ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
     ASSERT_NE(outcome.result(), nullptr);
     const pb::PlanResult& result = *outcome.result();
-    EXPECT_LE(result.iterations(), 40u);
-    EXPECT_GE(result.iterations(), 39u);
+    EXPECT_EQ(result.iterations(), 4u);
     EXPECT_EQ(result.status(), pb::PLAN_STATUS_MAX_ITERATIONS) << result.message();
-    EXPECT_EQ(result.message().rfind("iteration limit 40 reached", 0), 0u) << result.message();
+    EXPECT_EQ(result.message().rfind("iteration limit 4 reached", 0), 0u) << result.message();
     int progress = 0;
     for (const pb::PlanEvent& event : outcome.events) {
       if (!event.has_progress()) continue;
       ++progress;
-      EXPECT_LE(event.progress().iteration(), 40u);
+      EXPECT_LE(event.progress().iteration(), 4u);
     }
     EXPECT_GT(progress, 0);
   }
