@@ -10,6 +10,7 @@
 #include "server/drain_policy.h"
 #include "server/log_format.h"
 #include "server/memory_budget.h"
+#include "server/memory_release.h"
 #include "server/metrics.h"
 #include "server/planner_service.h"
 #include "server/tsan_annotations.h"
@@ -85,7 +86,17 @@ void PlanCall::Start(const pb::PlanRequest& request, const grpc::Status& refused
     return;
   }
   WorkerPool* pool = services_.pool;
-  if (!pool->TrySubmit([this](WorkerContext& worker) { Run(worker); }, &ticket_)) {
+  // The steps are copied: once Run has posted the result, OnDone may delete this call.
+  const auto job = [this, steps = total_steps_](WorkerContext& worker) {
+    Run(worker);
+    // A large solve's workspace is not kept for the next call (it would hold its memory until
+    // then): freed, and the heap given back to the system.
+    if (steps >= kReleaseAfterSteps) {
+      ResetWorkspace(worker);
+      ReleaseFreedMemory(steps);
+    }
+  };
+  if (!pool->TrySubmit(job, &ticket_)) {
     FinishWith(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                             absl::StrCat("solver queue is full (", pool->max_queue(), " waiting, ",
                                          pool->workers(), " workers); retry later")));
@@ -95,6 +106,7 @@ void PlanCall::Start(const pb::PlanRequest& request, const grpc::Status& refused
 grpc::Status PlanCall::ReserveMemory() {
   const int64_t segments = static_cast<int64_t>(mission_.waypoints.size()) + 1;
   const int64_t steps = segments * mission_.steps_per_segment;
+  total_steps_ = steps;
   const int64_t points =
       trajectory_output_.omit ? 0 : steps / trajectory_output_.stride + segments + 1;
   const int64_t bytes = EstimatePlanBytes(steps, points) +
@@ -324,7 +336,9 @@ void PlanCall::OnDone() {
   LogFinish(DeliveredStatus());
   services_.registry->Unregister(&cancel_);
   services_.memory->Release(reserved_bytes_);  // held until now, the result's bytes included
-  delete this;
+  const int64_t steps = total_steps_;
+  delete this;                // frees the result (the arena)
+  ReleaseFreedMemory(steps);  // gives it back when large (the worker trims its workspace's part)
 }
 
 void PlanCall::ArmSendDeadline() {

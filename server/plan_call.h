@@ -103,6 +103,7 @@ class PlanCall final : public grpc::ServerWriteReactor<::mspddp::planner::v1::Pl
   const int waypoints_;
   const size_t request_bytes_;
   int64_t reserved_bytes_ = 0;  // of the memory budget, given back at OnDone
+  int64_t total_steps_ = 0;     // steps_per_segment x segments
   uint64_t ticket_ = 0;         // the queued job's (WorkerPool::Withdraw); 0 = never queued
   const ::mspddp::planner::v1::Algorithm algorithm_;
   const std::optional<Clock::time_point> deadline_;

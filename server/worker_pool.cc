@@ -2,6 +2,12 @@
 
 namespace mspddp::server {
 
+void ResetWorkspace(WorkerContext& context) {
+  context.solvers = MissionSolvers{};
+  context.result = Result<PlanarUav>{};
+  context.altitude = AltitudeTrack{};
+}
+
 WorkerPool::WorkerPool(int workers, int max_queue) : workers_(workers), max_queue_(max_queue) {
   threads_.reserve(workers);
   for (int i = 0; i < workers; ++i) threads_.emplace_back([this, i] { Run(i); });

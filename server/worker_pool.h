@@ -1,7 +1,8 @@
 #pragma once
 
 // A fixed pool of solver threads fed by a bounded FIFO queue. Each thread owns one reusable
-// Solver (and Result) so that its workspace is allocated once and kept.
+// Solver (and Result) so that its workspace is allocated once and kept (except after a large
+// solve: ResetWorkspace).
 
 #include <condition_variable>
 #include <cstdint>
@@ -24,6 +25,9 @@ struct WorkerContext {
   Result<PlanarUav> result;  // a 3D plan's horizontal part, beside its altitude
   AltitudeTrack altitude;
 };
+
+// Frees the context's solvers, workspaces and result: the next solve allocates them afresh.
+void ResetWorkspace(WorkerContext& context);
 
 class WorkerPool {
  public:
