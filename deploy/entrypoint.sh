@@ -26,6 +26,7 @@ for pair in \
   max_total_steps=MSPDDP_MAX_TOTAL_STEPS \
   max_request_bytes=MSPDDP_MAX_REQUEST_BYTES \
   max_solve_s=MSPDDP_MAX_SOLVE_S \
+  max_send_s=MSPDDP_MAX_SEND_S \
   memory_budget_mb=MSPDDP_MEMORY_BUDGET_MB \
   tls_cert=MSPDDP_TLS_CERT \
   tls_key=MSPDDP_TLS_KEY \

@@ -22,6 +22,7 @@ add_library(mspddp_service
   accept_watchdog.cc
   open_file_limit.cc
   memory_release.cc
+  result_size.cc
 )
 target_include_directories(mspddp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_service PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")

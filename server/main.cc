@@ -52,6 +52,9 @@ ABSL_FLAG(int64_t, memory_budget_mb, kDefault.memory_budget_mb,
 ABSL_FLAG(double, max_solve_s, kLimit.max_solve_s,
           "seconds one solve may run on a worker, whatever the client's deadline; past it the "
           "call ends with the plan so far, PLAN_STATUS_TIME_LIMIT (0 < s <= 86400)");
+ABSL_FLAG(double, max_send_s, kDefault.max_send_s,
+          "seconds a call's result may take to reach a client that does not read it; past it "
+          "the call is cancelled and its memory given back (0 <= s <= 86400; 0 = no bound)");
 ABSL_FLAG(std::string, tls_cert, "", "PEM server certificate chain; enables TLS (with --tls-key)");
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 ABSL_FLAG(std::string, tls_client_ca, "",
@@ -204,6 +207,7 @@ int main(int argc, char** argv) {
   config.limits.max_total_steps = absl::GetFlag(FLAGS_max_total_steps);
   config.max_request_bytes = absl::GetFlag(FLAGS_max_request_bytes);
   config.limits.max_solve_s = absl::GetFlag(FLAGS_max_solve_s);
+  config.max_send_s = absl::GetFlag(FLAGS_max_send_s);
   config.memory_budget_mb = absl::GetFlag(FLAGS_memory_budget_mb);
   if (config.memory_budget_mb < 0) {
     spdlog::error("--memory_budget_mb must be >= 0 (0: no budget), got {}",

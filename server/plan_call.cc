@@ -13,6 +13,7 @@
 #include "server/memory_release.h"
 #include "server/metrics.h"
 #include "server/planner_service.h"
+#include "server/result_size.h"
 #include "server/tsan_annotations.h"
 #include "server/validate.h"
 #include "server/worker_pool.h"
@@ -384,6 +385,9 @@ void PlanCall::LogFinish(const grpc::Status& status) const {
                                   solved_, queue_ms_, solve_ms_, iterations, result_bytes});
   }
   if (!logs) return;
+  // A client at gRPC's default receive limit refuses it only once it has it whole, after the
+  // server's side of the call ended OK: the server cannot tell, so the line says it may.
+  const bool over_default_receive = static_cast<int64_t>(result_bytes) > kDefaultClientReceiveBytes;
   if (CurrentLogFormat() == LogFormat::kJson) {
     nlohmann::ordered_json fields = {{"request_id", LogValue(request_id_)},
                                      {"peer", LogValue(peer_)},
@@ -396,14 +400,16 @@ void PlanCall::LogFinish(const grpc::Status& status) const {
                                      {"request_bytes", request_bytes_},
                                      {"result_bytes", result_bytes}};
     if (!status.ok()) fields["message"] = LogValue(status.error_message());
+    if (over_default_receive) fields["over_default_receive_limit"] = true;
     LogEvent(spdlog::level::info, "PlanTrajectory", fields);
     return;
   }
   spdlog::info(
       "PlanTrajectory request_id={} peer={} waypoints={} status={} plan_status={} iterations={} "
-      "queue_ms={:.1f} solve_ms={:.1f} request_bytes={} result_bytes={}{}{}",
+      "queue_ms={:.1f} solve_ms={:.1f} request_bytes={} result_bytes={}{}{}{}",
       LogValue(request_id_), LogValue(peer_), waypoints_, code, result ? plan_status : "-",
       iterations, queue_ms_, solve_ms_, request_bytes_, result_bytes,
+      over_default_receive ? " over_default_receive_limit=true" : "",
       status.ok() ? "" : " message=", status.ok() ? "" : LogValue(status.error_message()));
 }
 

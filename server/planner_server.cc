@@ -82,6 +82,9 @@ absl::Status CheckConfig(const ServerConfig& c) {
   if (c.max_concurrent_streams < 1) {
     return absl::InvalidArgumentError("--max_concurrent_streams must be >= 1");
   }
+  if (!(c.max_send_s >= 0 && c.max_send_s <= 86400)) {
+    return absl::InvalidArgumentError("--max_send_s must be in [0, 86400] (0: no bound)");
+  }
   if (!(c.accept_check_s >= 0 && c.accept_check_s <= 3600)) {
     return absl::InvalidArgumentError("--accept_check_s must be in [0, 3600] (0: off)");
   }
@@ -201,6 +204,7 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
   fields["max_request_bytes"] = config.max_request_bytes;
   fields["memory_budget_mb"] = config.memory_budget_mb;
   fields["grace_s"] = config.grace_s;
+  fields["max_send_s"] = config.max_send_s;
   fields["drain_linger_s"] = config.drain_linger_s;
   fields["max_connection_age_s"] = config.max_connection_age_s;
   fields["metrics_port"] = self->metrics_port_;

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "server/plan_call.h"
 #include "server/request_parse.h"
+#include "server/result_size.h"
 
 namespace mspddp::server {
 namespace {
@@ -61,6 +62,13 @@ grpc::ServerUnaryReactor* PlannerService::GetServerInfo(grpc::CallbackServerCont
   info->mutable_limits()->set_memory_budget_mb(
       static_cast<uint64_t>(std::max<int64_t>(0, options_.config.memory_budget_mb)));
   info->mutable_limits()->set_max_solve_s(options_.config.limits.max_solve_s);
+  info->mutable_limits()->set_max_trajectory_point_bytes(
+      static_cast<uint32_t>(BoundResultSize(options_.config.limits).point_bytes));
+  info->mutable_limits()->set_max_result_bytes(
+      static_cast<uint64_t>(MaxResultBytes(options_.config.limits)));
+  info->mutable_limits()->set_trajectory_points_within_default_receive_limit(static_cast<uint32_t>(
+      TrajectoryPointsWithin(options_.config.limits, kDefaultClientReceiveBytes)));
+  info->mutable_limits()->set_max_send_s(options_.config.max_send_s);
   info->set_workers(pool_->workers());
   info->set_instance_id(options_.config.instance_id);
   info->set_default_progress_every(options_.config.default_progress_every);

@@ -1,7 +1,7 @@
 #pragma once
 
 // A bound on how long a call's final item (its result, or its status behind progress nobody
-// reads) may take to reach its client (ServerConfig::max_send_s): past it the call is cancelled,
+// reads) may take to reach its client (--max_send_s): past it the call is cancelled,
 // so that a client that stops reading cannot hold the result's memory, and its share of the
 // memory budget (server/memory_budget.h), for longer. The share is given back at the call's
 // OnDone, which the cancel brings.

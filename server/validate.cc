@@ -43,9 +43,6 @@ class Violations {
 };
 
 constexpr double kMaxAltitude_m = 1e5;  // beyond any aircraft, either way
-// Zones are evaluated at every node of a plan: 64 zones of 4096 vertices in all cost a 10-waypoint
-// plan about as much as its dynamics.
-constexpr int kMaxZones = 64;
 constexpr int kMaxZoneVertices = 4096;
 
 // One pose in the request's form: a geographic request's local pose (or a local request's

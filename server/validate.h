@@ -14,6 +14,10 @@
 
 namespace mspddp::server {
 
+// Zones are evaluated at every node of a plan: 64 zones of 4096 vertices in all cost a 10-waypoint
+// plan about as much as its dynamics.
+inline constexpr int kMaxZones = 64;
+
 // What one request may ask of this server; the defaults of ServerConfig and of mspddp-server's
 // flags.
 struct RequestLimits {

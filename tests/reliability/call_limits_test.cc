@@ -1,6 +1,6 @@
 // What one call may take and leave behind (issue 20): a solve's time (--max_solve_s), a queued
 // call's slot once its client left or its deadline passed, a result its client does not read
-// (ServerConfig::max_send_s), the log lines a client's values reach, and request bytes that are
+// (--max_send_s), the log lines a client's values reach, and request bytes that are
 // not a PlanRequest. A real server on a loopback port; counts and times bounded, outcomes checked
 // (never durations), every wait a bounded poll for the state it needs.
 
@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <iostream>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -203,8 +204,8 @@ TEST(CallLimitsTest, ServerFlagSetsTheLimitAndTheClientExitsNineOnATimeLimit) {
 // passes, or whose client cancels, leaves the queue at once, and a fresh call takes its slot.
 // max_iterations bounds the whole plan: a mission that retries (its far waypoint is missed, and
 // the first solve does not converge within the limit) reports exactly that many iterations, and
-// its progress never counts past them. Before, every retry and hard-target round had the whole limit
-// (the attacker's 100 000 came back as 200 000).
+// its progress never counts past them. Before, every retry and hard-target round had the whole
+// limit (the attacker's 100 000 came back as 200 000).
 TEST(CallLimitsTest, MaxIterationsBoundsThePlanRetriesAndRoundsIncluded) {
   ServerConfig config;
   config.workers = 1;
@@ -426,6 +427,73 @@ TEST(CallLimitsTest, AnUnreadResultIsDroppedAfterMaxSendSecondsAndGivesItsMemory
   for (pb::PlanEvent event; unread->Read(&event);) {
   }
   EXPECT_EQ(unread->Finish().error_code(), grpc::StatusCode::CANCELLED);
+}
+
+// Row "Results larger than the client's default receive limit: say so in ServerInfo and the
+// docs, and log a failed send as a failed call". ServerInfo's bounds hold for real results (a
+// geographic 3D plan, whose points carry the most fields), a client at gRPC's default limit gets
+// a plan of trajectory_points_within_default_receive_limit points, and one of three times as many
+// ends RESOURCE_EXHAUSTED in that client. The client refuses it once it has it whole, after the
+// server's side ended OK: the server cannot tell, so its log line marks every result past 4 MiB.
+TEST(CallLimitsTest, ServerInfoSaysHowLargeAResultCanBeAndADefaultClientGetsThatMany) {
+  LogCapture log;
+  ServerConfig config;
+  config.workers = 1;
+  const auto server = Server(config);
+  ASSERT_NE(server, nullptr);
+  auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const std::string address = "127.0.0.1:" + std::to_string(server->port());
+  auto default_stub = pb::TrajectoryPlanner::NewStub(
+      grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));  // 4 MiB receive limit
+  const std::optional<pb::ServerInfo> info = FetchInfo(stub.get());
+  ASSERT_TRUE(info);
+  const pb::ServerLimits& limits = info->limits();
+  EXPECT_EQ(limits.max_send_s(), config.max_send_s);
+  ASSERT_GT(limits.max_trajectory_point_bytes(), 0u);
+  const uint32_t points = limits.trajectory_points_within_default_receive_limit();
+  ASSERT_GT(points, 10000u);
+  std::cout << "point <= " << limits.max_trajectory_point_bytes()
+            << " B, result <= " << limits.max_result_bytes() << " B, " << points
+            << " points within 4 MiB\n";
+  // At the default limits the largest result is far past the default receive limit.
+  EXPECT_GT(limits.max_result_bytes(), 16u << 20);
+
+  // 3 segments x steps: 3 x steps + 1 points. Climbs and descents: z and climb rates are set.
+  const auto geographic_3d = [](uint32_t steps, const std::string& id) {
+    pb::PlanRequest request =
+        server::testing::ToGeographicRequest(Scenario2Request(), {0, 5, 10, 0});
+    request.mutable_options()->set_steps_per_segment(steps);
+    request.mutable_options()->set_max_iterations(3);  // the size is the point
+    request.set_progress_every(1000000);
+    request.set_request_id(id);
+    return request;
+  };
+  const uint32_t fitting_steps = (points - 1) / 3;
+  const CallOutcome fits =
+      Plan(default_stub.get(), geographic_3d(fitting_steps, std::string(128, 'f')));
+  ASSERT_TRUE(fits.status.ok()) << fits.status.error_message();
+  ASSERT_NE(fits.result(), nullptr);
+  EXPECT_EQ(fits.result()->trajectory_size(), static_cast<int>(3 * fitting_steps + 1));
+  for (const pb::TrajectoryPoint& point : fits.result()->trajectory()) {
+    ASSERT_LE(point.ByteSizeLong() + 2, limits.max_trajectory_point_bytes());
+  }
+  EXPECT_NE(fits.result()->trajectory(1).climb_rate_m_s(), 0);  // a 3D plan's widest points
+  EXPECT_NE(fits.result()->trajectory(1).latitude_deg(), 0);
+  EXPECT_LE(fits.events.back().ByteSizeLong(), limits.max_result_bytes());
+
+  const CallOutcome refused = Plan(default_stub.get(), geographic_3d(points, "past-the-limit"));
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
+      << refused.status.error_message();
+  const std::string line = log.WaitForLine("request_id=past-the-limit");
+  EXPECT_NE(line.find("over_default_receive_limit=true"), std::string::npos) << line;
+  const std::string fitting_line = log.WaitForLine("request_id=" + std::string(128, 'f'));
+  ASSERT_FALSE(fitting_line.empty());
+  EXPECT_EQ(fitting_line.find("over_default_receive_limit"), std::string::npos) << fitting_line;
+  // A client that raised its limit gets it.
+  const CallOutcome raised = Plan(stub.get(), geographic_3d(points, "raised"));
+  ASSERT_TRUE(raised.status.ok()) << raised.status.error_message();
+  EXPECT_GT(raised.events.back().ByteSizeLong(), 4u << 20);
+  EXPECT_LE(raised.events.back().ByteSizeLong(), limits.max_result_bytes());
 }
 
 }  // namespace

@@ -106,8 +106,8 @@ grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, double t
 
 // The flags of these rows refuse values that would disable what they bound, naming the flag.
 TEST(ProgramTest, BadValuesOfTheseFlagsAreRefusedNamingTheFlag) {
-  for (const std::string arg :
-       {"--max_concurrent_streams=0", "--accept_check_s=-1", "--accept_check_s=1e9"}) {
+  for (const std::string arg : {"--max_concurrent_streams=0", "--accept_check_s=-1",
+                                "--accept_check_s=1e9", "--max_send_s=-1", "--max_send_s=nan"}) {
     const testing_util::ProcessResult run = testing_util::RunProcess(
         {MSPDDP_SERVER_BIN, "--listen=127.0.0.1:0", "--workers=1", arg}, 60);
     EXPECT_EQ(run.exit_code, 1) << arg << ": " << run.out << run.err;
