@@ -96,15 +96,6 @@ absl::Status SolveWithAlternativeStarts(Solver<Model>* solver, const Problem<Mod
 
   int iterations = result->iterations;
   double solve_ms = result->solve_time_ms;
-  SolveOptions inner = options;
-  if (options.on_iteration) {
-    inner.on_iteration = [&](const IterationInfo& info) {
-      IterationInfo shifted = info;
-      shifted.iteration += iterations;
-      shifted.elapsed_ms += solve_ms;
-      options.on_iteration(shifted);
-    };
-  }
   const double longest_s = std::numeric_limits<double>::infinity();  // clamped to each bound
   // The wide turn (what Ipopt finds from a straight line: the longest duration at the gentlest
   // controls), and the other way round at that duration.
@@ -118,8 +109,7 @@ absl::Status SolveWithAlternativeStarts(Solver<Model>* solver, const Problem<Mod
   InitialIterate<Model> first;
   // Each solve gets what is left of the plan's iteration budget; none is tried once it is spent.
   const auto solve_from = [&](const Problem<Model>& from, Result<Model>* out) -> absl::Status {
-    inner.max_plan_iterations = options.max_plan_iterations - iterations;
-    inner.max_iterations = std::min(options.max_iterations, inner.max_plan_iterations);
+    const SolveOptions inner = NextSolveOptions(options, &iterations, &solve_ms);
     if (inner.max_iterations <= 0) {
       out->status = SolveStatus::kMaxIterations;
       return absl::OkStatus();

@@ -118,16 +118,6 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
   };
   int iterations = 0;
   double solve_ms = 0.0;  // of the inner solves so far
-  // Progress keeps counting up across the outer iterations, in iterations and in time.
-  SolveOptions inner = options;
-  if (options.on_iteration) {
-    inner.on_iteration = [&](const IterationInfo& info) {
-      IterationInfo shifted = info;
-      shifted.iteration += iterations;
-      shifted.elapsed_ms += solve_ms;
-      options.on_iteration(shifted);
-    };
-  }
   double penalty = al.initial_penalty;
   double previous = std::numeric_limits<double>::infinity();
   int stalled = 0;
@@ -146,8 +136,7 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
       paths[j].penalty = penalty;
     }
     // The plan's budget is shared: what is left of it, each solve at most max_iterations.
-    inner.max_plan_iterations = options.max_plan_iterations - iterations;
-    inner.max_iterations = std::min(options.max_iterations, inner.max_plan_iterations);
+    const SolveOptions inner = NextSolveOptions(options, &iterations, &solve_ms);
     if (inner.max_iterations <= 0) {
       result->status = SolveStatus::kMaxIterations;
       break;

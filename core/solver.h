@@ -92,6 +92,25 @@ inline SolveOptions WithIterationsLeft(const SolveOptions& options, int used) {
   return rest;
 }
 
+// The options for one solve of a plan made of several (alternative starts, augmented-Lagrangian
+// rounds, zone rounds) after `*iterations` of its iterations and `*solve_ms` of its time: what is
+// left of the plan's budget (WithIterationsLeft), and progress that keeps counting up across the
+// solves (the counts are read at each report, so they must outlive the solve).
+inline SolveOptions NextSolveOptions(const SolveOptions& plan, const int* iterations,
+                                     const double* solve_ms) {
+  SolveOptions next = WithIterationsLeft(plan, *iterations);
+  if (plan.on_iteration) {
+    next.on_iteration = [report = plan.on_iteration, iterations,
+                         solve_ms](const IterationInfo& info) {
+      IterationInfo shifted = info;
+      shifted.iteration += *iterations;
+      shifted.elapsed_ms += *solve_ms;
+      report(shifted);
+    };
+  }
+  return next;
+}
+
 // The message of a plan that has used up its budget.
 inline std::string IterationLimitMessage(const SolveOptions& options) {
   return absl::StrCat("iteration limit ", options.max_plan_iterations, " reached");

@@ -46,21 +46,11 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   if (constraints.within.empty()) constraints.within.resize(segments);
   int iterations = 0;
   double solve_ms = 0.0;
-  SolveOptions inner = options;
-  if (options.on_iteration) {
-    inner.on_iteration = [&](const IterationInfo& info) {
-      IterationInfo shifted = info;
-      shifted.iteration += iterations;
-      shifted.elapsed_ms += solve_ms;
-      options.on_iteration(shifted);
-    };
-  }
   Problem<Model> working = problem;
   std::vector<double> start_s;  // where the first solve started each duration: the plan's start
   for (int round = 0; round <= kMaxZoneTightenings; ++round) {
     // The plan's budget is shared: what is left of it, each solve at most max_iterations.
-    inner.max_plan_iterations = options.max_plan_iterations - iterations;
-    inner.max_iterations = std::min(options.max_iterations, inner.max_plan_iterations);
+    const SolveOptions inner = NextSolveOptions(options, &iterations, &solve_ms);
     if (inner.max_iterations <= 0) {  // the last round's plan stands
       result->status = SolveStatus::kMaxIterations;
       break;

@@ -36,6 +36,7 @@ using server::testing::LoopbackChannel;
 using server::testing::Plan;
 using server::testing::Scenario2Request;
 using server::testing::SlowRequest;
+using server::testing::StartLoopbackServer;
 using server::testing::StreamingCall;
 using server::testing::WaitForQueued;
 
@@ -139,10 +140,6 @@ grpc::Status RawPlan(const std::shared_ptr<grpc::Channel>& channel, const std::s
   return reader->Finish();
 }
 
-std::unique_ptr<server::PlannerServer> Server(ServerConfig config) {
-  return server::testing::StartLoopbackServer(std::move(config));
-}
-
 // Row "two requests with tolerance 0 and no deadline held both workers for hours": the server's
 // time limit ends the solve with the plan so far, its status saying so (before: the solve ran on,
 // here to its convergence, with no limit at all).
@@ -150,7 +147,7 @@ TEST(CallLimitsTest, ASolvePastMaxSolveSecondsEndsWithThePlanSoFarAndTimeLimit) 
   ServerConfig config;
   config.workers = 1;
   config.limits.max_solve_s = kTinyMaxSolve_s;
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
   const std::optional<pb::ServerInfo> info = FetchInfo(stub.get());
@@ -184,7 +181,7 @@ TEST(CallLimitsTest, ServerFlagSetsTheLimitAndTheClientExitsNineOnATimeLimit) {
   ServerConfig config;
   config.workers = 1;
   config.limits.max_solve_s = kTinyMaxSolve_s;
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   pb::PlanRequest request = LongerThanAMillisecondRequest();
   request.set_omit_trajectory(true);
@@ -209,7 +206,7 @@ TEST(CallLimitsTest, ServerFlagSetsTheLimitAndTheClientExitsNineOnATimeLimit) {
 TEST(CallLimitsTest, MaxIterationsBoundsThePlanRetriesAndRoundsIncluded) {
   ServerConfig config;
   config.workers = 1;
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
   for (const pb::Shooting shooting : {pb::SHOOTING_PINNED, pb::SHOOTING_CONTINUOUS}) {
@@ -243,7 +240,7 @@ TEST(CallLimitsTest, QueuedCallsPastTheirDeadlineOrCancelledFreeTheirSlotAtOnce)
   config.workers = 1;
   config.max_queue = 1;
   config.limits.max_solve_s = 3600;
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
 
@@ -276,7 +273,7 @@ TEST(CallLimitsTest, ClientValuesInTheLogAreEscapedAndCut) {
   LogCapture log;
   ServerConfig config;
   config.workers = 1;
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
 
@@ -327,7 +324,7 @@ TEST(CallLimitsTest, BytesThatAreNotAPlanRequestAreRefusedAsInvalidArgumentAndLo
   LogCapture log;
   ServerConfig config;
   config.workers = 1;
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   const auto channel = LoopbackChannel(server->port());
 
@@ -364,7 +361,7 @@ TEST(CallLimitsTest, AResultItsClientLeftBeforeReadingIsLoggedAsAFailedCall) {
   LogCapture log;
   ServerConfig config;
   config.workers = 1;
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
 
@@ -397,7 +394,7 @@ TEST(CallLimitsTest, AnUnreadResultIsDroppedAfterMaxSendSecondsAndGivesItsMemory
   config.workers = 1;
   config.max_send_s = 1;
   config.memory_budget_mb = estimate_mib * 3 / 2;  // one such call fits, two do not
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
 
@@ -439,7 +436,7 @@ TEST(CallLimitsTest, ServerInfoSaysHowLargeAResultCanBeAndADefaultClientGetsThat
   LogCapture log;
   ServerConfig config;
   config.workers = 1;
-  const auto server = Server(config);
+  const auto server = StartLoopbackServer(config);
   ASSERT_NE(server, nullptr);
   auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
   const std::string address = "127.0.0.1:" + std::to_string(server->port());
