@@ -132,6 +132,8 @@ struct PlanarUav {
     }
 
     State state() const { return State(x_m_, y_m_, heading_rad_); }
+    // (cos, sin) of the heading, as the steps keep them (no trigonometry).
+    Eigen::Vector2d heading() const { return {cos_, sin_}; }
     State Step(const Control& u, double dt_s) {
       const double vx = speed_m_s_ * cos_ + wind_x_, vy = speed_m_s_ * sin_ + wind_y_;
       const double heading_rate = u[0] * inv_speed_;

@@ -125,6 +125,34 @@ bool InsideSomeFence(const std::vector<Zone>& zones, const Vector2d& p, double i
   return false;
 }
 
+// The fence part of SegmentClear: every point of ab inside some inclusion zone (true without any).
+bool InsideTheFences(const std::vector<Zone>& zones, const Vector2d& a, const Vector2d& b,
+                     double inflate_m) {
+  int fences = 0;
+  for (const Zone& zone : zones) {
+    if (!zone.inclusion) continue;
+    ++fences;
+    if (SegmentOnSide(zone, a, b, Offset(zone, inflate_m))) return true;
+  }
+  if (fences <= 1) return fences == 0;
+  // Across several fences: the fences' side is constant between their boundaries' crossings.
+  std::vector<double> ts = {0.0, 1.0};
+  for (const Zone& zone : zones) {
+    if (zone.inclusion) FenceBreaks(zone, a, b, Offset(zone, inflate_m), &ts);
+  }
+  std::sort(ts.begin(), ts.end());
+  ts.erase(std::remove_if(ts.begin(), ts.end(), [](double t) { return !(t >= 0.0 && t <= 1.0); }),
+           ts.end());
+  for (size_t k = 0; k < ts.size(); ++k) {
+    if (!InsideSomeFence(zones, a + ts[k] * (b - a), inflate_m)) return false;
+    if (k + 1 < ts.size() &&
+        !InsideSomeFence(zones, a + 0.5 * (ts[k] + ts[k + 1]) * (b - a), inflate_m)) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 double PointSegmentDistance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
@@ -158,33 +186,42 @@ bool PointClear(const std::vector<Zone>& zones, const Vector2d& p, double inflat
 
 bool SegmentClear(const std::vector<Zone>& zones, const Vector2d& a, const Vector2d& b,
                   double inflate_m) {
-  int fences = 0;
   for (const Zone& zone : zones) {
-    if (zone.inclusion) {
-      ++fences;
-    } else if (!SegmentOnSide(zone, a, b, Offset(zone, inflate_m))) {
-      return false;
+    if (!zone.inclusion && !SegmentOnSide(zone, a, b, Offset(zone, inflate_m))) return false;
+  }
+  return InsideTheFences(zones, a, b, inflate_m);
+}
+
+bool PolylineClear(const std::vector<Zone>& zones, const std::vector<Vector2d>& points,
+                   double inflate_m) {
+  if (points.size() < 2) return points.empty() || PointClear(zones, points[0], inflate_m);
+  Vector2d lo = points[0], hi = points[0];
+  for (const Vector2d& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  bool fenced = false;
+  for (const Zone& zone : zones) {
+    fenced = fenced || zone.inclusion;
+    if (zone.inclusion) continue;
+    // The zone's box, grown by what SegmentOnSide asks of a chord: apart from the polyline's box,
+    // every chord is clear of it (the chords cover the points too).
+    Vector2d zone_lo, zone_hi;
+    if (zone.shape == Zone::Shape::kCircle) {
+      zone_lo = zone.center_m.array() - zone.radius_m;
+      zone_hi = zone.center_m.array() + zone.radius_m;
+    } else {
+      zone_lo = zone_hi = zone.vertices_m[0];
+      for (const Vector2d& v : zone.vertices_m)
+        zone_lo = zone_lo.cwiseMin(v), zone_hi = zone_hi.cwiseMax(v);
+    }
+    const double need_m = std::max(Offset(zone, inflate_m) - kZoneTolerance_m, 0.0) + 1e-9;
+    if (((lo - zone_hi).array() > need_m).any() || ((zone_lo - hi).array() > need_m).any()) {
+      continue;
+    }
+    for (size_t k = 1; k < points.size(); ++k) {
+      if (!SegmentOnSide(zone, points[k - 1], points[k], Offset(zone, inflate_m))) return false;
     }
   }
-  if (fences == 0) return true;
-  for (const Zone& zone : zones) {
-    if (zone.inclusion && SegmentOnSide(zone, a, b, Offset(zone, inflate_m))) return true;
-  }
-  if (fences == 1) return false;
-  // Across several fences: the fences' side is constant between their boundaries' crossings.
-  std::vector<double> ts = {0.0, 1.0};
-  for (const Zone& zone : zones) {
-    if (zone.inclusion) FenceBreaks(zone, a, b, Offset(zone, inflate_m), &ts);
-  }
-  std::sort(ts.begin(), ts.end());
-  ts.erase(std::remove_if(ts.begin(), ts.end(), [](double t) { return !(t >= 0.0 && t <= 1.0); }),
-           ts.end());
-  for (size_t k = 0; k < ts.size(); ++k) {
-    if (!InsideSomeFence(zones, a + ts[k] * (b - a), inflate_m)) return false;
-    if (k + 1 < ts.size() &&
-        !InsideSomeFence(zones, a + 0.5 * (ts[k] + ts[k + 1]) * (b - a), inflate_m)) {
-      return false;
-    }
+  for (size_t k = 1; fenced && k < points.size(); ++k) {
+    if (!InsideTheFences(zones, points[k - 1], points[k], inflate_m)) return false;
   }
   return true;
 }

@@ -30,4 +30,10 @@ bool PointClear(const std::vector<Zone>& zones, const Eigen::Vector2d& p, double
 bool SegmentClear(const std::vector<Zone>& zones, const Eigen::Vector2d& a,
                   const Eigen::Vector2d& b, double inflate_m);
 
+// Every point of the polyline `points` and every chord between them clear, as PointClear and
+// SegmentClear would say, with the chords of exclusion zones wholly apart from the polyline's
+// bounding box not checked one by one (a rollout's hundreds of chords pass most zones far off).
+bool PolylineClear(const std::vector<Zone>& zones, const std::vector<Eigen::Vector2d>& points,
+                   double inflate_m);
+
 }  // namespace mspddp

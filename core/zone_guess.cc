@@ -16,14 +16,6 @@ namespace {
 
 using Eigen::Vector2d;
 
-bool RolloutClear(const std::vector<Zone>& zones, const std::vector<Vector2d>& positions) {
-  for (size_t k = 0; k < positions.size(); ++k) {
-    if (!PointClear(zones, positions[k], 0.0)) return false;
-    if (k > 0 && !SegmentClear(zones, positions[k - 1], positions[k], 0.0)) return false;
-  }
-  return true;
-}
-
 std::string Label(const Mission& mission, size_t i) {
   return i < mission.waypoints.size() ? absl::StrCat("waypoints[", i, "]") : "goal";
 }
@@ -62,7 +54,7 @@ absl::StatusOr<LegGuess> GuessLeg(const std::vector<Zone>& zones, const PlanarUa
                                      steps, lookahead * radius_m);
       const std::vector<Vector2d> positions =
           RolloutPositions(from, speed_m_s, guess.duration_s, guess.controls);
-      if ((positions.back() - to_m).norm() > tolerance_m || !RolloutClear(zones, positions)) {
+      if ((positions.back() - to_m).norm() > tolerance_m || !PolylineClear(zones, positions, 0.0)) {
         continue;
       }
       double heading_rad = from[2];
@@ -151,9 +143,7 @@ absl::StatusOr<ZoneGuess> GuessAroundZones(const Mission& mission, const std::ve
         clear = clear &&
                 std::abs(WrapAngle(heading_rad - segment.target[2])) <= kGuessHeadingTolerance_rad;
       }
-      for (size_t i = 0; clear && i + 1 < points.size(); ++i) {
-        clear = SegmentClear(zones, points[i], points[i + 1], 0.0);
-      }
+      clear = clear && PolylineClear(zones, points, 0.0);
       if (clear) {
         out.durations_s.push_back(plain.durations_s[j]);
         for (double u : controls) out.controls.push_back(PlanarUav::Control(u));

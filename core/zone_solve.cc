@@ -47,6 +47,10 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   int iterations = 0;
   double solve_ms = 0.0;
   Problem<Model> working = problem;
+  // Each round's multipliers start the next: a tightening moves the margins by millimetres, so
+  // the last round's multipliers are nearly the new optimum's (from zero, a round took as many
+  // outer iterations as the first).
+  EndMultipliers<Model> multipliers;
   std::vector<double> start_s;  // where the first solve started each duration: the plan's start
   for (int round = 0; round <= kMaxZoneTightenings; ++round) {
     // The plan's budget is shared: what is left of it, each solve at most max_iterations.
@@ -56,8 +60,8 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
       break;
     }
     if (absl::Status status =
-            SolveWithEndConstraints(solver, working, constraints, inner, al, result,
-                                    report != nullptr ? &report->multipliers : nullptr);
+            SolveWithEndConstraints(solver, working, constraints, inner, al, result, &multipliers,
+                                    round > 0 ? &multipliers : nullptr);
         !status.ok()) {
       return status;
     }
@@ -85,6 +89,7 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   }
   RestateIterationLimit(options, result);
   if (report != nullptr) {
+    report->multipliers = std::move(multipliers);
     report->extra_m.clear();
     for (const auto& keep : keeps) report->extra_m.push_back(keep.extra_m);
   }

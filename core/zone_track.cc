@@ -2,6 +2,7 @@
 // Euler rollout, and the Dubins arrival's points.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/angles.h"
@@ -23,29 +24,43 @@ class Track {
     }
   }
   double length_m() const { return cumulative_.back(); }
+  // Binary searches: a leg's track has hundreds of points and Fly asks at every step.
   Vector2d At(double s_m) const {
-    size_t k = 1;
-    while (k + 1 < points_.size() && cumulative_[k] < s_m) ++k;
+    // The first piece ending at or past s_m (the last one past the end).
+    const size_t k = FirstEndingAtOrPast(s_m, 1);
     const double piece_m = cumulative_[k] - cumulative_[k - 1];
     const double t = piece_m > 0.0 ? (s_m - cumulative_[k - 1]) / piece_m : 0.0;
     return points_[k - 1] + t * (points_[k] - points_[k - 1]);
   }
   // The arc length of the point closest to p within [lo_m, hi_m].
   double Project(const Vector2d& p, double lo_m, double hi_m) const {
-    double best_s = lo_m, best_d = (At(lo_m) - p).norm();
-    for (size_t k = 1; k < points_.size(); ++k) {
+    double best_s = lo_m, best_d2 = (At(lo_m) - p).squaredNorm();
+    // The pieces that meet [lo_m, hi_m], in order: from the first ending at or past lo_m to the
+    // last starting at or before hi_m.
+    for (size_t k = FirstEndingAtOrPast(lo_m, 1); k < points_.size(); ++k) {
       const double a = cumulative_[k - 1], b = cumulative_[k];
-      if (b < lo_m || a > hi_m || b <= a) continue;
+      if (a > hi_m) break;
+      if (b < lo_m || b <= a) continue;
       const Vector2d d = points_[k] - points_[k - 1];
       double s = a + std::clamp((p - points_[k - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0) * (b - a);
       s = std::clamp(s, lo_m, hi_m);
-      const double dist = (At(s) - p).norm();
-      if (dist < best_d) best_d = dist, best_s = s;
+      // The point at s, on this piece (s is within it: the piece meets [lo_m, hi_m]).
+      const Vector2d at = points_[k - 1] + ((s - a) / (b - a)) * d;
+      const double d2 = (at - p).squaredNorm();
+      if (d2 < best_d2) best_d2 = d2, best_s = s;
     }
     return best_s;
   }
 
  private:
+  // The first k in [first, size - 1) with cumulative_[k] >= s_m, else size - 1.
+  size_t FirstEndingAtOrPast(double s_m, size_t first) const {
+    if (points_.size() < 2) return first;
+    const auto begin = cumulative_.begin() + static_cast<std::ptrdiff_t>(first);
+    const auto last = cumulative_.end() - 1;
+    return static_cast<size_t>(std::lower_bound(begin, last, s_m) - cumulative_.begin());
+  }
+
   std::vector<Vector2d> points_;
   std::vector<double> cumulative_;
 };
@@ -67,9 +82,13 @@ Flight Fly(const PlanarUav::State& from, const Track& track, double speed_m_s, d
     const PlanarUav::State x = rollout.state();
     s_m = track.Project(x.head<2>(), s_m, s_m + window_m);
     const Vector2d ahead = track.At(s_m + lookahead_m) - x.head<2>();
-    const double alpha = WrapAngle(std::atan2(ahead.y(), ahead.x()) - x[2]);
-    double u = 2.0 * speed_m_s * speed_m_s * std::sin(alpha) / std::max(ahead.norm(), 1e-9);
-    if (std::abs(alpha) > 0.5 * std::numbers::pi) u = std::copysign(max_accel, alpha);
+    // Pure pursuit, u = 2 V^2 sin(alpha) / |ahead| with alpha the bearing of the point ahead off
+    // the heading, from the cross and dot products (no atan2, no angle wrapping: a step's cost).
+    const Vector2d heading = rollout.heading();
+    const double cross = heading.x() * ahead.y() - heading.y() * ahead.x();  // |ahead| sin(alpha)
+    const double along = heading.dot(ahead);                                 // |ahead| cos(alpha)
+    double u = 2.0 * speed_m_s * speed_m_s * cross / std::max(ahead.squaredNorm(), 1e-18);
+    if (along < 0.0) u = std::copysign(max_accel, cross);  // behind: turn at the limit
     u = std::clamp(u, -max_accel, max_accel);
     flight.controls.push_back(u);
     rollout.Step(PlanarUav::Control(u), dt_s);
@@ -119,17 +138,40 @@ LegGuess TrackPolyline(const PlanarUav::State& from, const Vector2d& to_m,
   const double target_m = Track(points).length_m();
   points.push_back(to_m + 2.0 * (lookahead_m + speed_m_s) * out.normalized());
   const Track track(points);
-  // Secant steps on the progress at the end: a constant speed covers V T of path length.
+  // Secant steps on the progress at the end, the first from a constant speed covering V T of
+  // path length. The progress is not smooth in T (the pursuit's projection jumps between the
+  // track's pieces near sharp joins): where the steps stop getting closer, the closest flight so
+  // far is the answer (the caller checks its end against the guess's tolerance).
   double duration_s = target_m / speed_m_s;
   Flight flight = Fly(from, track, speed_m_s, max_accel, steps, duration_s / steps, lookahead_m);
+  double best_s = duration_s, best_short_m = std::numeric_limits<double>::infinity();
+  Flight best;
+  int worse = 0;  // flights in a row no closer than the best
+  double last_s = 0.0, last_short_m = 0.0;
   for (int iteration = 0; iteration < 12; ++iteration) {
     const double short_m = target_m - flight.end_progress_m;
+    if (std::abs(short_m) < std::abs(best_short_m)) {
+      best_s = duration_s, best_short_m = short_m, best = std::move(flight), worse = 0;
+    } else if (++worse >= 3) {
+      break;
+    }
     // A first iterate needs its end within the guess tolerance, not exactly.
-    if (std::abs(short_m) < 2e-3 * (lookahead_m + target_m)) break;
-    duration_s = std::max(duration_s + short_m / speed_m_s, 1e-3 * target_m / speed_m_s);
+    if (std::abs(best_short_m) < 2e-3 * (lookahead_m + target_m)) break;
+    double step_s = short_m / speed_m_s;
+    if (iteration > 0) {
+      // Progress per second between the last two flights; V where it is no use (a flight that
+      // did not move along the track, or went backwards).
+      const double rate_m_s = (last_short_m - short_m) / (duration_s - last_s);
+      if (rate_m_s > 0.05 * speed_m_s && rate_m_s < 20.0 * speed_m_s) step_s = short_m / rate_m_s;
+    }
+    last_s = duration_s, last_short_m = short_m;
+    duration_s = std::max(duration_s + step_s, 1e-3 * target_m / speed_m_s);
     flight = Fly(from, track, speed_m_s, max_accel, steps, duration_s / steps, lookahead_m);
   }
-  return {duration_s, std::move(flight.controls)};
+  if (std::abs(target_m - flight.end_progress_m) < std::abs(best_short_m)) {
+    return {duration_s, std::move(flight.controls)};  // the last flight, not yet compared
+  }
+  return {best_s, std::move(best.controls)};
 }
 
 std::vector<Vector2d> RolloutPositions(const PlanarUav::State& from, double speed_m_s,
