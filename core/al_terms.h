@@ -58,15 +58,33 @@ class PathTerms final : public PathCost<Model> {
   std::vector<double> multipliers;
   double penalty = 1.0;
 
+  // The inequalities' bounding discs (Inequality::BoundingDisc), read once their margins are
+  // set: a node far from a zone is then passed over inline.
+  void CacheBounds() {
+    discs_.clear();
+    for (const Inequality<Model>* inequality : *inequalities) {
+      discs_.push_back(inequality->BoundingDisc());
+    }
+  }
+
   double Add(int node, const State& x, State* gradient, StateMatrix* hessian) const override {
     const size_t n = inequalities->size();
+    const bool cached = discs_.size() == n;
+    const Eigen::Vector2d p = x.template head<2>();
     double total = 0.0;
     State dc;
     const bool derivatives = gradient != nullptr;
     for (size_t i = 0; i < n; ++i) {
       const double mu = multipliers[(node - 1) * n + i];
       const Inequality<Model>& inequality = *(*inequalities)[i];
-      if (mu == 0.0 && inequality.UpperBound(x) < 0.0) continue;  // inactive: the term is zero
+      if (mu == 0.0) {  // inactive where the bound says so: the term is zero
+        if (cached && discs_[i].radius_m >= 0.0) {
+          const double r = discs_[i].radius_m;
+          if ((p - discs_[i].center_m).squaredNorm() > r * r) continue;
+        } else if (inequality.UpperBound(x) < 0.0) {
+          continue;
+        }
+      }
       const double c = inequality.Evaluate(x, derivatives ? &dc : nullptr, nullptr);
       const double shifted = std::max(0.0, mu + penalty * c);
       total += (shifted * shifted - mu * mu) / (2.0 * penalty);
@@ -76,6 +94,22 @@ class PathTerms final : public PathCost<Model> {
       }
     }
     return total;
+  }
+
+  bool Inactive(const State* nodes, int steps) const override {
+    const size_t n = inequalities->size();
+    for (size_t m = 0; m < static_cast<size_t>(steps) * n; ++m) {
+      if (multipliers[m] != 0.0) return false;
+    }
+    Eigen::Vector2d lo = nodes[0].template head<2>(), hi = lo;
+    for (int k = 1; k < steps; ++k) {
+      lo = lo.cwiseMin(nodes[k].template head<2>());
+      hi = hi.cwiseMax(nodes[k].template head<2>());
+    }
+    for (const Inequality<Model>* inequality : *inequalities) {
+      if (!(inequality->UpperBoundOverBox(lo, hi) < 0.0)) return false;
+    }
+    return true;
   }
 
   // mu = max(0, mu + rho c) at every node; returns the largest c where it is evaluated (the
@@ -98,6 +132,9 @@ class PathTerms final : public PathCost<Model> {
     }
     return violation;
   }
+
+ private:
+  std::vector<typename Inequality<Model>::Disc> discs_;
 };
 
 }  // namespace internal

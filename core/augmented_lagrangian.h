@@ -115,6 +115,7 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
     if (constraints.along.empty() || constraints.along[j].empty()) continue;
     paths[j].inequalities = &constraints.along[j];
     paths[j].multipliers.assign(problem.segments[j].steps * constraints.along[j].size(), 0.0);
+    paths[j].CacheBounds();  // the zones' margins stay as they are through this solve
     working.segments[j].path_cost = &paths[j];
   }
   if (multipliers_in != nullptr && static_cast<int>(multipliers_in->equal.size()) == segments &&

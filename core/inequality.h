@@ -22,6 +22,20 @@ class Inequality {
   virtual double UpperBound(const typename Model::State& /*x*/) const {
     return std::numeric_limits<double>::infinity();
   }
+  // The same bound over every position in the box [lo, hi] (x-y): negative where the whole box
+  // keeps the constraint inactive (a segment far from a zone).
+  virtual double UpperBoundOverBox(const Eigen::Vector2d& /*lo*/,
+                                   const Eigen::Vector2d& /*hi*/) const {
+    return std::numeric_limits<double>::infinity();
+  }
+  // Where UpperBound is `radius_m - |position - center_m|` (a keep-out zone's bounding disc grown
+  // by its margin), that disc, so that callers can test it inline without a square root; a
+  // negative radius_m where there is none.
+  struct Disc {
+    Eigen::Vector2d center_m = Eigen::Vector2d::Zero();
+    double radius_m = -1.0;
+  };
+  virtual Disc BoundingDisc() const { return {}; }
 };
 
 // The position (the first `Dims` components) within radius_m of a centre: an acceptance radius.

@@ -26,6 +26,12 @@ class PathCost {
   // pointers, its gradient and a positive semidefinite Hessian are added to *gradient and *hessian.
   virtual double Add(int node, const typename Model::State& x, typename Model::State* gradient,
                      typename Model::StateMatrix* hessian) const = 0;
+  // True when Add is zero with zero derivatives at every node 1..steps, nodes[k - 1] the state
+  // at node k: the solver then treats the segment as having no path cost (its fast backward
+  // pass, no per-node calls). False where unsure.
+  virtual bool Inactive(const typename Model::State* /*nodes*/, int /*steps*/) const {
+    return false;
+  }
 };
 
 // How the state at the start of each segment after the first (its shooting state) is treated.

@@ -1,6 +1,7 @@
 #include "core/zone.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -184,6 +185,15 @@ double FenceBound::operator()(const Vec& p) const {
     least = std::min(least, inward_normals_[i].dot(p - zone_->vertices_m[i]));
   }
   return least > 0.0 ? least : kNone;
+}
+
+double FenceBound::OverBox(const Vec& lo, const Vec& hi) const {
+  // Both bounds are concave in p (a circle's r - |p - c|, a convex polygon's least edge
+  // distance): their least over a box is at a corner.
+  const std::array<Vec, 4> corners = {lo, Vec(hi.x(), lo.y()), hi, Vec(lo.x(), hi.y())};
+  double least = std::numeric_limits<double>::infinity();
+  for (const Vec& corner : corners) least = std::min(least, (*this)(corner));
+  return least;
 }
 
 double MissionClearance(const std::vector<Zone>& zones, const Vec& p) {

@@ -54,6 +54,8 @@ class FenceBound {
  public:
   explicit FenceBound(const Zone& zone);
   double operator()(const Eigen::Vector2d& p) const;
+  // The least of operator() over the box [lo, hi] (the same -infinity where not inside).
+  double OverBox(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const;
 
  private:
   const Zone* zone_;

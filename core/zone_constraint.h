@@ -87,6 +87,26 @@ class KeepZone final : public Inequality<Model> {
     return zones_[0]->margin_m + extra_m - clearance_m;
   }
 
+  double UpperBoundOverBox(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const override {
+    if (!fence_bounds_.empty()) {
+      double best = -std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < fence_bounds_.size(); ++i) {
+        best = std::max(best, fence_bounds_[i].OverBox(lo, hi) - zones_[i]->margin_m);
+      }
+      return std::isinf(best) ? std::numeric_limits<double>::infinity() : extra_m - best;
+    }
+    if (bound_radius_m_ < 0.0) return std::numeric_limits<double>::infinity();
+    // The box's nearest point to the disc's centre.
+    const Eigen::Vector2d nearest = bound_center_m_.cwiseMax(lo).cwiseMin(hi);
+    const double clearance_m = (nearest - bound_center_m_).norm() - bound_radius_m_;
+    return zones_[0]->margin_m + extra_m - clearance_m;
+  }
+
+  typename Inequality<Model>::Disc BoundingDisc() const override {
+    if (!fence_bounds_.empty() || bound_radius_m_ < 0.0) return {};
+    return {bound_center_m_, bound_radius_m_ + zones_[0]->margin_m + extra_m};
+  }
+
  private:
   std::vector<const Zone*> zones_;
   Eigen::Vector2d bound_center_m_ = Eigen::Vector2d::Zero();

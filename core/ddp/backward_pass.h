@@ -149,7 +149,7 @@ absl::Status BackwardSegment(const Problem<Model>& problem, const Segment<Model>
                              const SegmentPass<Model>& pass, ValueExpansion<Model>* value,
                              ExpectedDecrease* expected) {
   if constexpr (SegmentBackward<Model>::kAvailable) {
-    if ((problem.state_weight.array() == 0.0).all() && segment.path_cost == nullptr &&
+    if ((problem.state_weight.array() == 0.0).all() && pass.path_cost == nullptr &&
         SegmentBackward<Model>::Applies(*value)) {
       return SegmentBackward<Model>::Run(problem, pass, value, expected) ? absl::OkStatus()
                                                                          : NotPositiveDefinite();
@@ -161,7 +161,7 @@ absl::Status BackwardSegment(const Problem<Model>& problem, const Segment<Model>
     step.Linearize(pass.xs[k], pass.us[k], pass.xdots[k]);
     QExpansion<Model> q = ExpandStep(problem, segment, step, pass.xs[k], pass.us[k], pass.xdots[k],
                                      *value, pass.dt_s, pass.inv_steps, pass.second_order);
-    if (segment.path_cost != nullptr && k > 0) segment.path_cost->Add(k, pass.xs[k], &q.Qx, &q.Qxx);
+    if (pass.path_cost != nullptr && k > 0) pass.path_cost->Add(k, pass.xs[k], &q.Qx, &q.Qxx);
     if (absl::Status status =
             StepBack(problem, q, pass.us[k], pass.regularization, &qp, &pass.ks[k], &pass.Ks[k],
                      &pass.K_thetas[k], value, expected);
@@ -229,8 +229,14 @@ absl::StatusOr<ExpectedDecrease> BackwardBlock(const Problem<Model>& problem, co
     if (segment.end_cost != nullptr) {
       segment.end_cost->Add(current.xs[sx + segment.steps], &value.s, &value.S);
     }
-    if (segment.path_cost != nullptr) {
-      segment.path_cost->Add(segment.steps, current.xs[sx + segment.steps], &value.s, &value.S);
+    // A path cost zero along the whole segment is left out (and the fast pass can run).
+    const PathCost<Model>* path_cost =
+        segment.path_cost != nullptr &&
+                !segment.path_cost->Inactive(current.xs.data() + sx + 1, segment.steps)
+            ? segment.path_cost
+            : nullptr;
+    if (path_cost != nullptr) {
+      path_cost->Add(segment.steps, current.xs[sx + segment.steps], &value.s, &value.S);
     }
     if (continuous && j + 1 < block.end) {
       const NodeValue<Model>& next = ws->node_value[j + 1];
@@ -243,6 +249,7 @@ absl::StatusOr<ExpectedDecrease> BackwardBlock(const Problem<Model>& problem, co
     pass.dt_s = current.durations_s[j] * pass.inv_steps;
     pass.regularization = block.regularization;
     pass.second_order = second_order;
+    pass.path_cost = path_cost;
     pass.xs = current.xs.data() + sx;
     pass.us = current.us.data() + su;
     pass.xdots = current.xdots.data() + su;

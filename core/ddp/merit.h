@@ -47,7 +47,8 @@ void EvaluateSegment(const Problem<Model>& problem, const Layout& layout, int j,
   if (segment.end_cost != nullptr) {
     it->segment_costs[j] += segment.end_cost->Add(end, nullptr, nullptr);
   }
-  if (segment.path_cost != nullptr) {
+  if (segment.path_cost != nullptr &&
+      !segment.path_cost->Inactive(&it->xs[sx + 1], segment.steps)) {
     for (int k = 1; k <= segment.steps; ++k) {
       it->segment_costs[j] += segment.path_cost->Add(k, it->xs[sx + k], nullptr, nullptr);
     }

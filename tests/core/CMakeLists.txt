@@ -1,6 +1,6 @@
 foreach(name model model_hooks airplane_model lq paper solver edge_cases augmented_lagrangian biarc
              backward_pass validation verdict zone zone_solve zone_path zone_guess zone_random
-             alternative_starts iteration_budget)
+             alternative_starts iteration_budget zone_bounds)
   add_executable(core_${name}_test ${name}_test.cc)
   target_link_libraries(core_${name}_test PRIVATE mspddp_core GTest::gtest_main)
   gtest_discover_tests(core_${name}_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)

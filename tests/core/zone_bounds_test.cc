@@ -1,0 +1,171 @@
+// The shortcuts the zone solve takes past zones far away, each against the exact answer it stands
+// in for, on random zones and boxes: a constraint's bound over a box (no sampled point of the box
+// above it), its bounding disc (nothing active outside), a segment's path terms called inactive
+// (zero, with zero derivatives, at every node), and a polyline's clearance (the same verdict as
+// every point and chord checked one by one).
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "core/al_terms.h"
+#include "core/planar_uav.h"
+#include "core/zone.h"
+#include "core/zone_clear.h"
+#include "core/zone_constraint.h"
+
+namespace mspddp {
+namespace {
+
+using Vec = Eigen::Vector2d;
+using State = PlanarUav::State;
+
+// A random zone near the origin: a circle, a convex quadrilateral or an L, keep-out or fence.
+Zone RandomZone(std::mt19937& rng, bool inclusion) {
+  std::uniform_real_distribution<double> at(-5.0, 5.0), size(0.5, 3.0), margin(0.0, 0.5);
+  Zone zone;
+  zone.inclusion = inclusion;
+  zone.margin_m = margin(rng);
+  const Vec c(at(rng), at(rng));
+  const double s = size(rng);
+  switch (rng() % 3) {
+    case 0:
+      zone.center_m = c;
+      zone.radius_m = inclusion ? 3.0 * s : s;
+      break;
+    case 1:
+      zone.shape = Zone::Shape::kPolygon;
+      zone.vertices_m = {c + Vec(-s, -s), c + Vec(2 * s, -s), c + Vec(s, s), c + Vec(-s, 2 * s)};
+      break;
+    default:
+      zone.shape = Zone::Shape::kPolygon;
+      zone.vertices_m = {c,
+                         c + Vec(2 * s, 0),
+                         c + Vec(2 * s, s),
+                         c + Vec(s, s),
+                         c + Vec(s, 2 * s),
+                         c + Vec(0, 2 * s)};
+      break;
+  }
+  if (inclusion && zone.shape == Zone::Shape::kPolygon) {
+    for (Vec& v : zone.vertices_m) v = c + 4.0 * (v - c);  // a fence large enough to hold paths
+  }
+  return zone;
+}
+
+State At(const Vec& p) { return State(p.x(), p.y(), 0.3); }
+
+TEST(ZoneBoundsTest, NoPointOfABoxIsAboveTheConstraintsBoundOverIt) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> at(-12.0, 12.0), side(0.01, 6.0), unit(0.0, 1.0);
+  int below_zero = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<Zone> zones = {RandomZone(rng, trial % 4 == 0)};
+    if (trial % 4 == 0) zones.push_back(RandomZone(rng, true));  // two fences: PX4's union
+    const std::vector<KeepZone<PlanarUav>> keeps = ZoneConstraints<PlanarUav>(zones);
+    ASSERT_EQ(keeps.size(), 1u);
+    KeepZone<PlanarUav> keep = keeps[0];
+    keep.extra_m = 0.1 * unit(rng);
+    const Vec lo(at(rng), at(rng));
+    const Vec hi = lo + Vec(side(rng), side(rng));
+    const double bound = keep.UpperBoundOverBox(lo, hi);
+    below_zero += bound < 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const Vec p = lo + Vec(unit(rng) * (hi.x() - lo.x()), unit(rng) * (hi.y() - lo.y()));
+      const double c = keep.Evaluate(At(p), nullptr, nullptr);
+      ASSERT_LE(c, bound + 1e-12) << "trial " << trial << " at " << p.transpose();
+      ASSERT_LE(c, keep.UpperBound(At(p)) + 1e-12) << "trial " << trial;
+      // The box bound is no smaller than the point bound anywhere in the box.
+      ASSERT_LE(keep.UpperBound(At(p)), bound + 1e-12) << "trial " << trial;
+    }
+  }
+  // Enough boxes far from their zones for the shortcut to have been tested at all.
+  EXPECT_GT(below_zero, 50);
+}
+
+TEST(ZoneBoundsTest, OutsideAKeepOutZonesBoundingDiscItsConstraintIsInactive) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> at(-12.0, 12.0);
+  int outside = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const std::vector<Zone> zones = {RandomZone(rng, false)};
+    KeepZone<PlanarUav> keep = ZoneConstraints<PlanarUav>(zones)[0];
+    keep.extra_m = 0.05;
+    const Inequality<PlanarUav>::Disc disc = keep.BoundingDisc();
+    ASSERT_GE(disc.radius_m, 0.0);
+    for (int k = 0; k < 100; ++k) {
+      const Vec p(at(rng), at(rng));
+      if ((p - disc.center_m).norm() <= disc.radius_m) continue;
+      ++outside;
+      ASSERT_LT(keep.Evaluate(At(p), nullptr, nullptr), 0.0) << "trial " << trial;
+      ASSERT_LT(keep.UpperBound(At(p)), 0.0) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(outside, 10000);
+  // Fences have no such disc (inside is where they hold).
+  const std::vector<Zone> fence = {RandomZone(rng, true)};
+  EXPECT_LT(ZoneConstraints<PlanarUav>(fence)[0].BoundingDisc().radius_m, 0.0);
+}
+
+TEST(ZoneBoundsTest, ASegmentsPathTermsAreInactiveOnlyWhereEveryNodeAddsNothing) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> at(-12.0, 12.0), step(-0.3, 0.3);
+  int inactive = 0, active = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<Zone> zones = {RandomZone(rng, false), RandomZone(rng, false)};
+    if (trial % 3 == 0) zones.push_back(RandomZone(rng, true));
+    std::vector<KeepZone<PlanarUav>> keeps = ZoneConstraints<PlanarUav>(zones);
+    std::vector<const Inequality<PlanarUav>*> inequalities;
+    for (const auto& keep : keeps) inequalities.push_back(&keep);
+    constexpr int kSteps = 30;
+    internal::PathTerms<PlanarUav> terms;
+    terms.inequalities = &inequalities;
+    terms.penalty = 20.0;
+    terms.multipliers.assign(kSteps * inequalities.size(), 0.0);
+    if (trial % 5 == 0) terms.multipliers[rng() % terms.multipliers.size()] = 0.5;
+    terms.CacheBounds();
+    std::vector<State> nodes;
+    Vec p(at(rng), at(rng));
+    for (int k = 0; k < kSteps; ++k) nodes.push_back(At(p += Vec(step(rng), step(rng))));
+    const bool said_inactive = terms.Inactive(nodes.data(), kSteps);
+    (said_inactive ? inactive : active)++;
+    if (!said_inactive) continue;
+    for (int k = 1; k <= kSteps; ++k) {
+      State gradient = State::Zero();
+      PlanarUav::StateMatrix hessian = PlanarUav::StateMatrix::Zero();
+      ASSERT_EQ(terms.Add(k, nodes[k - 1], &gradient, &hessian), 0.0) << "trial " << trial;
+      ASSERT_TRUE(gradient.isZero(0.0) && hessian.isZero(0.0)) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(inactive, 30);
+  EXPECT_GT(active, 30);
+}
+
+TEST(ZoneBoundsTest, APolylineIsClearExactlyWhereEachPointAndChordIs) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> at(-10.0, 10.0), step(-1.5, 1.5), inflate(0.0, 0.4);
+  int clear = 0, blocked = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    std::vector<Zone> zones;
+    for (int z = 0; z < 3; ++z) zones.push_back(RandomZone(rng, false));
+    if (trial % 3 == 0) zones.push_back(RandomZone(rng, true));
+    if (trial % 6 == 0) zones.push_back(RandomZone(rng, true));
+    std::vector<Vec> points = {Vec(at(rng), at(rng))};
+    const int n = 1 + static_cast<int>(rng() % 40);
+    for (int k = 1; k < n; ++k) points.push_back(points.back() + Vec(step(rng), step(rng)));
+    const double inflate_m = inflate(rng);
+    bool expected = true;
+    for (size_t k = 0; k < points.size(); ++k) {
+      expected = expected && PointClear(zones, points[k], inflate_m);
+      if (k > 0) expected = expected && SegmentClear(zones, points[k - 1], points[k], inflate_m);
+    }
+    ASSERT_EQ(PolylineClear(zones, points, inflate_m), expected) << "trial " << trial;
+    (expected ? clear : blocked)++;
+  }
+  EXPECT_GT(clear, 60);
+  EXPECT_GT(blocked, 60);
+}
+
+}  // namespace
+}  // namespace mspddp
