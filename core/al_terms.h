@@ -68,48 +68,37 @@ class PathTerms final : public PathCost<Model> {
   }
 
   double Add(int node, const State& x, State* gradient, StateMatrix* hessian) const override {
-    const size_t n = inequalities->size();
-    const bool cached = discs_.size() == n;
-    const Eigen::Vector2d p = x.template head<2>();
     double total = 0.0;
-    State dc;
-    const bool derivatives = gradient != nullptr;
-    for (size_t i = 0; i < n; ++i) {
-      const double mu = multipliers[(node - 1) * n + i];
-      const Inequality<Model>& inequality = *(*inequalities)[i];
-      if (mu == 0.0) {  // inactive where the bound says so: the term is zero
-        if (cached && discs_[i].radius_m >= 0.0) {
-          const double r = discs_[i].radius_m;
-          if ((p - discs_[i].center_m).squaredNorm() > r * r) continue;
-        } else if (inequality.UpperBound(x) < 0.0) {
-          continue;
-        }
-      }
-      const double c = inequality.Evaluate(x, derivatives ? &dc : nullptr, nullptr);
-      const double shifted = std::max(0.0, mu + penalty * c);
-      total += (shifted * shifted - mu * mu) / (2.0 * penalty);
-      if (derivatives && shifted > 0.0) {
-        *gradient += shifted * dc;
-        *hessian += penalty * dc * dc.transpose();
-      }
-    }
+    for (size_t i = 0; i < inequalities->size(); ++i) total += Term(node, x, i, gradient, hessian);
     return total;
   }
 
-  bool Inactive(const State* nodes, int steps) const override {
+  // Only the inequalities that can be non-zero somewhere on the segment (a multiplier at one of
+  // its nodes, or a bound over the nodes' box that is not negative) are visited at its nodes:
+  // each leg of a mission passes most zones far off.
+  double AddSegment(const State* nodes, int steps, State* gradients, StateMatrix* hessians,
+                    bool* active) const override {
     const size_t n = inequalities->size();
-    for (size_t m = 0; m < static_cast<size_t>(steps) * n; ++m) {
-      if (multipliers[m] != 0.0) return false;
-    }
     Eigen::Vector2d lo = nodes[0].template head<2>(), hi = lo;
     for (int k = 1; k < steps; ++k) {
       lo = lo.cwiseMin(nodes[k].template head<2>());
       hi = hi.cwiseMax(nodes[k].template head<2>());
     }
-    for (const Inequality<Model>* inequality : *inequalities) {
-      if (!(inequality->UpperBoundOverBox(lo, hi) < 0.0)) return false;
+    live_.clear();
+    for (size_t i = 0; i < n; ++i) {
+      bool live = !((*inequalities)[i]->UpperBoundOverBox(lo, hi) < 0.0);
+      for (int k = 0; !live && k < steps; ++k) live = multipliers[k * n + i] != 0.0;
+      if (live) live_.push_back(i);
     }
-    return true;
+    if (active != nullptr) *active = !live_.empty();
+    double total = 0.0;
+    if (live_.empty()) return total;
+    for (int k = 1; k <= steps; ++k) {
+      State* gradient = gradients != nullptr ? &gradients[k - 1] : nullptr;
+      StateMatrix* hessian = hessians != nullptr ? &hessians[k - 1] : nullptr;
+      for (size_t i : live_) total += Term(k, nodes[k - 1], i, gradient, hessian);
+    }
+    return total;
   }
 
   // mu = max(0, mu + rho c) at every node; returns the largest c where it is evaluated (the
@@ -134,7 +123,32 @@ class PathTerms final : public PathCost<Model> {
   }
 
  private:
+  // Inequality i's term at `node` (its derivatives added where asked for).
+  double Term(int node, const State& x, size_t i, State* gradient, StateMatrix* hessian) const {
+    const size_t n = inequalities->size();
+    const double mu = multipliers[(node - 1) * n + i];
+    const Inequality<Model>& inequality = *(*inequalities)[i];
+    if (mu == 0.0) {  // inactive where the bound says so: the term is zero
+      if (discs_.size() == n && discs_[i].radius_m >= 0.0) {
+        const double r = discs_[i].radius_m;
+        if ((x.template head<2>() - discs_[i].center_m).squaredNorm() > r * r) return 0.0;
+      } else if (inequality.UpperBound(x) < 0.0) {
+        return 0.0;
+      }
+    }
+    State dc;
+    const bool derivatives = gradient != nullptr;
+    const double c = inequality.Evaluate(x, derivatives ? &dc : nullptr, nullptr);
+    const double shifted = std::max(0.0, mu + penalty * c);
+    if (derivatives && shifted > 0.0) {
+      *gradient += shifted * dc;
+      *hessian += penalty * dc * dc.transpose();
+    }
+    return (shifted * shifted - mu * mu) / (2.0 * penalty);
+  }
+
   std::vector<typename Inequality<Model>::Disc> discs_;
+  mutable std::vector<size_t> live_;  // AddSegment's scratch (a solve is single-threaded)
 };
 
 }  // namespace internal

@@ -26,11 +26,21 @@ class PathCost {
   // pointers, its gradient and a positive semidefinite Hessian are added to *gradient and *hessian.
   virtual double Add(int node, const typename Model::State& x, typename Model::State* gradient,
                      typename Model::StateMatrix* hessian) const = 0;
-  // True when Add is zero with zero derivatives at every node 1..steps, nodes[k - 1] the state
-  // at node k: the solver then treats the segment as having no path cost (its fast backward
-  // pass, no per-node calls). False where unsure.
-  virtual bool Inactive(const typename Model::State* /*nodes*/, int /*steps*/) const {
-    return false;
+  // Add at every node k = 1..steps of a segment, nodes[k - 1] the state at node k, summed; with
+  // non-null arrays, node k's gradient and Hessian are added to gradients[k - 1] and
+  // hessians[k - 1]. *active (where given) is set false when the cost is zero with zero
+  // derivatives at every node: the solver then treats the segment as having none (its fast
+  // backward pass). A cost can override it to pass over what is far from the whole segment.
+  virtual double AddSegment(const typename Model::State* nodes, int steps,
+                            typename Model::State* gradients, typename Model::StateMatrix* hessians,
+                            bool* active) const {
+    double total = 0.0;
+    for (int k = 1; k <= steps; ++k) {
+      total += Add(k, nodes[k - 1], gradients != nullptr ? &gradients[k - 1] : nullptr,
+                   hessians != nullptr ? &hessians[k - 1] : nullptr);
+    }
+    if (active != nullptr) *active = true;
+    return total;
   }
 };
 

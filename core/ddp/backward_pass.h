@@ -149,7 +149,7 @@ absl::Status BackwardSegment(const Problem<Model>& problem, const Segment<Model>
                              const SegmentPass<Model>& pass, ValueExpansion<Model>* value,
                              ExpectedDecrease* expected) {
   if constexpr (SegmentBackward<Model>::kAvailable) {
-    if ((problem.state_weight.array() == 0.0).all() && pass.path_cost == nullptr &&
+    if ((problem.state_weight.array() == 0.0).all() && pass.path_gradients == nullptr &&
         SegmentBackward<Model>::Applies(*value)) {
       return SegmentBackward<Model>::Run(problem, pass, value, expected) ? absl::OkStatus()
                                                                          : NotPositiveDefinite();
@@ -161,7 +161,10 @@ absl::Status BackwardSegment(const Problem<Model>& problem, const Segment<Model>
     step.Linearize(pass.xs[k], pass.us[k], pass.xdots[k]);
     QExpansion<Model> q = ExpandStep(problem, segment, step, pass.xs[k], pass.us[k], pass.xdots[k],
                                      *value, pass.dt_s, pass.inv_steps, pass.second_order);
-    if (pass.path_cost != nullptr && k > 0) pass.path_cost->Add(k, pass.xs[k], &q.Qx, &q.Qxx);
+    if (pass.path_gradients != nullptr && k > 0) {
+      q.Qx += pass.path_gradients[k - 1];
+      q.Qxx += pass.path_hessians[k - 1];
+    }
     if (absl::Status status =
             StepBack(problem, q, pass.us[k], pass.regularization, &qp, &pass.ks[k], &pass.Ks[k],
                      &pass.K_thetas[k], value, expected);
@@ -229,14 +232,19 @@ absl::StatusOr<ExpectedDecrease> BackwardBlock(const Problem<Model>& problem, co
     if (segment.end_cost != nullptr) {
       segment.end_cost->Add(current.xs[sx + segment.steps], &value.s, &value.S);
     }
-    // A path cost zero along the whole segment is left out (and the fast pass can run).
-    const PathCost<Model>* path_cost =
-        segment.path_cost != nullptr &&
-                !segment.path_cost->Inactive(current.xs.data() + sx + 1, segment.steps)
-            ? segment.path_cost
-            : nullptr;
-    if (path_cost != nullptr) {
-      path_cost->Add(segment.steps, current.xs[sx + segment.steps], &value.s, &value.S);
+    // The path cost's derivatives at every node, ahead of the sweep; one zero along the whole
+    // segment is left out (and the fast pass can run).
+    bool path_active = false;
+    if (segment.path_cost != nullptr) {
+      ws->path_gradients.assign(segment.steps, Model::State::Zero());
+      ws->path_hessians.assign(segment.steps, Model::StateMatrix::Zero());
+      segment.path_cost->AddSegment(current.xs.data() + sx + 1, segment.steps,
+                                    ws->path_gradients.data(), ws->path_hessians.data(),
+                                    &path_active);
+    }
+    if (path_active) {
+      value.s += ws->path_gradients[segment.steps - 1];
+      value.S += ws->path_hessians[segment.steps - 1];
     }
     if (continuous && j + 1 < block.end) {
       const NodeValue<Model>& next = ws->node_value[j + 1];
@@ -249,7 +257,8 @@ absl::StatusOr<ExpectedDecrease> BackwardBlock(const Problem<Model>& problem, co
     pass.dt_s = current.durations_s[j] * pass.inv_steps;
     pass.regularization = block.regularization;
     pass.second_order = second_order;
-    pass.path_cost = path_cost;
+    pass.path_gradients = path_active ? ws->path_gradients.data() : nullptr;
+    pass.path_hessians = path_active ? ws->path_hessians.data() : nullptr;
     pass.xs = current.xs.data() + sx;
     pass.us = current.us.data() + su;
     pass.xdots = current.xdots.data() + su;

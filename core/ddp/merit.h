@@ -47,11 +47,9 @@ void EvaluateSegment(const Problem<Model>& problem, const Layout& layout, int j,
   if (segment.end_cost != nullptr) {
     it->segment_costs[j] += segment.end_cost->Add(end, nullptr, nullptr);
   }
-  if (segment.path_cost != nullptr &&
-      !segment.path_cost->Inactive(&it->xs[sx + 1], segment.steps)) {
-    for (int k = 1; k <= segment.steps; ++k) {
-      it->segment_costs[j] += segment.path_cost->Add(k, it->xs[sx + k], nullptr, nullptr);
-    }
+  if (segment.path_cost != nullptr) {
+    it->segment_costs[j] +=
+        segment.path_cost->AddSegment(&it->xs[sx + 1], segment.steps, nullptr, nullptr, nullptr);
   }
   if (problem.shooting == ShootingMode::kContinuous && j > 0) {
     it->gaps[j] = model.Difference(it->xs[sx - 1], it->xs[sx]);

@@ -5,8 +5,6 @@
 
 #include <Eigen/Core>
 
-#include "core/problem.h"
-
 namespace mspddp::ddp {
 
 // The value function's expansion in the state step dx and the segment's duration step dtheta:
@@ -72,8 +70,10 @@ struct SegmentPass {
   double inv_steps = 0.0;
   double regularization = 0.0;  // rho_mu, added to Quu and S (eq. 17)
   bool second_order = false;    // full DDP (the dynamics' curvature) or Gauss-Newton
-  // The segment's path cost, where it has one that is not zero along it (PathCost::Inactive).
-  const PathCost<Model>* path_cost = nullptr;
+  // The path cost's derivatives at nodes 1..steps (PathCost::AddSegment), where it has one that
+  // is not zero along the segment.
+  const State* path_gradients = nullptr;
+  const typename Model::StateMatrix* path_hessians = nullptr;
   const State* xs = nullptr;
   const Control* us = nullptr;
   const State* xdots = nullptr;  // F(x_k, u_k)

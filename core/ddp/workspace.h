@@ -46,6 +46,9 @@ struct Workspace {
   // The backward pass's output: per step the gains, per segment (at its node) the duration step,
   // its feedback on the shooting state's step, dJ/dtheta and the value passed to the segment
   // before.
+  // One segment's path-cost derivatives at its nodes, for its backward sweep.
+  std::vector<typename Model::State> path_gradients;
+  std::vector<typename Model::StateMatrix> path_hessians;
   std::vector<Control> k;              // feedforward
   std::vector<Gain> K;                 // feedback on the state
   std::vector<Control> K_theta;        // feedback on the segment's duration step

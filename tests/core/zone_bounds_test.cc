@@ -1,11 +1,12 @@
 // The shortcuts the zone solve takes past zones far away, each against the exact answer it stands
 // in for, on random zones and boxes: a constraint's bound over a box (no sampled point of the box
-// above it), its bounding disc (nothing active outside), a segment's path terms called inactive
-// (zero, with zero derivatives, at every node), and a polyline's clearance (the same verdict as
-// every point and chord checked one by one).
+// above it), its bounding disc (nothing active outside), a segment's path terms summed at once
+// (its nodes' terms, and where called inactive zero with zero derivatives at every node), and a
+// polyline's clearance (the same verdict as every point and chord checked one by one).
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -108,10 +109,10 @@ TEST(ZoneBoundsTest, OutsideAKeepOutZonesBoundingDiscItsConstraintIsInactive) {
   EXPECT_LT(ZoneConstraints<PlanarUav>(fence)[0].BoundingDisc().radius_m, 0.0);
 }
 
-TEST(ZoneBoundsTest, ASegmentsPathTermsAreInactiveOnlyWhereEveryNodeAddsNothing) {
+TEST(ZoneBoundsTest, ASegmentsPathTermsAtOnceAreTheirNodesAndInactiveOnlyWhereEachIsZero) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> at(-12.0, 12.0), step(-0.3, 0.3);
-  int inactive = 0, active = 0;
+  int inactive = 0, active = 0, nonzero = 0;
   for (int trial = 0; trial < 300; ++trial) {
     std::vector<Zone> zones = {RandomZone(rng, false), RandomZone(rng, false)};
     if (trial % 3 == 0) zones.push_back(RandomZone(rng, true));
@@ -128,18 +129,33 @@ TEST(ZoneBoundsTest, ASegmentsPathTermsAreInactiveOnlyWhereEveryNodeAddsNothing)
     std::vector<State> nodes;
     Vec p(at(rng), at(rng));
     for (int k = 0; k < kSteps; ++k) nodes.push_back(At(p += Vec(step(rng), step(rng))));
-    const bool said_inactive = terms.Inactive(nodes.data(), kSteps);
-    (said_inactive ? inactive : active)++;
-    if (!said_inactive) continue;
+    // The segment at once against node by node: the same cost and derivatives, and where it
+    // says inactive, nothing at any node.
+    std::vector<State> gradients(kSteps, State::Zero());
+    std::vector<PlanarUav::StateMatrix> hessians(kSteps, PlanarUav::StateMatrix::Zero());
+    bool live = true;
+    const double segment_cost =
+        terms.AddSegment(nodes.data(), kSteps, gradients.data(), hessians.data(), &live);
+    (live ? active : inactive)++;
+    double node_cost = 0.0;
     for (int k = 1; k <= kSteps; ++k) {
       State gradient = State::Zero();
       PlanarUav::StateMatrix hessian = PlanarUav::StateMatrix::Zero();
-      ASSERT_EQ(terms.Add(k, nodes[k - 1], &gradient, &hessian), 0.0) << "trial " << trial;
-      ASSERT_TRUE(gradient.isZero(0.0) && hessian.isZero(0.0)) << "trial " << trial;
+      const double cost = terms.Add(k, nodes[k - 1], &gradient, &hessian);
+      node_cost += cost;
+      ASSERT_NEAR((gradient - gradients[k - 1]).norm(), 0.0, 1e-12) << "trial " << trial;
+      ASSERT_NEAR((hessian - hessians[k - 1]).norm(), 0.0, 1e-9) << "trial " << trial;
+      if (!live) {
+        ASSERT_EQ(cost, 0.0) << "trial " << trial;
+        ASSERT_TRUE(gradient.isZero(0.0) && hessian.isZero(0.0)) << "trial " << trial;
+      }
     }
+    ASSERT_NEAR(segment_cost, node_cost, 1e-12 * (1.0 + std::abs(node_cost))) << "trial " << trial;
+    nonzero += node_cost != 0.0;
   }
   EXPECT_GT(inactive, 30);
   EXPECT_GT(active, 30);
+  EXPECT_GT(nonzero, 10);  // segments that do cross their zones
 }
 
 TEST(ZoneBoundsTest, APolylineIsClearExactlyWhereEachPointAndChordIs) {
