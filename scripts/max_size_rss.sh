@@ -24,7 +24,7 @@ trap 'kill -TERM $pid 2>/dev/null || true; rm -f "$mission"' EXIT
 sleep 1.5
 field() { awk -v key="$1:" '$1 == key { print int($2 / 1024) }' /proc/$pid/status; }
 echo "RSS before: $(field VmRSS) MiB"
-for i in 1 2; do
+for _ in 1 2; do
   timeout 600 "$client" plan --server 127.0.0.1:"$port" --mission "$mission" --output /dev/null \
     --progress none >/dev/null 2>&1 &
 done
