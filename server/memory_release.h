@@ -24,7 +24,8 @@ struct MemoryRelease {
   int64_t resident_before = 0, resident_after = 0;  // bytes (/proc/self/statm); 0 if unread
 };
 
-// Trims when total_steps >= threshold_steps; resident sizes are read only then.
+// Trims when total_steps >= threshold_steps; resident sizes are read only then. Never in a
+// sanitized build (its allocator is not glibc's: nothing to trim, and malloc_trim crashes there).
 MemoryRelease ReleaseFreedMemory(int64_t total_steps, int64_t threshold_steps = kReleaseAfterSteps);
 
 // This process's resident set size from /proc/self/statm (what the kernel counts, not what the

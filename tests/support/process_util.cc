@@ -12,6 +12,8 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <mutex>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -68,8 +70,22 @@ int WaitBounded(int pid, double timeout_s) {
 
 std::string UniqueTempPath(const std::string& suffix) {
   static std::atomic<int> counter{0};
-  return ::testing::TempDir() + "mspddp_client_" + std::to_string(getpid()) + "_" +
-         std::to_string(counter++) + suffix;
+  // The pid and a counter alone repeat across runs (pids are reused), and a file an earlier run
+  // left there was taken for this one's (a test that asserts a file was not written failed on
+  // the third run in a row): a random part too, and never a name that exists.
+  static std::mt19937_64 random(std::random_device{}());
+  static std::mutex mu;
+  for (;;) {
+    uint64_t salt;
+    {
+      std::lock_guard lock(mu);
+      salt = random();
+    }
+    const std::string path = ::testing::TempDir() + "mspddp_client_" + std::to_string(getpid()) +
+                             "_" + std::to_string(counter++) + "_" +
+                             std::to_string(salt % 1000000007) + suffix;
+    if (access(path.c_str(), F_OK) != 0) return path;
+  }
 }
 
 std::string ReadFile(const std::string& path) {
