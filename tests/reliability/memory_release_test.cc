@@ -69,6 +69,19 @@ TEST(MemoryReleaseTest, AfterALargeSolveTheFreedHeapGoesBackToTheSystem) {
       << "before the trim " << large.resident_before / kMiB << " MiB";
 }
 
+// Every build may call it (a large plan's worker does): it trims only where glibc's allocator is
+// the one in use. Under ASan the trim walked arenas ASan never set up, and crashed the server.
+TEST(MemoryReleaseTest, TrimsOnlyWhereGlibcAllocates) {
+  const MemoryRelease release = ReleaseFreedMemory(kReleaseAfterSteps);
+#ifdef MSPDDP_SANITIZED
+  EXPECT_FALSE(release.trimmed);
+#else
+  EXPECT_TRUE(release.trimmed);
+  EXPECT_GT(release.resident_after, 0);
+#endif
+  EXPECT_FALSE(ReleaseFreedMemory(kReleaseAfterSteps - 1).trimmed);
+}
+
 // Resident bytes of process `pid` (/proc/PID/statm), and its peak (VmHWM in /proc/PID/status).
 int64_t ResidentBytesOf(int pid) {
   std::ifstream statm("/proc/" + std::to_string(pid) + "/statm");
