@@ -24,6 +24,7 @@ namespace mspddp {
 template <>
 struct SegmentBackward<DubinsAirplane> {
   static constexpr bool kAvailable = true;
+  static constexpr bool kTakesPathCost = false;  // zones' terms go to the generic pass
 
   static bool Applies(const ddp::ValueExpansion<DubinsAirplane>& value) {
     return (value.S.row(3).head<3>().array() == 0.0).all() &&
@@ -66,7 +67,9 @@ struct SegmentBackward<DubinsAirplane> {
                             xdots.data(),
                             ks.data(),
                             gains.data(),
-                            k_thetas.data()};
+                            k_thetas.data(),
+                            nullptr,
+                            nullptr};
     Planar::Value horizontal{.s0 = value->s[0],
                              .s1 = value->s[1],
                              .s2 = value->s[2],

@@ -58,97 +58,122 @@ class PathTerms final : public PathCost<Model> {
   std::vector<double> multipliers;
   double penalty = 1.0;
 
-  // The inequalities' bounding discs (Inequality::BoundingDisc), read once their margins are
-  // set: a node far from a zone is then passed over inline.
+  // Once the inequalities' margins and the multipliers are set (Update keeps it so after): their
+  // bounding discs (Inequality::BoundingDisc), so that a node far from a zone is passed over
+  // inline, and which of them have a multiplier somewhere on the segment.
   void CacheBounds() {
     discs_.clear();
     for (const Inequality<Model>* inequality : *inequalities) {
       discs_.push_back(inequality->BoundingDisc());
     }
+    const size_t n = inequalities->size();
+    multiplied_.assign(n, 0);
+    for (size_t j = 0; j < multipliers.size(); ++j) multiplied_[j % n] |= multipliers[j] != 0.0;
   }
 
   double Add(int node, const State& x, State* gradient, StateMatrix* hessian) const override {
     double total = 0.0;
-    for (size_t i = 0; i < inequalities->size(); ++i) total += Term(node, x, i, gradient, hessian);
+    for (size_t i = 0; i < inequalities->size(); ++i) {
+      if (!Zero(node, x, i)) total += Term(node, x, i, gradient, hessian);
+    }
     return total;
   }
 
   // Only the inequalities that can be non-zero somewhere on the segment (a multiplier at one of
-  // its nodes, or a bound over the nodes' box that is not negative) are visited at its nodes:
-  // each leg of a mission passes most zones far off.
+  // its nodes, or a bound over the nodes' box that is not negative) are visited at its nodes,
+  // one inequality at a time: each leg of a mission passes most zones far off, and comes near
+  // the others at a few nodes.
   double AddSegment(const State* nodes, int steps, State* gradients, StateMatrix* hessians,
                     bool* active) const override {
-    const size_t n = inequalities->size();
-    Eigen::Vector2d lo = nodes[0].template head<2>(), hi = lo;
-    for (int k = 1; k < steps; ++k) {
-      lo = lo.cwiseMin(nodes[k].template head<2>());
-      hi = hi.cwiseMax(nodes[k].template head<2>());
-    }
-    live_.clear();
-    for (size_t i = 0; i < n; ++i) {
-      bool live = !((*inequalities)[i]->UpperBoundOverBox(lo, hi) < 0.0);
-      for (int k = 0; !live && k < steps; ++k) live = multipliers[k * n + i] != 0.0;
-      if (live) live_.push_back(i);
-    }
-    if (active != nullptr) *active = !live_.empty();
+    Live(steps, [&](int k) -> const State& { return nodes[k - 1]; });
     double total = 0.0;
-    if (live_.empty()) return total;
-    for (int k = 1; k <= steps; ++k) {
-      State* gradient = gradients != nullptr ? &gradients[k - 1] : nullptr;
-      StateMatrix* hessian = hessians != nullptr ? &hessians[k - 1] : nullptr;
-      for (size_t i : live_) total += Term(k, nodes[k - 1], i, gradient, hessian);
+    bool any_derivative = false;
+    for (size_t i : live_) {
+      for (int k = 1; k <= steps; ++k) {
+        if (Zero(k, nodes[k - 1], i)) continue;
+        State* gradient = gradients != nullptr ? &gradients[k - 1] : nullptr;
+        StateMatrix* hessian = hessians != nullptr ? &hessians[k - 1] : nullptr;
+        total += Term(k, nodes[k - 1], i, gradient, hessian, &any_derivative);
+      }
     }
+    if (active != nullptr) *active = any_derivative;
     return total;
   }
 
   // mu = max(0, mu + rho c) at every node; returns the largest c where it is evaluated (the
-  // violation where positive; nodes whose UpperBound shows them inactive are not evaluated).
-  // `node_state(k)` is the state at node k.
+  // violation where positive; an inequality the nodes' box shows negative along the whole
+  // segment, with no multiplier on it, is not evaluated, nor are nodes whose UpperBound shows
+  // them inactive). `node_state(k)` is the state at node k.
   template <class NodeState>
   double Update(int steps, const NodeState& node_state) {
     const size_t n = inequalities->size();
+    Live(steps, node_state);
     double violation = -1e300;
-    for (int k = 1; k <= steps; ++k) {
-      const State x = node_state(k);
-      for (size_t i = 0; i < n; ++i) {
+    for (size_t i : live_) {
+      bool multiplied = false;
+      for (int k = 1; k <= steps; ++k) {
+        const State& x = node_state(k);
         double& mu = multipliers[(k - 1) * n + i];
         // Inactive and staying so: mu stays 0, and a negative c raises no violation.
         if (mu == 0.0 && (*inequalities)[i]->UpperBound(x) < 0.0) continue;
         const double c = (*inequalities)[i]->Evaluate(x, nullptr, nullptr);
         mu = std::max(0.0, mu + penalty * c);
         violation = std::max(violation, c);
+        multiplied = multiplied || mu != 0.0;
       }
+      multiplied_[i] = multiplied;
     }
     return violation;
   }
 
  private:
-  // Inequality i's term at `node` (its derivatives added where asked for).
-  double Term(int node, const State& x, size_t i, State* gradient, StateMatrix* hessian) const {
-    const size_t n = inequalities->size();
-    const double mu = multipliers[(node - 1) * n + i];
-    const Inequality<Model>& inequality = *(*inequalities)[i];
-    if (mu == 0.0) {  // inactive where the bound says so: the term is zero
-      if (discs_.size() == n && discs_[i].radius_m >= 0.0) {
-        const double r = discs_[i].radius_m;
-        if ((x.template head<2>() - discs_[i].center_m).squaredNorm() > r * r) return 0.0;
-      } else if (inequality.UpperBound(x) < 0.0) {
-        return 0.0;
+  // live_: the inequalities that can be non-zero at a node of the segment (`node_state(k)` the
+  // state at node k = 1..steps).
+  template <class NodeState>
+  void Live(int steps, const NodeState& node_state) const {
+    Eigen::Vector2d lo = node_state(1).template head<2>(), hi = lo;
+    for (int k = 2; k <= steps; ++k) {
+      lo = lo.cwiseMin(node_state(k).template head<2>());
+      hi = hi.cwiseMax(node_state(k).template head<2>());
+    }
+    live_.clear();
+    for (size_t i = 0; i < inequalities->size(); ++i) {
+      if (multiplied_[i] || !((*inequalities)[i]->UpperBoundOverBox(lo, hi) < 0.0)) {
+        live_.push_back(i);
       }
     }
+  }
+
+  // Inequality i's term is zero at `node` (no multiplier, and outside its bound): said inline.
+  bool Zero(int node, const State& x, size_t i) const {
+    if (multipliers[(node - 1) * inequalities->size() + i] != 0.0) return false;
+    const typename Inequality<Model>::Disc& disc = discs_[i];
+    if (disc.radius_m >= 0.0) {
+      return (x.template head<2>() - disc.center_m).squaredNorm() > disc.radius_m * disc.radius_m;
+    }
+    return (*inequalities)[i]->UpperBound(x) < 0.0;
+  }
+
+  // Inequality i's term at `node` (its derivatives added where asked for; *any_derivative set
+  // where they are not zero).
+  double Term(int node, const State& x, size_t i, State* gradient, StateMatrix* hessian,
+              bool* any_derivative = nullptr) const {
+    const double mu = multipliers[(node - 1) * inequalities->size() + i];
     State dc;
     const bool derivatives = gradient != nullptr;
-    const double c = inequality.Evaluate(x, derivatives ? &dc : nullptr, nullptr);
+    const double c = (*inequalities)[i]->Evaluate(x, derivatives ? &dc : nullptr, nullptr);
     const double shifted = std::max(0.0, mu + penalty * c);
     if (derivatives && shifted > 0.0) {
       *gradient += shifted * dc;
       *hessian += penalty * dc * dc.transpose();
+      if (any_derivative != nullptr) *any_derivative = true;
     }
     return (shifted * shifted - mu * mu) / (2.0 * penalty);
   }
 
   std::vector<typename Inequality<Model>::Disc> discs_;
-  mutable std::vector<size_t> live_;  // AddSegment's scratch (a solve is single-threaded)
+  std::vector<char> multiplied_;      // per inequality: a multiplier somewhere on the segment
+  mutable std::vector<size_t> live_;  // Live's scratch (a solve is single-threaded)
 };
 
 }  // namespace internal

@@ -115,7 +115,6 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
     if (constraints.along.empty() || constraints.along[j].empty()) continue;
     paths[j].inequalities = &constraints.along[j];
     paths[j].multipliers.assign(problem.segments[j].steps * constraints.along[j].size(), 0.0);
-    paths[j].CacheBounds();  // the zones' margins stay as they are through this solve
     working.segments[j].path_cost = &paths[j];
   }
   if (multipliers_in != nullptr && static_cast<int>(multipliers_in->equal.size()) == segments &&
@@ -131,6 +130,10 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
       m.within = multipliers_in->within;
       for (int j = 0; j < segments; ++j) paths[j].multipliers = multipliers_in->along[j];
     }
+  }
+  for (int j = 0; j < segments; ++j) {
+    // The zones' margins stay as they are through this solve.
+    if (paths[j].inequalities != nullptr) paths[j].CacheBounds();
   }
   const auto mask = [&](int j) {
     return constraints.equal.empty() ? State::Zero().eval() : constraints.equal[j];

@@ -113,8 +113,9 @@ class SteadyTurnGuess {
 
 // A model may supply the whole backward pass of a segment, faster than the solver's generic one,
 // by specialising this with kAvailable = true and the members of SegmentBackward<PlanarUav>
-// (core/planar_backward.h); the solver uses it where the problem has no running state cost and
-// the specialisation's Applies(value at the segment's end) holds.
+// (core/planar_backward.h); the solver uses it where the problem has no running state cost, the
+// segment no path cost unless kTakesPathCost, and the specialisation's Applies(value at the
+// segment's end) holds.
 template <class Model>
 struct SegmentBackward {
   static constexpr bool kAvailable = false;

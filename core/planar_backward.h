@@ -30,6 +30,7 @@ namespace mspddp {
 template <>
 struct SegmentBackward<PlanarUav> {
   static constexpr bool kAvailable = true;
+  static constexpr bool kTakesPathCost = true;
   static bool Applies(const ddp::ValueExpansion<PlanarUav>& /*value*/) { return true; }
 
   // The value function's expansion in the state and the segment's duration: s, S (symmetric),
@@ -53,6 +54,10 @@ struct SegmentBackward<PlanarUav> {
     PlanarUav::Control* ks;           // out: feedforward
     Eigen::Matrix<double, 1, 3>* Ks;  // out: feedback on the state
     PlanarUav::Control* K_thetas;     // out: feedback on the duration
+    // A path cost's gradients and Hessians at nodes 1..steps (ddp::SegmentPass), added to step
+    // k's Qx and Qxx at node k; null: none (the loop without them).
+    const PlanarUav::State* path_gradients;
+    const PlanarUav::StateMatrix* path_hessians;
   };
 
   // The solver's entry (ddp::BackwardSegment): from the value at the segment's end to the value
@@ -75,7 +80,9 @@ struct SegmentBackward<PlanarUav> {
                     pass.xdots,
                     pass.ks,
                     pass.Ks,
-                    pass.K_thetas};
+                    pass.K_thetas,
+                    pass.path_gradients,
+                    pass.path_hessians};
     Value packed = Pack(*value);
     if (!Run(args, &packed, &expected->linear, &expected->quadratic)) return false;
     Unpack(packed, value);
@@ -144,20 +151,13 @@ struct SegmentBackward<PlanarUav> {
   // (tests/core/model_hooks_test.cc).
   static bool RunWith(Isa isa, const Args& args, Value* value, double* expected_linear,
                       double* expected_quadratic) {
-    const bool second = args.second_order;
-    switch (isa) {
-#if MSPDDP_FUSED_BACKWARD
-      case Isa::kAvx512Fma:
-        return second ? Avx512Loop<true>(args, value, expected_linear, expected_quadratic)
-                      : Avx512Loop<false>(args, value, expected_linear, expected_quadratic);
-      case Isa::kAvx2Fma:
-        return second ? Avx2Loop<true>(args, value, expected_linear, expected_quadratic)
-                      : Avx2Loop<false>(args, value, expected_linear, expected_quadratic);
-#endif
-      default:
-        return second ? Loop<true>(args, value, expected_linear, expected_quadratic)
-                      : Loop<false>(args, value, expected_linear, expected_quadratic);
+    const bool second = args.second_order, path = args.path_gradients != nullptr;
+    if (second) {
+      return path ? RunBuild<true, true>(isa, args, value, expected_linear, expected_quadratic)
+                  : RunBuild<true, false>(isa, args, value, expected_linear, expected_quadratic);
     }
+    return path ? RunBuild<false, true>(isa, args, value, expected_linear, expected_quadratic)
+                : RunBuild<false, false>(isa, args, value, expected_linear, expected_quadratic);
   }
 
  private:
@@ -171,33 +171,43 @@ struct SegmentBackward<PlanarUav> {
   static void Store(double* p, Pair v) { std::memcpy(p, &v, sizeof v); }
   static double Sum(Pair v) { return v[0] + v[1]; }
 
-  template <bool kSecondOrder>
-  static bool Loop(const Args& args, Value* value, double* expected_linear,
-                   double* expected_quadratic) {
-    return LoopBody<kSecondOrder>(args, value, expected_linear, expected_quadratic);
+  template <bool kSecondOrder, bool kPathCost>
+  static bool RunBuild(Isa isa, const Args& args, Value* value, double* expected_linear,
+                       double* expected_quadratic) {
+    switch (isa) {
+#if MSPDDP_FUSED_BACKWARD
+      case Isa::kAvx512Fma:
+        return Avx512Loop<kSecondOrder, kPathCost>(args, value, expected_linear,
+                                                   expected_quadratic);
+      case Isa::kAvx2Fma:
+        return Avx2Loop<kSecondOrder, kPathCost>(args, value, expected_linear, expected_quadratic);
+#endif
+      default:
+        return LoopBody<kSecondOrder, kPathCost>(args, value, expected_linear, expected_quadratic);
+    }
   }
 #if MSPDDP_FUSED_BACKWARD
-  template <bool kSecondOrder>
+  template <bool kSecondOrder, bool kPathCost>
   [[gnu::target("avx2,fma")]] static bool Avx2Loop(const Args& args, Value* value,
                                                    double* expected_linear,
                                                    double* expected_quadratic) {
-    return LoopBody<kSecondOrder>(args, value, expected_linear, expected_quadratic);
+    return LoopBody<kSecondOrder, kPathCost>(args, value, expected_linear, expected_quadratic);
   }
-  template <bool kSecondOrder>
+  template <bool kSecondOrder, bool kPathCost>
   [[gnu::target("avx512f,avx512vl,fma")]] static bool Avx512Loop(const Args& args, Value* value,
                                                                  double* expected_linear,
                                                                  double* expected_quadratic) {
-    return LoopBody<kSecondOrder>(args, value, expected_linear, expected_quadratic);
+    return LoopBody<kSecondOrder, kPathCost>(args, value, expected_linear, expected_quadratic);
   }
 #endif
   // Inlined into each build above, so that it is compiled for that build's instructions.
-  template <bool kSecondOrder>
+  template <bool kSecondOrder, bool kPathCost>
   [[gnu::always_inline]] static inline bool LoopBody(const Args& args, Value* value,
                                                      double* expected_linear,
                                                      double* expected_quadratic);
 };
 
-template <bool kSecondOrder>
+template <bool kSecondOrder, bool kPathCost>
 inline bool SegmentBackward<PlanarUav>::LoopBody(const Args& args, Value* value,
                                                  double* expected_linear,
                                                  double* expected_quadratic) {
@@ -212,6 +222,8 @@ inline bool SegmentBackward<PlanarUav>::LoopBody(const Args& args, Value* value,
   PlanarUav::Control* __restrict ks = args.ks;
   Eigen::Matrix<double, 1, 3>* __restrict Ks = args.Ks;
   PlanarUav::Control* __restrict K_thetas = args.K_thetas;
+  const PlanarUav::State* __restrict path_gradients = args.path_gradients;
+  const PlanarUav::StateMatrix* __restrict path_hessians = args.path_hessians;
   const Value& in = *value;
   // S's columns 0 and 1 and column 2's position part as pairs, S22 alone; likewise s and M.
   Pair sxy = {in.s0, in.s1}, col0 = {in.S00, in.S01}, col1 = {in.S01, in.S11};
@@ -276,15 +288,31 @@ inline bool SegmentBackward<PlanarUav>::LoopBody(const Args& args, Value* value,
     // The value update (see BackwardSegment) with K = -H_F^-1 Qux and K_theta = -H_F^-1 Qutheta
     // substituted: S = Qxx - (C H_F^-2) Qux^T Qux with C = Quu + 2 rho, plus rho; s = Qx + Qux^T
     // kappa with kappa = kff - H_F^-1 (Quu kff + Qu); M, g and G likewise.
+    // A path cost at node k adds to Qx and Qxx alone (not Qu, Qux or the duration's terms): to
+    // s's and S's first terms below. Node 0 is the segment's fixed start.
+    Pair Qx_xy = sxy, Q0 = col0, Q1 = col1, Q2 = Qc2;
+    double Qx2_all = Qx2;
+    if constexpr (kPathCost) {
+      if (k > 0) {
+        const double* pg = path_gradients[k - 1].data();
+        const double* ph = path_hessians[k - 1].data();  // column-major, symmetric
+        Qx_xy += Load(pg);
+        Qx2_all += pg[2];
+        Q0 += Load(ph);
+        Q1 += Load(ph + 3);
+        Q2 += Load(ph + 6);
+        Q22 += ph[8];
+      }
+    }
     const double C = Quu + 2.0 * rho;
     const double f2 = free_inv * free_inv;
     const double kappa = kff - free_inv * (Quu_kff + Qu);
     const double C_Qux2 = C * Qux2, C_Qut = C * Qut;
-    sxy = sxy + sb * kappa;
-    s2 = Qx2 + Qux2 * kappa;
-    col0 = col0 - f2 * (sb * (C * sb[0])) + Pair{rho, 0.0};
-    col1 = Pair{col0[1], (col1[1] - f2 * (C * sb[1] * sb[1])) + rho};  // S01 once: symmetric
-    c2 = Qc2 - f2 * (sb * C_Qux2);
+    sxy = Qx_xy + sb * kappa;
+    s2 = Qx2_all + Qux2 * kappa;
+    col0 = Q0 - f2 * (sb * (C * sb[0])) + Pair{rho, 0.0};
+    col1 = Pair{col0[1], (Q1[1] - f2 * (C * sb[1] * sb[1])) + rho};  // S01 once: symmetric
+    c2 = Q2 - f2 * (sb * C_Qux2);
     S22 = (Q22 + rho) - f2 * (C_Qux2 * Qux2);
     Mxy = sgm - f2 * (sb * C_Qut);
     M2 = Qxt2 - f2 * (C_Qux2 * Qut);

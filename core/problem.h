@@ -28,9 +28,9 @@ class PathCost {
                      typename Model::StateMatrix* hessian) const = 0;
   // Add at every node k = 1..steps of a segment, nodes[k - 1] the state at node k, summed; with
   // non-null arrays, node k's gradient and Hessian are added to gradients[k - 1] and
-  // hessians[k - 1]. *active (where given) is set false when the cost is zero with zero
-  // derivatives at every node: the solver then treats the segment as having none (its fast
-  // backward pass). A cost can override it to pass over what is far from the whole segment.
+  // hessians[k - 1]. *active (where given) is set false when the derivatives are zero at every
+  // node: the backward pass then treats the segment as having no path cost. A cost can override
+  // it to pass over what is far from the whole segment.
   virtual double AddSegment(const typename Model::State* nodes, int steps,
                             typename Model::State* gradients, typename Model::StateMatrix* hessians,
                             bool* active) const {

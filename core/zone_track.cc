@@ -15,6 +15,8 @@ namespace {
 using Eigen::Vector2d;
 
 // A polyline with its cumulative arc lengths, extended beyond its end so the lookahead runs on.
+// Its queries take a cursor: Fly asks at every step at arc lengths that only grow, so each
+// search walks on from where the last one ended (a step or two) instead of starting over.
 class Track {
  public:
   explicit Track(std::vector<Vector2d> points) : points_(std::move(points)) {
@@ -24,20 +26,24 @@ class Track {
     }
   }
   double length_m() const { return cumulative_.back(); }
-  // Binary searches: a leg's track has hundreds of points and Fly asks at every step.
-  Vector2d At(double s_m) const {
+  // Where a search starts: the piece a query at a smaller arc length ended on (1 at first).
+  using Cursor = size_t;
+  // The point at arc length s_m; *cursor must come from queries at arc lengths <= s_m.
+  Vector2d At(double s_m, Cursor* cursor) const {
     // The first piece ending at or past s_m (the last one past the end).
-    const size_t k = FirstEndingAtOrPast(s_m, 1);
+    const size_t k = *cursor = FirstEndingAtOrPast(s_m, *cursor);
     const double piece_m = cumulative_[k] - cumulative_[k - 1];
     const double t = piece_m > 0.0 ? (s_m - cumulative_[k - 1]) / piece_m : 0.0;
     return points_[k - 1] + t * (points_[k] - points_[k - 1]);
   }
-  // The arc length of the point closest to p within [lo_m, hi_m].
-  double Project(const Vector2d& p, double lo_m, double hi_m) const {
-    double best_s = lo_m, best_d2 = (At(lo_m) - p).squaredNorm();
+  // The arc length of the point closest to p within [lo_m, hi_m]; *cursor as At's, for lo_m.
+  double Project(const Vector2d& p, double lo_m, double hi_m, Cursor* cursor) const {
     // The pieces that meet [lo_m, hi_m], in order: from the first ending at or past lo_m to the
     // last starting at or before hi_m.
-    for (size_t k = FirstEndingAtOrPast(lo_m, 1); k < points_.size(); ++k) {
+    const size_t first = *cursor = FirstEndingAtOrPast(lo_m, *cursor);
+    Cursor at_lo = first;
+    double best_s = lo_m, best_d2 = (At(lo_m, &at_lo) - p).squaredNorm();
+    for (size_t k = first; k < points_.size(); ++k) {
       const double a = cumulative_[k - 1], b = cumulative_[k];
       if (a > hi_m) break;
       if (b < lo_m || b <= a) continue;
@@ -53,12 +59,13 @@ class Track {
   }
 
  private:
-  // The first k in [first, size - 1) with cumulative_[k] >= s_m, else size - 1.
-  size_t FirstEndingAtOrPast(double s_m, size_t first) const {
-    if (points_.size() < 2) return first;
-    const auto begin = cumulative_.begin() + static_cast<std::ptrdiff_t>(first);
-    const auto last = cumulative_.end() - 1;
-    return static_cast<size_t>(std::lower_bound(begin, last, s_m) - cumulative_.begin());
+  // The first k in [from, size - 1) with cumulative_[k] >= s_m, else size - 1 (from >= 1, and
+  // no later than that answer: the cumulative lengths only grow).
+  size_t FirstEndingAtOrPast(double s_m, size_t from) const {
+    if (points_.size() < 2) return from;
+    size_t k = from;
+    while (k + 1 < points_.size() && cumulative_[k] < s_m) ++k;
+    return k;
   }
 
   std::vector<Vector2d> points_;
@@ -77,11 +84,13 @@ Flight Fly(const PlanarUav::State& from, const Track& track, double speed_m_s, d
   PlanarUav::Rollout rollout(model, from);
   Flight flight{{}, 0.0};
   double s_m = 0.0;
+  Track::Cursor at_s = 1, ahead_s = 1;  // both arc lengths only grow
   const double window_m = 2.0 * speed_m_s * dt_s + 0.1 * lookahead_m;
+  flight.controls.reserve(steps);
   for (int k = 0; k < steps; ++k) {
     const PlanarUav::State x = rollout.state();
-    s_m = track.Project(x.head<2>(), s_m, s_m + window_m);
-    const Vector2d ahead = track.At(s_m + lookahead_m) - x.head<2>();
+    s_m = track.Project(x.head<2>(), s_m, s_m + window_m, &at_s);
+    const Vector2d ahead = track.At(s_m + lookahead_m, &ahead_s) - x.head<2>();
     // Pure pursuit, u = 2 V^2 sin(alpha) / |ahead| with alpha the bearing of the point ahead off
     // the heading, from the cross and dot products (no atan2, no angle wrapping: a step's cost).
     const Vector2d heading = rollout.heading();
@@ -93,7 +102,7 @@ Flight Fly(const PlanarUav::State& from, const Track& track, double speed_m_s, d
     flight.controls.push_back(u);
     rollout.Step(PlanarUav::Control(u), dt_s);
   }
-  flight.end_progress_m = track.Project(rollout.state().head<2>(), s_m, s_m + window_m);
+  flight.end_progress_m = track.Project(rollout.state().head<2>(), s_m, s_m + window_m, &at_s);
   return flight;
 }
 

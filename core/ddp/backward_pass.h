@@ -149,7 +149,8 @@ absl::Status BackwardSegment(const Problem<Model>& problem, const Segment<Model>
                              const SegmentPass<Model>& pass, ValueExpansion<Model>* value,
                              ExpectedDecrease* expected) {
   if constexpr (SegmentBackward<Model>::kAvailable) {
-    if ((problem.state_weight.array() == 0.0).all() && pass.path_gradients == nullptr &&
+    if ((problem.state_weight.array() == 0.0).all() &&
+        (pass.path_gradients == nullptr || SegmentBackward<Model>::kTakesPathCost) &&
         SegmentBackward<Model>::Applies(*value)) {
       return SegmentBackward<Model>::Run(problem, pass, value, expected) ? absl::OkStatus()
                                                                          : NotPositiveDefinite();

@@ -8,6 +8,7 @@
 #include <string>
 #include <tuple>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/mission.h"
@@ -157,6 +158,20 @@ Problem<PlainPlanarUav> WithoutHooks(const Problem<PlanarUav>& problem) {
   return plain;
 }
 
+// A path cost's derivatives at nodes 1..steps as a zone's augmented-Lagrangian terms give them
+// (rho dc dc^T, positive semidefinite) at about a third of the nodes, zero elsewhere; here with a
+// heading part too, so that every entry the fast pass reads is exercised.
+void RandomPathTerms(int steps, std::vector<State>* gradients, std::vector<StateMatrix>* hessians) {
+  gradients->assign(steps, State::Zero());
+  hessians->assign(steps, StateMatrix::Zero());
+  for (int k = 0; k < steps; ++k) {
+    if (k % 3 != 1) continue;
+    const State dc(std::cos(0.7 * k), std::sin(0.7 * k), 0.2 * std::sin(1.3 * k));
+    (*gradients)[k] = (0.5 + 0.4 * std::sin(0.3 * k)) * dc;
+    (*hessians)[k] = 3.0 * dc * dc.transpose();
+  }
+}
+
 // The backward pass's builds (core/planar_backward.h: the baseline and those with fused
 // multiply-adds) on one segment whose controls reach both turn limits, so that the clamped steps
 // (no feedback) and the free ones both run: the same gains, value and predicted decrease up to
@@ -176,6 +191,9 @@ TEST(BackwardBuildsTest, EveryBuildThisCpuHasAgreesWithTheBaseline) {
   }
   const Backward::Value end = {0.3, -0.2, 1.5,  40.0,  2.0, -1.0, 30.0,
                                0.5, 25.0, 0.01, -0.02, 0.3, 0.05, 2.0};
+  std::vector<State> path_gradients;
+  std::vector<StateMatrix> path_hessians;
+  RandomPathTerms(kSteps, &path_gradients, &path_hessians);
   struct Out {
     bool ok = false;
     Backward::Value value;
@@ -184,13 +202,27 @@ TEST(BackwardBuildsTest, EveryBuildThisCpuHasAgreesWithTheBaseline) {
     std::vector<Eigen::Matrix<double, 1, 3>> Ks = std::vector<Eigen::Matrix<double, 1, 3>>(kSteps);
     std::vector<Control> K_thetas = std::vector<Control>(kSteps);
   };
-  const auto run = [&](Backward::Isa isa, bool second_order) {
+  const auto run = [&](Backward::Isa isa, bool second_order, bool path_cost) {
     Out out;
     out.value = end;
-    const Backward::Args args{
-        kSteps, speed_m_s,   0.1,           1.0 / kSteps, 0.0,           0.0,
-        1.0,    1e-6,        -limit,        limit,        second_order,  us.data(),
-        xdots.data(), out.ks.data(), out.Ks.data(), out.K_thetas.data()};
+    const Backward::Args args{kSteps,
+                              speed_m_s,
+                              0.1,
+                              1.0 / kSteps,
+                              0.0,
+                              0.0,
+                              1.0,
+                              1e-6,
+                              -limit,
+                              limit,
+                              second_order,
+                              us.data(),
+                              xdots.data(),
+                              out.ks.data(),
+                              out.Ks.data(),
+                              out.K_thetas.data(),
+                              path_cost ? path_gradients.data() : nullptr,
+                              path_cost ? path_hessians.data() : nullptr};
     out.ok = Backward::RunWith(isa, args, &out.value, &out.linear, &out.quadratic);
     return out;
   };
@@ -199,11 +231,12 @@ TEST(BackwardBuildsTest, EveryBuildThisCpuHasAgreesWithTheBaseline) {
   for (Backward::Isa isa : {Backward::Isa::kAvx2Fma, Backward::Isa::kAvx512Fma}) {
     if (!Backward::Supports(isa)) continue;
     ++builds;
-    for (bool second_order : {true, false}) {
-      SCOPED_TRACE(::testing::Message()
-                   << "build " << static_cast<int>(isa) << ", second order " << second_order);
-      const Out base = run(Backward::Isa::kBaseline, second_order);
-      const Out fused = run(isa, second_order);
+    for (auto [second_order, path_cost] : {std::pair(true, false), std::pair(false, false),
+                                           std::pair(true, true), std::pair(false, true)}) {
+      SCOPED_TRACE(::testing::Message() << "build " << static_cast<int>(isa) << ", second order "
+                                        << second_order << ", path cost " << path_cost);
+      const Out base = run(Backward::Isa::kBaseline, second_order, path_cost);
+      const Out fused = run(isa, second_order, path_cost);
       ASSERT_TRUE(base.ok);
       ASSERT_TRUE(fused.ok);
       int clamped = 0;
@@ -223,6 +256,108 @@ TEST(BackwardBuildsTest, EveryBuildThisCpuHasAgreesWithTheBaseline) {
     }
   }
   if (builds == 0) GTEST_SKIP() << "this CPU has no fused build (no AVX2 with FMA)";
+}
+
+// One segment's backward pass with a path cost (a zone's terms): the planar fast pass against the
+// generic one (ddp::BackwardSegment on the model without hooks), from the same value at its end
+// and the same trajectory: the same gains, value and predicted decrease up to rounding.
+TEST(BackwardPathCostTest, FastPassWithPathTermsMatchesTheGenericPass) {
+  constexpr int kSteps = 90;
+  Problem<PlanarUav> problem = BuildProblem(PaperScenario2(true)).value();
+  problem.control_min[0] = -0.3;  // some steps clamp, so both of the QP's branches run
+  problem.control_max[0] = 0.3;
+  const Problem<PlainPlanarUav> plain = WithoutHooks(problem);
+  std::vector<State> xs(kSteps + 1), xdots(kSteps), path_gradients;
+  std::vector<Control> us(kSteps);
+  std::vector<StateMatrix> path_hessians;
+  RandomPathTerms(kSteps, &path_gradients, &path_hessians);
+  const double dt_s = 0.15;
+  xs[0] = State(1.0, -2.0, 0.4);
+  for (int k = 0; k < kSteps; ++k) {
+    us[k][0] = 0.45 * std::sin(0.08 * k);
+    xdots[k] = problem.model.Derivative(xs[k], us[k]);
+    xs[k + 1] = xs[k] + dt_s * xdots[k];
+  }
+  ddp::ValueExpansion<PlanarUav> end;
+  end.s = State(0.3, -0.2, 1.5);
+  end.S = (StateMatrix() << 40.0, 2.0, -1.0, 2.0, 30.0, 0.5, -1.0, 0.5, 25.0).finished();
+  end.M = Eigen::RowVector3d(0.01, -0.02, 0.3);
+  end.g = 0.05;
+  end.G = 2.0;
+  struct Out {
+    ddp::ValueExpansion<PlanarUav> value;
+    ddp::ExpectedDecrease expected;
+    std::vector<Control> ks, K_thetas;
+    std::vector<Eigen::Matrix<double, 1, 3>> Ks;
+  };
+  const auto run = [&](const auto& which, bool second_order) {
+    using Model = typename std::decay_t<decltype(which)>::Model;
+    Out out{.value = end,
+            .expected = {},
+            .ks = std::vector<Control>(kSteps),
+            .K_thetas = std::vector<Control>(kSteps),
+            .Ks = std::vector<Eigen::Matrix<double, 1, 3>>(kSteps)};
+    ddp::SegmentPass<Model> pass;
+    pass.steps = kSteps;
+    pass.dt_s = dt_s;
+    pass.inv_steps = 1.0 / kSteps;
+    pass.regularization = 1e-6;
+    pass.second_order = second_order;
+    pass.path_gradients = path_gradients.data();
+    pass.path_hessians = path_hessians.data();
+    pass.xs = xs.data();
+    pass.us = us.data();
+    pass.xdots = xdots.data();
+    pass.ks = out.ks.data();
+    pass.Ks = out.Ks.data();
+    pass.K_thetas = out.K_thetas.data();
+    ddp::ValueExpansion<Model> value{.s = end.s, .S = end.S, .M = end.M, .g = end.g, .G = end.G};
+    EXPECT_TRUE(
+        ddp::BackwardSegment(which.problem, which.problem.segments[0], pass, &value, &out.expected)
+            .ok());
+    out.value = {.s = value.s, .S = value.S, .M = value.M, .g = value.g, .G = value.G};
+    return out;
+  };
+  struct Fast {
+    using Model = PlanarUav;
+    const Problem<PlanarUav>& problem;
+  };
+  struct Generic {
+    using Model = PlainPlanarUav;
+    const Problem<PlainPlanarUav>& problem;
+  };
+  const auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9 * (1 + std::abs(b)); };
+  for (bool second_order : {true, false}) {
+    SCOPED_TRACE(::testing::Message() << "second order " << second_order);
+    const Out fast = run(Fast{problem}, second_order);
+    const Out generic = run(Generic{plain}, second_order);
+    int clamped = 0;
+    for (int k = 0; k < kSteps; ++k) {
+      clamped += generic.Ks[k].isZero(0.0);
+      EXPECT_PRED2(near, fast.ks[k][0], generic.ks[k][0]) << "step " << k;
+      EXPECT_PRED2(near, fast.K_thetas[k][0], generic.K_thetas[k][0]) << "step " << k;
+      for (int i = 0; i < 3; ++i) EXPECT_PRED2(near, fast.Ks[k][i], generic.Ks[k][i]) << k;
+    }
+    EXPECT_GT(clamped, 5);
+    EXPECT_LT(clamped, kSteps - 5);
+    EXPECT_LT(MaxDifference(fast.value.s, generic.value.s), 1e-9 * generic.value.s.norm());
+    EXPECT_LT(MaxDifference(fast.value.S, generic.value.S), 1e-9 * generic.value.S.norm());
+    EXPECT_LT(MaxDifference(fast.value.M, generic.value.M), 1e-9 * (1 + generic.value.M.norm()));
+    EXPECT_PRED2(near, fast.value.g, generic.value.g);
+    EXPECT_PRED2(near, fast.value.G, generic.value.G);
+    EXPECT_PRED2(near, fast.expected.linear, generic.expected.linear);
+    EXPECT_PRED2(near, fast.expected.quadratic, generic.expected.quadratic);
+  }
+  // Without the path terms the value differs: the test sees them.
+  std::vector<State> no_gradients(kSteps, State::Zero());
+  std::vector<StateMatrix> no_hessians(kSteps, StateMatrix::Zero());
+  path_gradients.swap(no_gradients);
+  path_hessians.swap(no_hessians);
+  const Out without = run(Fast{problem}, true);
+  path_gradients.swap(no_gradients);
+  path_hessians.swap(no_hessians);
+  const Out with = run(Fast{problem}, true);
+  EXPECT_GT(MaxDifference(with.value.S, without.value.S), 1e-3);
 }
 
 // Scenario 2 solved with the model's hooks (its LinearStep, Rollout and backward pass,

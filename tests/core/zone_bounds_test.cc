@@ -109,7 +109,7 @@ TEST(ZoneBoundsTest, OutsideAKeepOutZonesBoundingDiscItsConstraintIsInactive) {
   EXPECT_LT(ZoneConstraints<PlanarUav>(fence)[0].BoundingDisc().radius_m, 0.0);
 }
 
-TEST(ZoneBoundsTest, ASegmentsPathTermsAtOnceAreTheirNodesAndInactiveOnlyWhereEachIsZero) {
+TEST(ZoneBoundsTest, ASegmentsPathTermsAtOnceAreTheirNodesAndInactiveOnlyWithoutDerivatives) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> at(-12.0, 12.0), step(-0.3, 0.3);
   int inactive = 0, active = 0, nonzero = 0;
@@ -130,10 +130,11 @@ TEST(ZoneBoundsTest, ASegmentsPathTermsAtOnceAreTheirNodesAndInactiveOnlyWhereEa
     Vec p(at(rng), at(rng));
     for (int k = 0; k < kSteps; ++k) nodes.push_back(At(p += Vec(step(rng), step(rng))));
     // The segment at once against node by node: the same cost and derivatives, and where it
-    // says inactive, nothing at any node.
+    // says inactive, no derivative at any node (a multiplier whose shifted term is zero still
+    // has a cost, -mu^2 / 2 rho).
     std::vector<State> gradients(kSteps, State::Zero());
     std::vector<PlanarUav::StateMatrix> hessians(kSteps, PlanarUav::StateMatrix::Zero());
-    bool live = true;
+    bool live = true, any_derivative = false;
     const double segment_cost =
         terms.AddSegment(nodes.data(), kSteps, gradients.data(), hessians.data(), &live);
     (live ? active : inactive)++;
@@ -146,11 +147,15 @@ TEST(ZoneBoundsTest, ASegmentsPathTermsAtOnceAreTheirNodesAndInactiveOnlyWhereEa
       ASSERT_NEAR((gradient - gradients[k - 1]).norm(), 0.0, 1e-12) << "trial " << trial;
       ASSERT_NEAR((hessian - hessians[k - 1]).norm(), 0.0, 1e-9) << "trial " << trial;
       if (!live) {
-        ASSERT_EQ(cost, 0.0) << "trial " << trial;
         ASSERT_TRUE(gradient.isZero(0.0) && hessian.isZero(0.0)) << "trial " << trial;
+      } else {
+        any_derivative = any_derivative || !gradient.isZero(0.0);
       }
     }
     ASSERT_NEAR(segment_cost, node_cost, 1e-12 * (1.0 + std::abs(node_cost))) << "trial " << trial;
+    if (live) {
+      ASSERT_TRUE(any_derivative) << "trial " << trial;  // active only where it counts
+    }
     nonzero += node_cost != 0.0;
   }
   EXPECT_GT(inactive, 30);
