@@ -57,7 +57,14 @@ double SegmentBoundaryDistance(const Zone& zone, const Vector2d& a, const Vector
 // the offset settle it; else edge by edge, stopping at the first too close.
 bool SegmentOnSide(const Zone& zone, const Vector2d& a, const Vector2d& b, double offset_m) {
   const double need_m = std::max(offset_m - kZoneTolerance_m, 0.0);
+  const Vector2d seg_lo = a.cwiseMin(b), seg_hi = a.cwiseMax(b);
   if (zone.shape == Zone::Shape::kCircle) {
+    // The circle's box apart from the segment's by more than the offset (and rounding): outside.
+    const double apart_m = need_m + 1e-9;
+    if (((seg_lo - zone.center_m).array() > zone.radius_m + apart_m).any() ||
+        ((zone.center_m - seg_hi).array() > zone.radius_m + apart_m).any()) {
+      return !zone.inclusion;
+    }
     const double distance_m = SegmentBoundaryDistance(zone, a, b);
     if (!(distance_m > 0.0) || distance_m < need_m) return false;
     return (ShapeSignedDistance(zone, a) > 0.0) != zone.inclusion;
@@ -65,7 +72,6 @@ bool SegmentOnSide(const Zone& zone, const Vector2d& a, const Vector2d& b, doubl
   const std::vector<Vector2d>& v = zone.vertices_m;
   Vector2d lo = v[0], hi = v[0];
   for (const Vector2d& p : v) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  const Vector2d seg_lo = a.cwiseMin(b), seg_hi = a.cwiseMax(b);
   if (((seg_lo - hi).array() > need_m).any() || ((lo - seg_hi).array() > need_m).any()) {
     return !zone.inclusion;  // apart: outside
   }

@@ -42,6 +42,26 @@ double UnionChordClearance(const std::vector<const Zone*>& fences, const Vec& a,
   return std::min(least, 0.0);
 }
 
+// A zone's bounding box: a circle's, or its vertices'.
+struct Box {
+  Vec lo, hi;
+};
+Box BoxOf(const Zone& zone) {
+  if (zone.shape == Zone::Shape::kCircle) {
+    return {zone.center_m.array() - zone.radius_m, zone.center_m.array() + zone.radius_m};
+  }
+  Box box{zone.vertices_m[0], zone.vertices_m[0]};
+  for (const Vec& v : zone.vertices_m) box.lo = box.lo.cwiseMin(v), box.hi = box.hi.cwiseMax(v);
+  return box;
+}
+
+// The distance between the chord ab's box and `box`: where it is positive, the chord is outside
+// the zone and its clearance at least this.
+double BoxGap(const Vec& a, const Vec& b, const Box& box) {
+  const Vec gap = (box.lo - a.cwiseMax(b)).cwiseMax(a.cwiseMin(b) - box.hi).cwiseMax(0.0);
+  return gap.norm();
+}
+
 }  // namespace
 
 template <class Model>
@@ -55,6 +75,8 @@ std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>& zones, const Result
     verdicts[z].min_clearance_m = kInfinity;
     if (zones[z].inclusion) fences.push_back(&zones[z]), fence_index.push_back(z);
   }
+  std::vector<Box> boxes;
+  for (const Zone& zone : zones) boxes.push_back(BoxOf(zone));
   std::vector<bool> holds(zones.size(), false);
   double union_least = kInfinity;
   for (size_t i = 0; i < points; ++i) {
@@ -62,7 +84,11 @@ std::vector<ZoneVerdict> JudgeZones(const std::vector<Zone>& zones, const Result
     const Vec b = result.states[std::min(i + 1, points - 1)].template head<2>();
     const double t_s = result.times_s[i];
     for (size_t z = 0; z < zones.size(); ++z) {
-      if (!zones[z].inclusion) Record(ChordClearance(zones[z], a, b), t_s, a, &verdicts[z]);
+      if (zones[z].inclusion) continue;
+      // A chord whose box is farther off than the least clearance so far cannot lower it.
+      const double gap_m = BoxGap(a, b, boxes[z]);
+      if (gap_m > 0.0 && gap_m > verdicts[z].min_clearance_m + 1e-9) continue;
+      Record(ChordClearance(zones[z], a, b), t_s, a, &verdicts[z]);
     }
     if (fences.empty()) continue;
     size_t holder = 0;

@@ -1,20 +1,26 @@
 // The shortcuts the zone solve takes past zones far away, each against the exact answer it stands
 // in for, on random zones and boxes: a constraint's bound over a box (no sampled point of the box
 // above it), its bounding disc (nothing active outside), a segment's path terms summed at once
-// (its nodes' terms, and where called inactive zero with zero derivatives at every node), and a
-// polyline's clearance (the same verdict as every point and chord checked one by one).
+// (its nodes' terms, and where called inactive zero derivatives at every node), a polyline's
+// clearance (the same verdict as every point and chord checked one by one), a segment's
+// clearance of a circle (against its distance from the centre), and the verdict on a flown path
+// (the same least clearance, and where, as every chord's).
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
 #include "core/al_terms.h"
 #include "core/planar_uav.h"
+#include "core/result.h"
 #include "core/zone.h"
 #include "core/zone_clear.h"
 #include "core/zone_constraint.h"
+#include "core/zone_verdict.h"
 
 namespace mspddp {
 namespace {
@@ -186,6 +192,67 @@ TEST(ZoneBoundsTest, APolylineIsClearExactlyWhereEachPointAndChordIs) {
   }
   EXPECT_GT(clear, 60);
   EXPECT_GT(blocked, 60);
+}
+
+// A circle's keep-out: a segment is clear of it exactly where its distance from the centre passes
+// the radius by the margin (and the inflation), less the tolerance (the box shortcut most
+// segments take here must agree).
+TEST(ZoneBoundsTest, ASegmentIsClearOfACircleExactlyWhereItsDistanceFromTheCentreSaysSo) {
+  std::mt19937 rng(19);
+  std::uniform_real_distribution<double> at(-12.0, 12.0), step(-3.0, 3.0), inflate(0.0, 0.4);
+  int clear = 0, blocked = 0, near_miss = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Zone circle;
+    do {
+      circle = RandomZone(rng, false);
+    } while (circle.shape != Zone::Shape::kCircle);
+    const Vec a(at(rng), at(rng)), b = a + Vec(step(rng), step(rng));
+    const double inflate_m = inflate(rng);
+    const double need_m = std::max(circle.margin_m + inflate_m - kZoneTolerance_m, 0.0);
+    const double beyond_m = PointSegmentDistance(circle.center_m, a, b) - circle.radius_m;
+    const bool expected = beyond_m > 0.0 && beyond_m >= need_m;
+    ASSERT_EQ(SegmentClear({circle}, a, b, inflate_m), expected) << "trial " << trial;
+    (expected ? clear : blocked)++;
+    near_miss += expected && beyond_m < need_m + 0.5;  // clear, inside the circle's box
+  }
+  EXPECT_GT(clear, 5000);
+  EXPECT_GT(blocked, 500);
+  EXPECT_GT(near_miss, 200);
+}
+
+// The verdict on a path (JudgeZones) passes over chords whose box is farther from a keep-out zone
+// than its least clearance so far: the same least clearance, time and place as every chord's.
+TEST(ZoneBoundsTest, AVerdictHasTheLeastClearanceOfEveryChord) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> at(-12.0, 12.0), step(-0.4, 0.4);
+  int far = 0, crossed = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<Zone> zones;
+    for (int z = 0; z < 4; ++z) zones.push_back(RandomZone(rng, false));
+    Result<PlanarUav> result;
+    Vec p(at(rng), at(rng));
+    for (int k = 0; k < 120; ++k) {
+      result.states.push_back(At(p += Vec(step(rng), step(rng))));
+      result.times_s.push_back(0.1 * k);
+    }
+    const std::vector<ZoneVerdict> verdicts = JudgeZones(zones, result);
+    ASSERT_EQ(verdicts.size(), zones.size());
+    for (size_t z = 0; z < zones.size(); ++z) {
+      double least = std::numeric_limits<double>::infinity(), when = 0.0;
+      for (size_t i = 0; i < result.states.size(); ++i) {
+        const size_t j = std::min(i + 1, result.states.size() - 1);
+        const double c = ChordClearance(zones[z], result.states[i].head<2>(),
+                                        result.states[j].head<2>());
+        if (c < least) least = c, when = result.times_s[i];
+      }
+      ASSERT_EQ(verdicts[z].min_clearance_m, least) << "trial " << trial << " zone " << z;
+      ASSERT_EQ(verdicts[z].closest_time_s, when) << "trial " << trial << " zone " << z;
+      far += least > 2.0;
+      crossed += least < 0.0;
+    }
+  }
+  EXPECT_GT(far, 200);   // zones the shortcut passes over
+  EXPECT_GT(crossed, 20);
 }
 
 }  // namespace
