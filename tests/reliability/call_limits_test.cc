@@ -406,9 +406,14 @@ TEST(CallLimitsTest, AnUnreadResultIsDroppedAfterMaxSendSecondsAndGivesItsMemory
   ASSERT_TRUE(WaitIdle(stub.get(), /*tries=*/9000));
 
   // Refused while the unread result holds its share; admitted once it is dropped. Bounded: 300
-  // tries 100 ms apart, far past max_send_s.
+  // tries 100 ms apart, far past max_send_s. Without its trajectory: its estimate is the solver's
+  // share alone (2/3 of the unread call's, so the two do not fit), and its small result reaches
+  // this client well within max_send_s even in a sanitized build under load (a 24 MB one did not:
+  // the server dropped it as unread, CANCELLED).
   pb::PlanRequest next = LargeResultRequest(/*max_iterations=*/1);
-  next.set_omit_trajectory(false);
+  next.set_omit_trajectory(true);
+  ASSERT_GT(server::EstimatePlanBytes(steps, 0) + (estimate_mib << 20),
+            config.memory_budget_mb << 20);
   bool admitted = false;
   for (int i = 0; i < 300 && !admitted; ++i) {
     const CallOutcome outcome = Plan(stub.get(), next, std::chrono::seconds(120));
