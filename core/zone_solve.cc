@@ -47,10 +47,7 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   int iterations = 0;
   double solve_ms = 0.0;
   Problem<Model> working = problem;
-  // Each round's multipliers start the next: a tightening moves the margins by millimetres, so
-  // the last round's multipliers are nearly the new optimum's (from zero, a round took as many
-  // outer iterations as the first).
-  EndMultipliers<Model> multipliers;
+  EndMultipliers<Model> multipliers;  // the last round's, for the report
   std::vector<double> start_s;  // where the first solve started each duration: the plan's start
   for (int round = 0; round <= kMaxZoneTightenings; ++round) {
     // The plan's budget is shared: what is left of it, each solve at most max_iterations.
@@ -60,8 +57,7 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
       break;
     }
     if (absl::Status status =
-            SolveWithEndConstraints(solver, working, constraints, inner, al, result, &multipliers,
-                                    round > 0 ? &multipliers : nullptr);
+            SolveWithEndConstraints(solver, working, constraints, inner, al, result, &multipliers);
         !status.ok()) {
       return status;
     }

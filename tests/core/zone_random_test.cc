@@ -110,6 +110,9 @@ TEST(ZoneRandomTest, EveryPlanKeepsItsZonesOrSaysItDoesNot) {
   const int planned = kept + breached;
   EXPECT_GT(planned, kSeeds / 3);
   EXPECT_GE(kept, 9 * planned / 10);
+  // At most about 2% not kept (1 of 183 at 200 seeds): the zone rounds re-solving from the last
+  // round's multipliers left 5 of 183 not kept, and this bound is what would have said so.
+  EXPECT_LE(breached, 1 + planned / 50);
 }
 
 }  // namespace
