@@ -80,20 +80,36 @@ class PathTerms final : public PathCost<Model> {
   }
 
   // Only the inequalities that can be non-zero somewhere on the segment (a multiplier at one of
-  // its nodes, or a bound over the nodes' box that is not negative) are visited at its nodes,
-  // one inequality at a time: each leg of a mission passes most zones far off, and comes near
-  // the others at a few nodes.
+  // its nodes, or a bound over the nodes' box that is not negative) are visited, one at a time,
+  // and of those without a multiplier on the segment only the runs of kRun nodes whose box they
+  // can reach: each leg of a mission passes most zones far off, and comes near the others at a
+  // few nodes.
   double AddSegment(const State* nodes, int steps, State* gradients, StateMatrix* hessians,
                     bool* active) const override {
-    Live(steps, [&](int k) -> const State& { return nodes[k - 1]; });
+    runs_.clear();
+    for (int first = 0; first < steps; first += kRun) {
+      Box box{nodes[first].template head<2>(), nodes[first].template head<2>()};
+      for (int k = first + 1; k < std::min(first + kRun, steps); ++k) {
+        box.lo = box.lo.cwiseMin(nodes[k].template head<2>());
+        box.hi = box.hi.cwiseMax(nodes[k].template head<2>());
+      }
+      runs_.push_back(box);
+    }
+    Box all = runs_.front();
+    for (const Box& run : runs_) all.lo = all.lo.cwiseMin(run.lo), all.hi = all.hi.cwiseMax(run.hi);
+    Live(all);
     double total = 0.0;
     bool any_derivative = false;
     for (size_t i : live_) {
-      for (int k = 1; k <= steps; ++k) {
-        if (Zero(k, nodes[k - 1], i)) continue;
-        State* gradient = gradients != nullptr ? &gradients[k - 1] : nullptr;
-        StateMatrix* hessian = hessians != nullptr ? &hessians[k - 1] : nullptr;
-        total += Term(k, nodes[k - 1], i, gradient, hessian, &any_derivative);
+      for (size_t r = 0; r < runs_.size(); ++r) {
+        if (!multiplied_[i] && Zero(runs_[r], i)) continue;
+        const int first = static_cast<int>(r) * kRun + 1;
+        for (int k = first; k < std::min(first + kRun, steps + 1); ++k) {
+          if (Zero(k, nodes[k - 1], i)) continue;
+          State* gradient = gradients != nullptr ? &gradients[k - 1] : nullptr;
+          StateMatrix* hessian = hessians != nullptr ? &hessians[k - 1] : nullptr;
+          total += Term(k, nodes[k - 1], i, gradient, hessian, &any_derivative);
+        }
       }
     }
     if (active != nullptr) *active = any_derivative;
@@ -107,7 +123,12 @@ class PathTerms final : public PathCost<Model> {
   template <class NodeState>
   double Update(int steps, const NodeState& node_state) {
     const size_t n = inequalities->size();
-    Live(steps, node_state);
+    Box all{node_state(1).template head<2>(), node_state(1).template head<2>()};
+    for (int k = 2; k <= steps; ++k) {
+      all.lo = all.lo.cwiseMin(node_state(k).template head<2>());
+      all.hi = all.hi.cwiseMax(node_state(k).template head<2>());
+    }
+    Live(all);
     double violation = -1e300;
     for (size_t i : live_) {
       bool multiplied = false;
@@ -127,21 +148,31 @@ class PathTerms final : public PathCost<Model> {
   }
 
  private:
-  // live_: the inequalities that can be non-zero at a node of the segment (`node_state(k)` the
-  // state at node k = 1..steps).
-  template <class NodeState>
-  void Live(int steps, const NodeState& node_state) const {
-    Eigen::Vector2d lo = node_state(1).template head<2>(), hi = lo;
-    for (int k = 2; k <= steps; ++k) {
-      lo = lo.cwiseMin(node_state(k).template head<2>());
-      hi = hi.cwiseMax(node_state(k).template head<2>());
-    }
+  static constexpr int kRun = 16;  // nodes a box is taken over (AddSegment)
+  struct Box {
+    Eigen::Vector2d lo, hi;
+  };
+
+  // live_: the inequalities that can be non-zero at a node of the segment, whose nodes' positions
+  // lie in `all`.
+  void Live(const Box& all) const {
     live_.clear();
     for (size_t i = 0; i < inequalities->size(); ++i) {
-      if (multiplied_[i] || !((*inequalities)[i]->UpperBoundOverBox(lo, hi) < 0.0)) {
+      if (multiplied_[i] || !((*inequalities)[i]->UpperBoundOverBox(all.lo, all.hi) < 0.0)) {
         live_.push_back(i);
       }
     }
+  }
+
+  // Inequality i without multipliers is zero at every node in `box`: its bounding disc (inline)
+  // or its bound over the box says so.
+  bool Zero(const Box& box, size_t i) const {
+    const typename Inequality<Model>::Disc& disc = discs_[i];
+    if (disc.radius_m >= 0.0) {
+      const Eigen::Vector2d nearest = disc.center_m.cwiseMax(box.lo).cwiseMin(box.hi);
+      return (nearest - disc.center_m).squaredNorm() > disc.radius_m * disc.radius_m;
+    }
+    return (*inequalities)[i]->UpperBoundOverBox(box.lo, box.hi) < 0.0;
   }
 
   // Inequality i's term is zero at `node` (no multiplier, and outside its bound): said inline.
@@ -172,8 +203,10 @@ class PathTerms final : public PathCost<Model> {
   }
 
   std::vector<typename Inequality<Model>::Disc> discs_;
-  std::vector<char> multiplied_;      // per inequality: a multiplier somewhere on the segment
-  mutable std::vector<size_t> live_;  // Live's scratch (a solve is single-threaded)
+  std::vector<char> multiplied_;  // per inequality: a multiplier somewhere on the segment
+  // Scratch of Live and AddSegment (a solve is single-threaded).
+  mutable std::vector<size_t> live_;
+  mutable std::vector<Box> runs_;
 };
 
 }  // namespace internal
