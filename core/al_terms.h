@@ -86,17 +86,7 @@ class PathTerms final : public PathCost<Model> {
   // few nodes.
   double AddSegment(const State* nodes, int steps, State* gradients, StateMatrix* hessians,
                     bool* active) const override {
-    runs_.clear();
-    for (int first = 0; first < steps; first += kRun) {
-      Box box{nodes[first].template head<2>(), nodes[first].template head<2>()};
-      for (int k = first + 1; k < std::min(first + kRun, steps); ++k) {
-        box.lo = box.lo.cwiseMin(nodes[k].template head<2>());
-        box.hi = box.hi.cwiseMax(nodes[k].template head<2>());
-      }
-      runs_.push_back(box);
-    }
-    Box all = runs_.front();
-    for (const Box& run : runs_) all.lo = all.lo.cwiseMin(run.lo), all.hi = all.hi.cwiseMax(run.hi);
+    const Box all = Runs(steps, [&](int k) -> const State& { return nodes[k - 1]; });
     Live(all);
     double total = 0.0;
     bool any_derivative = false;
@@ -117,22 +107,22 @@ class PathTerms final : public PathCost<Model> {
   }
 
   // mu = max(0, mu + rho c) at every node; returns the largest c where it is evaluated (the
-  // violation where positive; an inequality the nodes' box shows negative along the whole
-  // segment, with no multiplier on it, is not evaluated, nor are nodes whose UpperBound shows
+  // violation where positive; an inequality without multipliers on the segment is not evaluated
+  // where a box of nodes shows it negative, as AddSegment, nor are nodes whose UpperBound shows
   // them inactive). `node_state(k)` is the state at node k.
   template <class NodeState>
   double Update(int steps, const NodeState& node_state) {
     const size_t n = inequalities->size();
-    Box all{node_state(1).template head<2>(), node_state(1).template head<2>()};
-    for (int k = 2; k <= steps; ++k) {
-      all.lo = all.lo.cwiseMin(node_state(k).template head<2>());
-      all.hi = all.hi.cwiseMax(node_state(k).template head<2>());
-    }
-    Live(all);
+    Live(Runs(steps, node_state));
     double violation = -1e300;
     for (size_t i : live_) {
       bool multiplied = false;
       for (int k = 1; k <= steps; ++k) {
+        // A run of nodes out of its reach: mu stays 0 there, and c < 0 raises no violation.
+        if (!multiplied_[i] && (k - 1) % kRun == 0 && Zero(runs_[(k - 1) / kRun], i)) {
+          k += kRun - 1;
+          continue;
+        }
         const State& x = node_state(k);
         double& mu = multipliers[(k - 1) * n + i];
         // Inactive and staying so: mu stays 0, and a negative c raises no violation.
@@ -148,10 +138,28 @@ class PathTerms final : public PathCost<Model> {
   }
 
  private:
-  static constexpr int kRun = 16;  // nodes a box is taken over (AddSegment)
+  static constexpr int kRun = 16;  // nodes a box is taken over (AddSegment, Update)
   struct Box {
     Eigen::Vector2d lo, hi;
   };
+
+  // runs_: the boxes of the positions of nodes 1..kRun, kRun + 1..2 kRun, ... (`node_state(k)`
+  // the state at node k); returns the box of them all.
+  template <class NodeState>
+  Box Runs(int steps, const NodeState& node_state) const {
+    runs_.clear();
+    for (int first = 1; first <= steps; first += kRun) {
+      Box box{node_state(first).template head<2>(), node_state(first).template head<2>()};
+      for (int k = first + 1; k < std::min(first + kRun, steps + 1); ++k) {
+        box.lo = box.lo.cwiseMin(node_state(k).template head<2>());
+        box.hi = box.hi.cwiseMax(node_state(k).template head<2>());
+      }
+      runs_.push_back(box);
+    }
+    Box all = runs_.front();
+    for (const Box& run : runs_) all.lo = all.lo.cwiseMin(run.lo), all.hi = all.hi.cwiseMax(run.hi);
+    return all;
+  }
 
   // live_: the inequalities that can be non-zero at a node of the segment, whose nodes' positions
   // lie in `all`.

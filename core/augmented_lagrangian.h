@@ -129,6 +129,7 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
   int stalled = 0;
   double violation = 0.0;
   std::vector<double> start_s;  // each segment's initial duration in the first inner solve
+  std::vector<State> nodes;     // a segment's states at its nodes 1..steps (scratch)
   for (int outer = 0; outer < al.max_outer_iterations; ++outer) {
     for (int j = 0; j < segments; ++j) {
       const State hard = mask(j);
@@ -164,8 +165,9 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
       const auto node_state = [&](int k) -> const State& {
         return k < steps ? result->states[point + k] : result->segments[j].end_state;
       };
-      for (int k = 1; k <= steps; ++k)
-        result->cost -= paths[j].Add(k, node_state(k), nullptr, nullptr);
+      nodes.clear();
+      for (int k = 1; k <= steps; ++k) nodes.push_back(node_state(k));
+      result->cost -= paths[j].AddSegment(nodes.data(), steps, nullptr, nullptr, nullptr);
       violation = std::max(violation, paths[j].Update(steps, node_state));
     }
     for (int j = 0; j < segments; ++j) {
