@@ -75,7 +75,13 @@ bool SegmentOnSide(const Zone& zone, const Vector2d& a, const Vector2d& b, doubl
   if (((seg_lo - hi).array() > need_m).any() || ((lo - seg_hi).array() > need_m).any()) {
     return !zone.inclusion;  // apart: outside
   }
+  const double apart_m = need_m + 1e-9;
   for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
+    // An edge whose box is apart from the segment's by more than the offset is far enough.
+    if (((seg_lo - v[i].cwiseMax(v[j])).array() > apart_m).any() ||
+        ((v[i].cwiseMin(v[j]) - seg_hi).array() > apart_m).any()) {
+      continue;
+    }
     const double distance_m = SegmentSegmentDistance(a, b, v[j], v[i]);
     if (!(distance_m > 0.0) || distance_m < need_m) return false;
   }

@@ -3,8 +3,8 @@
 // above it), its bounding disc (nothing active outside), a segment's path terms summed at once
 // (its nodes' terms, and where called inactive zero derivatives at every node), a polyline's
 // clearance (the same verdict as every point and chord checked one by one), a segment's
-// clearance of a circle (against its distance from the centre), and the verdict on a flown path
-// (the same least clearance, and where, as every chord's).
+// clearance of a keep-out zone (against its chord clearance, computed apart), and the verdict on
+// a flown path (the same least clearance, and where, as every chord's).
 
 #include <gtest/gtest.h>
 
@@ -194,30 +194,31 @@ TEST(ZoneBoundsTest, APolylineIsClearExactlyWhereEachPointAndChordIs) {
   EXPECT_GT(blocked, 60);
 }
 
-// A circle's keep-out: a segment is clear of it exactly where its distance from the centre passes
-// the radius by the margin (and the inflation), less the tolerance (the box shortcut most
-// segments take here must agree).
-TEST(ZoneBoundsTest, ASegmentIsClearOfACircleExactlyWhereItsDistanceFromTheCentreSaysSo) {
+// A keep-out zone: a segment is clear of it exactly where its clearance over the segment
+// (ChordClearance, computed apart from SegmentClear) passes the margin and the inflation, less the
+// tolerance; the box shortcuts most segments take here (a circle's box, a polygon's edges' boxes)
+// must agree.
+TEST(ZoneBoundsTest, ASegmentIsClearOfAKeepOutZoneExactlyWhereItsClearanceSaysSo) {
   std::mt19937 rng(19);
   std::uniform_real_distribution<double> at(-12.0, 12.0), step(-3.0, 3.0), inflate(0.0, 0.4);
-  int clear = 0, blocked = 0, near_miss = 0;
+  int clear = 0, blocked = 0, near_miss = 0, polygons = 0;
   for (int trial = 0; trial < 20000; ++trial) {
-    Zone circle;
-    do {
-      circle = RandomZone(rng, false);
-    } while (circle.shape != Zone::Shape::kCircle);
+    const Zone zone = RandomZone(rng, false);
     const Vec a(at(rng), at(rng)), b = a + Vec(step(rng), step(rng));
     const double inflate_m = inflate(rng);
-    const double need_m = std::max(circle.margin_m + inflate_m - kZoneTolerance_m, 0.0);
-    const double beyond_m = PointSegmentDistance(circle.center_m, a, b) - circle.radius_m;
-    const bool expected = beyond_m > 0.0 && beyond_m >= need_m;
-    ASSERT_EQ(SegmentClear({circle}, a, b, inflate_m), expected) << "trial " << trial;
+    const double need_m = std::max(zone.margin_m + inflate_m - kZoneTolerance_m, 0.0);
+    const double clearance_m = ChordClearance(zone, a, b);
+    if (std::abs(clearance_m - need_m) < 1e-9 || std::abs(clearance_m) < 1e-9) continue;
+    const bool expected = clearance_m > 0.0 && clearance_m >= need_m;
+    ASSERT_EQ(SegmentClear({zone}, a, b, inflate_m), expected) << "trial " << trial;
     (expected ? clear : blocked)++;
-    near_miss += expected && beyond_m < need_m + 0.5;  // clear, inside the circle's box
+    near_miss += expected && clearance_m < need_m + 0.5;  // clear, within the zone's box
+    polygons += zone.shape == Zone::Shape::kPolygon;
   }
   EXPECT_GT(clear, 5000);
-  EXPECT_GT(blocked, 500);
-  EXPECT_GT(near_miss, 200);
+  EXPECT_GT(blocked, 1000);
+  EXPECT_GT(near_miss, 300);
+  EXPECT_GT(polygons, 10000);
 }
 
 // The verdict on a path (JudgeZones) passes over chords whose box is farther from a keep-out zone
@@ -241,8 +242,8 @@ TEST(ZoneBoundsTest, AVerdictHasTheLeastClearanceOfEveryChord) {
       double least = std::numeric_limits<double>::infinity(), when = 0.0;
       for (size_t i = 0; i < result.states.size(); ++i) {
         const size_t j = std::min(i + 1, result.states.size() - 1);
-        const double c = ChordClearance(zones[z], result.states[i].head<2>(),
-                                        result.states[j].head<2>());
+        const double c =
+            ChordClearance(zones[z], result.states[i].head<2>(), result.states[j].head<2>());
         if (c < least) least = c, when = result.times_s[i];
       }
       ASSERT_EQ(verdicts[z].min_clearance_m, least) << "trial " << trial << " zone " << z;
@@ -251,7 +252,7 @@ TEST(ZoneBoundsTest, AVerdictHasTheLeastClearanceOfEveryChord) {
       crossed += least < 0.0;
     }
   }
-  EXPECT_GT(far, 200);   // zones the shortcut passes over
+  EXPECT_GT(far, 200);  // zones the shortcut passes over
   EXPECT_GT(crossed, 20);
 }
 
