@@ -60,6 +60,7 @@ struct EndMultipliers {
   std::vector<typename Model::State> equal;
   std::vector<std::vector<double>> within;
   std::vector<std::vector<double>> along;
+  double violation = 0.0;  // the largest violation left (m for the zones): met below tolerance
 };
 
 // Makes `problem`'s first iterate the solved `result` of it: its controls, durations and (for the
@@ -80,15 +81,18 @@ void WarmStart(const Result<Model>& result, Problem<Model>* problem) {
 // constraints' terms (equality components at zero weight), its defects are measured against the
 // original targets, and its iterations and solve time count every inner solve. Its status is the
 // last inner solve's; when the constraints are not met to the tolerance the message says by how
-// much (the caller's verdict, core/verdict.h, then says which target is missed). The multipliers
-// start at zero: the zone rounds' re-solves started from the last round's broke down in 4 of the
-// 200 random zone missions (tests/core/zone_random_test.cc), where from zero they do not.
+// much (the caller's verdict, core/verdict.h, then says which target is missed).
+// `multipliers_in`, where given and shaped as these constraints' (one entry per segment, as many
+// path and end inequalities), starts the multipliers there instead of at zero: a re-solve of
+// nearly the same problem (the zone rounds' tightened margins) then needs few outer iterations,
+// but can break down where zero would not (the zone rounds then re-solve from zero).
 template <class Model>
 absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>& problem,
                                      const EndConstraints<Model>& constraints,
                                      const SolveOptions& options,
                                      const AugmentedLagrangianOptions& al, Result<Model>* result,
-                                     EndMultipliers<Model>* multipliers_out = nullptr) {
+                                     EndMultipliers<Model>* multipliers_out = nullptr,
+                                     const EndMultipliers<Model>* multipliers_in = nullptr) {
   using State = typename Model::State;
   const int segments = static_cast<int>(problem.segments.size());
   const auto count_ok = [&](size_t n) { return n == 0 || static_cast<int>(n) == segments; };
@@ -114,6 +118,20 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
     paths[j].inequalities = &constraints.along[j];
     paths[j].multipliers.assign(problem.segments[j].steps * constraints.along[j].size(), 0.0);
     working.segments[j].path_cost = &paths[j];
+  }
+  if (multipliers_in != nullptr && static_cast<int>(multipliers_in->equal.size()) == segments &&
+      static_cast<int>(multipliers_in->within.size()) == segments &&
+      static_cast<int>(multipliers_in->along.size()) == segments) {
+    bool shaped = true;
+    for (int j = 0; j < segments; ++j) {
+      shaped = shaped && multipliers_in->within[j].size() == m.within[j].size() &&
+               multipliers_in->along[j].size() == paths[j].multipliers.size();
+    }
+    if (shaped) {
+      m.equal = multipliers_in->equal;
+      m.within = multipliers_in->within;
+      for (int j = 0; j < segments; ++j) paths[j].multipliers = multipliers_in->along[j];
+    }
   }
   for (int j = 0; j < segments; ++j) {
     // The zones' margins stay as they are through this solve.
@@ -213,6 +231,7 @@ absl::Status SolveWithEndConstraints(Solver<Model>* solver, const Problem<Model>
   if (multipliers_out != nullptr) {
     m.along.resize(segments);
     for (int j = 0; j < segments; ++j) m.along[j] = std::move(paths[j].multipliers);
+    m.violation = violation;
     *multipliers_out = std::move(m);
   }
   return absl::OkStatus();

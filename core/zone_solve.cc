@@ -47,28 +47,45 @@ absl::Status SolveWithZones(Solver<Model>* solver, const Problem<Model>& problem
   int iterations = 0;
   double solve_ms = 0.0;
   Problem<Model> working = problem;
-  EndMultipliers<Model> multipliers;  // the last round's, for the report
+  EndMultipliers<Model> multipliers;  // the last solve's: the report's, and the next round's start
   std::vector<double> start_s;  // where the first solve started each duration: the plan's start
   for (int round = 0; round <= kMaxZoneTightenings; ++round) {
-    // The plan's budget is shared: what is left of it, each solve at most max_iterations.
-    const SolveOptions inner = NextSolveOptions(options, &iterations, &solve_ms);
-    if (inner.max_iterations <= 0) {  // the last round's plan stands
-      result->status = SolveStatus::kMaxIterations;
-      break;
+    // A tightening moves the margins by millimetres, so the last round's multipliers are nearly
+    // the new optimum's: from them a round takes a third of the iterations it takes from zero.
+    // They can break down where zero does not (4 of the 200 random zone missions: the line
+    // search finds no decrease); such a round is solved again from zero, its iterations counted.
+    bool out_of_budget = false;
+    for (bool carry = round > 0;; carry = false) {
+      // The plan's budget is shared: what is left of it, each solve at most max_iterations.
+      const SolveOptions inner = NextSolveOptions(options, &iterations, &solve_ms);
+      if (inner.max_iterations <= 0) {  // the last solve's plan stands
+        result->status = SolveStatus::kMaxIterations;
+        out_of_budget = true;
+        break;
+      }
+      const EndMultipliers<Model> carried = carry ? multipliers : EndMultipliers<Model>{};
+      if (absl::Status status =
+              SolveWithEndConstraints(solver, working, constraints, inner, al, result, &multipliers,
+                                      carry ? &carried : nullptr);
+          !status.ok()) {
+        return status;
+      }
+      if (round == 0) {
+        for (const auto& segment : result->segments) start_s.push_back(segment.initial_duration_s);
+      }
+      for (size_t j = 0; j < start_s.size(); ++j) {
+        result->segments[j].initial_duration_s = start_s[j];
+      }
+      iterations += result->iterations;
+      solve_ms += result->solve_time_ms;
+      result->iterations = iterations;
+      result->solve_time_ms = solve_ms;
+      const bool met =
+          result->status == SolveStatus::kConverged && multipliers.violation < al.tolerance;
+      if (!carry || met || result->status == SolveStatus::kStopped) break;
+      if (report != nullptr) ++report->restarts;
     }
-    if (absl::Status status =
-            SolveWithEndConstraints(solver, working, constraints, inner, al, result, &multipliers);
-        !status.ok()) {
-      return status;
-    }
-    if (round == 0) {
-      for (const auto& segment : result->segments) start_s.push_back(segment.initial_duration_s);
-    }
-    for (size_t j = 0; j < start_s.size(); ++j) result->segments[j].initial_duration_s = start_s[j];
-    iterations += result->iterations;
-    solve_ms += result->solve_time_ms;
-    result->iterations = iterations;
-    result->solve_time_ms = solve_ms;
+    if (out_of_budget) break;
     if (result->status == SolveStatus::kStopped || result->status == SolveStatus::kFailed) break;
     const std::vector<ZoneVerdict> verdicts = JudgeZones(zones, *result);
     bool tightened = false;

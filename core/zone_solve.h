@@ -46,8 +46,9 @@ bool ZoneReaches(const Problem<Model>& problem, int j, const KeepZone<Model>& ke
 // tightened constraints).
 template <class Model>
 struct ZoneSolveReportOf {
-  std::vector<double> extra_m;        // per ZoneConstraints(zones) entry, its final tightening
-  int tightenings = 0;                // solves after the first
+  std::vector<double> extra_m;  // per ZoneConstraints(zones) entry, its final tightening
+  int tightenings = 0;          // solves after the first
+  int restarts = 0;             // tightened rounds whose solve from the last multipliers broke down
   EndMultipliers<Model> multipliers;  // the last solve's
 };
 using ZoneSolveReport = ZoneSolveReportOf<PlanarUav>;

@@ -9,8 +9,11 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "core/mission.h"
+#include "core/mission_constraints.h"
+#include "core/zone_solve.h"
 #include "core/zone_verdict.h"
 
 namespace mspddp {
@@ -113,6 +116,39 @@ TEST(ZoneRandomTest, EveryPlanKeepsItsZonesOrSaysItDoesNot) {
   // At most about 2% not kept (1 of 183 at 200 seeds): the zone rounds re-solving from the last
   // round's multipliers left 5 of 183 not kept, and this bound is what would have said so.
   EXPECT_LE(breached, 1 + planned / 50);
+}
+
+// A tightened round solved from the last round's multipliers can break down where one from zero
+// does not: in missions 103 and 136 of the series above the line search found no decrease and
+// the solve failed with the zones missed by metres. SolveWithZones then solves that round again
+// from zero: each of the two restarts at least once, converges, keeps every zone, and is
+// SolveMission's plan.
+TEST(ZoneRandomTest, ARoundThatBreaksDownFromTheLastMultipliersIsSolvedAgainFromZero) {
+  std::mt19937 rng(15);
+  std::vector<Mission> missions;
+  for (int seed = 0; seed <= 136; ++seed) missions.push_back(RandomMission(&rng));
+  for (int seed : {103, 136}) {
+    const Mission& mission = missions[seed];
+    absl::StatusOr<Problem<PlanarUav>> problem = BuildProblem(mission);
+    ASSERT_TRUE(problem.ok()) << seed << problem.status();
+    MissionConstraints<PlanarUav> ends;
+    MakeMissionConstraints(mission, *problem, &ends);
+    Result<PlanarUav> result;
+    ASSERT_TRUE(StartAroundZones(mission, &*problem, &result).ok()) << seed;
+    Solver<PlanarUav> solver;
+    ZoneSolveReport report;
+    ASSERT_TRUE(SolveWithZones(&solver, *problem, ends.constraints, mission.zones, {},
+                               MissionAlOptions(mission), &result, &report)
+                    .ok());
+    EXPECT_GE(report.tightenings, 1) << seed;
+    EXPECT_GE(report.restarts, 1) << seed;
+    EXPECT_EQ(result.status, SolveStatus::kConverged) << seed << result.message;
+    EXPECT_FALSE(FirstBreach(mission.zones, JudgeZones(mission.zones, result)).has_value()) << seed;
+    Result<PlanarUav> planned;
+    ASSERT_TRUE(SolveMission(mission, {}, &solver, &planned).ok());
+    EXPECT_EQ(planned.cost, result.cost) << seed;
+    EXPECT_EQ(planned.iterations, result.iterations) << seed;
+  }
 }
 
 }  // namespace
