@@ -31,6 +31,7 @@
 #include "core/dubins_airplane.h"
 #include "core/mission.h"
 #include "core/solver.h"
+#include "core/warm_start.h"
 #include "core/zone_guess.h"
 
 namespace mspddp::bench {
@@ -163,6 +164,11 @@ void BM_SolveMission(benchmark::State& state, const Mission& mission, const Solv
   state.counters["iters"] = result.iterations;
   state.counters["cost"] = result.cost;
   state.counters["max_defect"] = result.max_defect;
+  if (mission.warm_start) {
+    int kept = 0;
+    for (const auto& segment : result.segments) kept += segment.kept;
+    state.counters["kept"] = kept;
+  }
 }
 
 // The first iterate around a mission's zones alone (core/zone_guess.h), the part of
@@ -252,8 +258,31 @@ void RegisterBehind() {
   }
 }
 
+// Re-planning after an edit (issue 19): waypoint 50 of the 100-waypoint zigzag (pinned) moved by
+// 2 m, solved cold and from the plan before the edit (core/warm_start.h), in the same run.
+void RegisterReplans() {
+  const Mission mission = ZigzagMission(100, true, 180);
+  Solver<PlanarUav> solver;
+  Result<PlanarUav> before;
+  if (!SolveMission(mission, {}, &solver, &before).ok() ||
+      before.status != SolveStatus::kConverged) {
+    std::fprintf(stderr, "bench_solver: the zigzag before the edit did not converge\n");
+    std::exit(1);
+  }
+  Mission edited = mission;
+  edited.waypoints[50].y_m += 2.0;
+  benchmark::RegisterBenchmark("replan/zigzag_100_move_one/cold", BM_SolveMission, edited,
+                               SolveOptions())
+      ->Unit(benchmark::kMicrosecond);
+  edited.warm_start = PreviousPlanOf(mission, before);
+  benchmark::RegisterBenchmark("replan/zigzag_100_move_one/warm", BM_SolveMission, edited,
+                               SolveOptions())
+      ->Unit(benchmark::kMicrosecond);
+}
+
 void RegisterAll() {
   Register("scenario2/mspddp", PaperScenario2(true));
+  RegisterReplans();
   RegisterBehind();
   RegisterModels();
   RegisterFormulations("formulation/scenario2", PaperScenario2(true));

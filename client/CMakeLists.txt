@@ -22,6 +22,7 @@ add_library(mspddp_client_lib STATIC
   svg_primitives.cc
   tls.cc
   vehicle_flags.cc
+  warm_start_file.cc
 )
 target_include_directories(mspddp_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mspddp_client_lib PRIVATE MSPDDP_VERSION="${PROJECT_VERSION}")

@@ -100,7 +100,7 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "mission" || name == "server" || name == "output" || name == "csv" || name == "svg" ||
       name == "export-plan" || name == "geojson" || name == "deadline" || name == "algorithm" ||
       name == "progress" || name == "progress-every" || name == "trajectory-stride" ||
-      name == "request-id" || name == "service" || name == "wind" ||
+      name == "request-id" || name == "service" || name == "wind" || name == "warm-start" ||
       TlsField(name, &out->tls) != nullptr || OverridableField(name) != nullptr ||
       FindVehicleFlag(name) != nullptr) {
     v = value();
@@ -115,6 +115,7 @@ absl::Status ParseFlag(const std::vector<std::string>& args, size_t* i, CliArgs*
   if (name == "svg") out->svg_path = *v;
   if (name == "export-plan") out->export_plan_path = *v;
   if (name == "geojson") out->geojson_path = *v;
+  if (name == "warm-start") out->warm_start_path = *v;
   if (name == "request-id") out->request_id = *v;
   if (name == "service") out->health_service = *v;
   if (std::string* tls_field = TlsField(name, &out->tls)) *tls_field = *v;

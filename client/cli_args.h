@@ -28,6 +28,7 @@ struct CliArgs {
   std::string svg_path;
   std::string export_plan_path;  // --export-plan: QGroundControl .plan (client/export_plan.h)
   std::string geojson_path;      // --geojson: GeoJSON FeatureCollection (client/geojson.h)
+  std::string warm_start_path;   // --warm-start: an earlier --output (client/warm_start_file.h)
   std::optional<double> deadline_s;
   bool compare_paper = false;
   ProgressMode progress = ProgressMode::kAuto;

@@ -28,7 +28,11 @@ constexpr char kConnectionFlags[] =
 
 constexpr char kPlanFlags[] =
     "  --mission FILE         the mission: a PlanRequest in protobuf JSON (required)\n"
-    "  --output FILE          PlanResult as protobuf JSON (proto field names)\n"
+    "  --output FILE          PlanResult as protobuf JSON (proto field names), with the plan's\n"
+    "                         warm_start for a later --warm-start\n"
+    "  --warm-start FILE      re-plan from an earlier --output: legs the edit did not change\n"
+    "                         are kept as they were (pinned mode, no zones), the rest start\n"
+    "                         from the earlier plan; it must have as many legs and steps\n"
     "  --csv FILE             trajectory as CSV: t_s,x_m,y_m,heading_deg,lateral_accel,z_m,\n"
     "                         climb_rate_m_s,ground_speed_m_s,course_deg\n"
     "  --svg FILE             plot: path, heading over time, segment durations; zones;\n"

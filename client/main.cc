@@ -18,6 +18,7 @@
 #include "client/output.h"
 #include "client/rpc.h"
 #include "client/svg_plot.h"
+#include "client/warm_start_file.h"
 #include "server/planner_server.h"
 #include "spdlog/spdlog.h"
 
@@ -224,6 +225,13 @@ absl::StatusOr<PlanRequest> MissionFromArgs(const CliArgs& args) {
   absl::StatusOr<PlanRequest> request = LoadMission(args.mission_path);
   if (!request.ok()) return request.status();
   if (absl::Status s = ApplyOverrides(args, &*request); !s.ok()) return s;
+  if (!args.warm_start_path.empty()) {
+    absl::StatusOr<planner::v1::WarmStart> warm = ReadWarmStart(args.warm_start_path);
+    if (!warm.ok()) return warm.status();
+    *request->mutable_warm_start() = std::move(*warm);
+  }
+  // An --output file can start the next plan (--warm-start).
+  if (!args.output_path.empty()) request->set_return_warm_start(true);
   return request;
 }
 

@@ -179,10 +179,17 @@ std::string ResultSummary(const PlanResult& r) {
       "%s after %u iterations: cost %.6f, solve %.1f ms, queue %.1f ms%s\n",
       planner::v1::PlanStatus_Name(r.status()), r.iterations(), r.cost(), r.solve_time_ms(),
       r.queue_time_ms(), r.message().empty() ? "" : absl::StrCat(" (", r.message(), ")"));
+  int kept = 0;
   for (int i = 0; i < r.segments_size(); ++i) {
     absl::StrAppendFormat(
-        &out, "  segment %d: duration %.4f s, end defect (x_m, y_m, heading_rad) %s\n", i + 1,
-        r.segments(i).duration_s(), DefectTextPrecise(r.segments(i).end_defect()));
+        &out, "  segment %d: duration %.4f s, end defect (x_m, y_m, heading_rad) %s%s\n", i + 1,
+        r.segments(i).duration_s(), DefectTextPrecise(r.segments(i).end_defect()),
+        r.segments(i).kept() ? ", kept from the warm start" : "");
+    kept += r.segments(i).kept();
+  }
+  if (kept > 0) {
+    absl::StrAppendFormat(&out, "  %d of %d segments kept from the warm start unchanged\n", kept,
+                          r.segments_size());
   }
   for (int i = 0; i < r.waypoint_results_size(); ++i) {
     const planner::v1::WaypointResult& w = r.waypoint_results(i);

@@ -15,6 +15,7 @@ add_library(mspddp_core
   zone_path.cc
   zone_guess.cc
   zone_track.cc
+  warm_start.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings)

@@ -10,6 +10,7 @@
 #include "core/inequality.h"
 #include "core/mission_constraints.h"
 #include "core/validation.h"
+#include "core/warm_start.h"
 #include "core/zone_guess.h"
 #include "core/zone_solve.h"
 
@@ -242,11 +243,17 @@ absl::Status SolveMission(const Mission& mission, const SolveOptions& options,
   if (!problem.ok()) return problem.status();
   MissionConstraints<PlanarUav> ends;
   MakeMissionConstraints(mission, *problem, &ends);
+  const std::vector<uint64_t> keys =
+      mission.warm_start ? SegmentKeys(mission, *problem) : std::vector<uint64_t>{};
+  if (mission.zones.empty()) ApplyWarmStart(mission, keys, /*only_unchanged=*/false, &*problem);
   if (!mission.zones.empty()) {
+    // A changed leg starts from the detour around the zones (it decides the side), an unchanged
+    // one from the previous plan.
     if (absl::Status status = StartAroundZones(mission, &*problem, result); !status.ok()) {
       // A leg the zones cut off is the plan's answer, not a bad request.
       return absl::IsNotFound(status) ? absl::OkStatus() : status;
     }
+    ApplyWarmStart(mission, keys, /*only_unchanged=*/true, &*problem);
     return SolveWithZones(solver, *problem, ends.constraints, mission.zones, options,
                           MissionAlOptions(mission), result);
   }

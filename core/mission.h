@@ -6,6 +6,7 @@
 #include "absl/status/statusor.h"
 #include "core/limits.h"
 #include "core/planar_uav.h"
+#include "core/previous_plan.h"
 #include "core/problem.h"
 #include "core/solver.h"
 #include "core/zone.h"
@@ -114,6 +115,8 @@ struct Mission {
   std::optional<double> max_climb_rate_m_s;
   std::optional<double> max_sink_rate_m_s;
   double climb_weight = kDefaultClimbWeight;
+  // A previous plan to start from (core/warm_start.h): re-planning after an edit.
+  std::optional<PreviousPlan> warm_start;
 };
 
 // Whether the mission has altitudes (its start's z_m is set; MissionViolations checks the others).

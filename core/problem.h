@@ -89,6 +89,10 @@ struct Segment {
   double min_duration_s = 5.0;
   double max_duration_s = 38.0;
   bool duration_free = true;  // MSPDDP optimises it; MSDDP keeps initial_duration_s
+  // In the pinned mode, the solve keeps the segment's first iterate (its controls and duration)
+  // and does no work on it: a warm start's segment that the edit did not change
+  // (core/warm_start.h). Ignored in the continuous mode, where the segments are coupled.
+  bool keep = false;
 };
 
 template <class Model>

@@ -27,7 +27,9 @@ struct SegmentResult {
   // Gap between this segment's start (its shooting state) and the previous segment's end; zero in
   // the pinned (paper) mode, where the end defect is the only mismatch.
   typename Model::State start_gap;
-  double cost_gradient_per_s = 0.0;  // dJ/d(duration): the value function's g at the segment start
+  // dJ/d(duration): the value function's g at the segment start (0 for a kept segment).
+  double cost_gradient_per_s = 0.0;
+  bool kept = false;  // kept from the first iterate unchanged (Segment::keep)
   // The segment's share of the solved problem's cost (its running cost, time and end terms).
   double cost = 0.0;
 };

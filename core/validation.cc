@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/warm_start.h"
 #include "core/zone_rules.h"
 
 namespace mspddp {
@@ -114,6 +115,7 @@ std::vector<FieldViolation> MissionViolations(const Mission& mission) {
   c.Positive("heading_tolerance_deg", mission.heading_tolerance_deg,
              std::numeric_limits<double>::infinity(), 0, "deg");
   CheckZones(mission, &c);
+  CheckWarmStart(mission, &c);
   return violations;
 }
 

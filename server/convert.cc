@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
 #include "core/verdict.h"
+#include "core/warm_start.h"
 #include "core/zone_verdict.h"
 
 namespace mspddp::server {
@@ -262,6 +263,21 @@ Mission ToMission(const pb::PlanRequest& request) {
   for (const auto& zone : request.zones()) {
     mission.zones.push_back(ToZone(zone, frame ? &*frame : nullptr));
   }
+  if (request.has_warm_start()) {
+    PreviousPlan& plan = mission.warm_start.emplace();
+    plan.segments.reserve(request.warm_start().segments_size());
+    for (const pb::WarmStartSegment& in : request.warm_start().segments()) {
+      PreviousSegment& out = plan.segments.emplace_back();
+      out.duration_s = in.duration_s();
+      out.lateral_accel_m_s2.assign(in.lateral_accel_m_s2().begin(), in.lateral_accel_m_s2().end());
+      if (in.has_start()) {
+        out.start_x_m = in.start().x_m();
+        out.start_y_m = in.start().y_m();
+        out.start_heading_deg = in.start().heading_deg();
+      }
+      out.key = in.key();
+    }
+  }
   return mission;
 }
 
@@ -343,6 +359,7 @@ TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request) {
   TrajectoryOutput output;
   output.stride = static_cast<int>(std::clamp<uint32_t>(request.trajectory_stride(), 1u, 1u << 30));
   output.omit = request.omit_trajectory();
+  output.warm_start = request.return_warm_start();
   if (!IsGeographic(request)) return output;
   GeoOutput geo{.frame = HomeFrame(request), .reference_offset_m = 0, .heights_above_home_m = {}};
   if (request.altitude_reference() == pb::ALTITUDE_REFERENCE_AMSL) {
@@ -383,6 +400,25 @@ void SetGroundVelocity(const Mission& mission, double heading_rad, pb::Trajector
   const double north_m_s = mission.speed_m_s * std::sin(heading_rad) + mission.wind.north_m_s;
   p->set_ground_speed_m_s(std::hypot(east_m_s, north_m_s));
   p->set_course_deg(LocalToCompassHeadingDeg(RadToDeg(std::atan2(north_m_s, east_m_s))));
+}
+
+// PlanResult.warm_start: the plan as the next request's first iterate (core/warm_start.h).
+void ToWarmStart(const Mission& mission, const Result<PlanarUav>& result, pb::PlanResult* out) {
+  const PreviousPlan plan = PreviousPlanOf(mission, result);
+  pb::WarmStart* warm = out->mutable_warm_start();
+  warm->mutable_segments()->Reserve(static_cast<int>(plan.segments.size()));
+  for (const PreviousSegment& in : plan.segments) {
+    pb::WarmStartSegment* s = warm->add_segments();
+    s->set_duration_s(in.duration_s);
+    s->mutable_lateral_accel_m_s2()->Add(in.lateral_accel_m_s2.begin(),
+                                         in.lateral_accel_m_s2.end());
+    if (in.start_x_m && in.start_y_m && in.start_heading_deg) {
+      s->mutable_start()->set_x_m(*in.start_x_m);
+      s->mutable_start()->set_y_m(*in.start_y_m);
+      s->mutable_start()->set_heading_deg(*in.start_heading_deg);
+    }
+    s->set_key(in.key);
+  }
 }
 
 }  // namespace
@@ -443,6 +479,7 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
     pb::Segment* s = out->add_segments();
     s->set_duration_s(segment.duration_s);
     s->set_initial_duration_s(segment.initial_duration_s);
+    s->set_kept(segment.kept);
     s->mutable_end_defect()->set_x_m(segment.end_defect[0]);
     s->mutable_end_defect()->set_y_m(segment.end_defect[1]);
     s->mutable_end_defect()->set_heading_rad(segment.end_defect[2]);
@@ -450,6 +487,7 @@ void ToPlanResult(const Mission& mission, const Result<PlanarUav>& result,
       s->mutable_end_defect()->set_z_m(altitude.end_z_defect_m[j]);
     }
   }
+  if (output.warm_start && !HasAltitudes(mission)) ToWarmStart(mission, result, out);
   if (output.omit) return;
   const size_t points = std::min(result.times_s.size(), result.states.size());
   const size_t kept =

@@ -86,6 +86,8 @@ struct TrajectoryOutput {
   int stride = 1;  // every stride-th point of each segment, and the final point
   bool omit = false;
   std::optional<GeoOutput> geo = std::nullopt;
+  bool warm_start =
+      false;  // PlanRequest.return_warm_start: the result carries PlanResult.warm_start
 };
 TrajectoryOutput ToTrajectoryOutput(const pb::PlanRequest& request);
 

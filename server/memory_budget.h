@@ -17,6 +17,10 @@ inline constexpr int64_t kResultBytesPerPoint = 112;
 // A geographic request's points carry 4 doubles more (latitude, longitude, altitude, course): 32
 // bytes in memory and 36 serialised (45 KB instead of 25 KB for scenario 2's trajectory).
 inline constexpr int64_t kGeoResultExtraBytesPerPoint = 68;
+// A warm start, per step: its control in the mission (8 bytes) and, returned, in the result's
+// message and serialised (8 + 8).
+inline constexpr int64_t kWarmStartBytesPerStep = 8;
+inline constexpr int64_t kReturnedWarmStartBytesPerStep = 16;
 
 int64_t EstimatePlanBytes(int64_t total_steps, int64_t result_points);
 

@@ -110,8 +110,11 @@ grpc::Status PlanCall::ReserveMemory() {
   total_steps_ = steps;
   const int64_t points =
       trajectory_output_.omit ? 0 : steps / trajectory_output_.stride + segments + 1;
-  const int64_t bytes = EstimatePlanBytes(steps, points) +
-                        (trajectory_output_.geo ? points * kGeoResultExtraBytesPerPoint : 0);
+  const int64_t bytes =
+      EstimatePlanBytes(steps, points) +
+      (trajectory_output_.geo ? points * kGeoResultExtraBytesPerPoint : 0) +
+      (mission_.warm_start ? steps * kWarmStartBytesPerStep : 0) +
+      (trajectory_output_.warm_start ? steps * kReturnedWarmStartBytesPerStep : 0);
   MemoryBudget* budget = services_.memory;
   if (budget->TryReserve(bytes)) {
     reserved_bytes_ = bytes;

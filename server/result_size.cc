@@ -88,6 +88,11 @@ ResultSizeBound BoundResultSize(const RequestLimits& limits) {
   for (int i = 0; i < kMaxZones; ++i) *rest.add_zone_results() = Filled<pb::ZoneResult>();
   // The PlanEvent around it: a tag and a length of at most 5 bytes (a 32-bit size).
   bound.fixed_bytes = static_cast<int64_t>(rest.ByteSizeLong()) + 6;
+  // Packed doubles: 8 bytes each, in a field whose tag and length (at most 5 bytes) the segment
+  // adds; the WarmStart's own tag and length (at most 6) go with the fixed bytes.
+  bound.warm_start_step_bytes = 8;
+  bound.warm_start_segment_bytes = ElementBytes(Filled<pb::WarmStartSegment>().ByteSizeLong() + 6);
+  bound.fixed_bytes += 6;
   return bound;
 }
 
@@ -95,7 +100,9 @@ int64_t MaxResultBytes(const RequestLimits& limits) {
   const ResultSizeBound bound = BoundResultSize(limits);
   const int64_t segments = static_cast<int64_t>(limits.max_waypoints) + 1;
   const int64_t points = static_cast<int64_t>(limits.max_total_steps) + segments + 1;
-  return bound.fixed_bytes + segments * bound.segment_bytes + points * bound.point_bytes;
+  return bound.fixed_bytes + segments * (bound.segment_bytes + bound.warm_start_segment_bytes) +
+         points * bound.point_bytes +
+         static_cast<int64_t>(limits.max_total_steps) * bound.warm_start_step_bytes;
 }
 
 int64_t TrajectoryPointsWithin(const RequestLimits& limits, int64_t receive_bytes) {

@@ -19,13 +19,16 @@ struct ResultSizeBound {
   int64_t point_bytes = 0;    // one TrajectoryPoint in a result, its tag and length included
   int64_t segment_bytes = 0;  // one Segment and its WaypointResult
   int64_t fixed_bytes = 0;    // the rest: status, numbers, message, request_id, every zone
+  // A returned warm start (PlanRequest.return_warm_start): per step, and per segment.
+  int64_t warm_start_step_bytes = 0;
+  int64_t warm_start_segment_bytes = 0;
 };
 
 // The bound for results of a server with these limits.
 ResultSizeBound BoundResultSize(const RequestLimits& limits);
 
 // The largest PlanEvent carrying a result: max_total_steps + segments + 1 trajectory points (a
-// stride of 1) at the most segments.
+// stride of 1) at the most segments, and a returned warm start.
 int64_t MaxResultBytes(const RequestLimits& limits);
 
 // The most trajectory points a result can carry and still fit in `receive_bytes`, whatever its

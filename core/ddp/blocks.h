@@ -45,7 +45,9 @@ void InitBlocks(const Problem<Model>& problem, const SolveOptions& options,
     block.end = continuous ? segments : static_cast<int>(b) + 1;
     block.regularization = options.state_regularization;
     block.duration_regularization = options.duration_regularization;
-    block.status = BlockStatus::kActive;
+    // A kept segment is its own block (pinned mode): converged before the first iteration.
+    block.status =
+        !continuous && problem.segments[b].keep ? BlockStatus::kConverged : BlockStatus::kActive;
     block.note = nullptr;
   }
 }

@@ -140,6 +140,10 @@ void DdpSolver<Model>::Solve(const Problem<Model>& problem, const SolveOptions& 
   Resize(problem, &ws_);
   RollOutInitial(problem, initial, merit_, &ws_);
   InitBlocks(problem, options, &blocks_);
+  for (const Block& block : blocks_) {
+    if (block.status != BlockStatus::kConverged) continue;  // kept: no backward pass sets it
+    for (int j = block.first; j < block.end; ++j) ws_.node_gradient[j] = 0.0;
+  }
   searching_.reserve(blocks_.size());
 
   SolveStatus status = SolveStatus::kMaxIterations;
@@ -224,6 +228,7 @@ void DdpSolver<Model>::FillResult(const Problem<Model>& problem,
     out.end_defect = it.end_defects[j];
     out.start_gap = it.gaps[j];
     out.cost_gradient_per_s = ws_.node_gradient[j];
+    out.kept = segment.keep && problem.shooting == ShootingMode::kPinnedAtWaypoints;
     out.cost = it.segment_costs[j];
     const double dt_s = out.duration_s / segment.steps;
     for (int k = 0; k < segment.steps; ++k, ++point) {

@@ -14,7 +14,7 @@ gtest_discover_tests(client_cli_test TEST_PREFIX client_ DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 LABELS client)
 
 # Output files, help, --version and the vehicle flags; the plots of long missions.
-foreach(test client_outputs_test client_flags_test client_svg_test)
+foreach(test client_outputs_test client_flags_test client_svg_test client_warm_start_test)
   add_executable(${test} ${test}.cc)
   target_include_directories(${test} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${test} PRIVATE mspddp_test_process mspddp_proto absl::strings

@@ -1,6 +1,6 @@
 foreach(name model model_hooks airplane_model lq paper solver edge_cases augmented_lagrangian biarc
              backward_pass validation verdict zone zone_solve zone_path zone_guess zone_random
-             alternative_starts iteration_budget zone_bounds)
+             alternative_starts iteration_budget zone_bounds warm_start)
   add_executable(core_${name}_test ${name}_test.cc)
   target_link_libraries(core_${name}_test PRIVATE mspddp_core GTest::gtest_main)
   gtest_discover_tests(core_${name}_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
@@ -10,6 +10,7 @@ endforeach()
 target_link_libraries(core_solver_test PRIVATE mspddp_bench_missions)
 target_link_libraries(core_alternative_starts_test PRIVATE mspddp_bench_missions)
 target_link_libraries(core_iteration_budget_test PRIVATE mspddp_bench_missions)
+target_link_libraries(core_warm_start_test PRIVATE mspddp_bench_missions)
 
 # Dubins paths and minimum time (wind_test: in wind) against OMPL's Dubins state space. Only
 # libompl itself: the Boost libraries its config appends (serialization, ...) have no -dev package

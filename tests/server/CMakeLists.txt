@@ -1,6 +1,6 @@
 # Server tests: end-to-end over a real loopback channel (127.0.0.1, port 0), plus a Python client.
 foreach(test server_plan_test server_control_test server_validate_test server_geo_test server_zones_test
-             server_altitude_test
+             server_altitude_test server_warm_start_test
     server_connection_ages_test server_outbox_test server_call_registry_test
     server_drain_policy_test)
   add_executable(${test} ${test}.cc)
