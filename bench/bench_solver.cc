@@ -311,9 +311,12 @@ void RegisterAll() {
     mission.steps_per_segment = steps;
     Register("scenario2_steps/" + std::to_string(steps), mission);
   }
-  for (int waypoints : {3, 10, 30, 100}) {
+  // Scale (issue 19): per_step_iter over 3 to 10 000 waypoints (18 180 to 1.8 M steps), the
+  // continuous mode for 1 000 alongside (formulation/zigzag_1000).
+  for (int waypoints : {3, 10, 30, 100, 1000, 10000}) {
     Register("zigzag_waypoints/" + std::to_string(waypoints), ZigzagMission(waypoints, true, 180));
   }
+  RegisterFormulations("formulation/zigzag_1000", ZigzagMission(1000, true, 180));
   for (const auto& [name, mission] :
        {std::pair{"scenario2_parallel/mspddp", PaperScenario2(true)},
         std::pair{"zigzag_parallel/100", ZigzagMission(100, true, 180)}}) {

@@ -58,14 +58,7 @@ class AltitudeTest : public ::testing::Test {
     const CallOutcome outcome = Call(request);
     EXPECT_EQ(outcome.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
         << outcome.status.error_message();
-    google::rpc::Status details;
-    google::rpc::BadRequest bad;
-    std::vector<std::string> fields;
-    if (grpc::ExtractErrorDetails(outcome.status, &details).ok() && details.details_size() == 1 &&
-        details.details(0).UnpackTo(&bad)) {
-      for (const auto& v : bad.field_violations()) fields.push_back(v.field());
-    }
-    return fields;
+    return BadRequestFields(outcome.status);
   }
   static PlannerServer* server_;
 };

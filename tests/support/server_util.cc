@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <thread>
 
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
 #include "grpcpp/create_channel.h"
+#include "grpcpp/support/error_details.h"
 #include "server/geo.h"
 
 namespace mspddp::server::testing {
@@ -159,6 +162,17 @@ bool WaitForQueued(pb::TrajectoryPlanner::Stub* stub, uint32_t queued, int tries
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return false;
+}
+
+std::vector<std::string> BadRequestFields(const grpc::Status& status) {
+  google::rpc::Status details;
+  google::rpc::BadRequest bad;
+  std::vector<std::string> fields;
+  if (grpc::ExtractErrorDetails(status, &details).ok() && details.details_size() == 1 &&
+      details.details(0).UnpackTo(&bad)) {
+    for (const auto& v : bad.field_violations()) fields.push_back(v.field());
+  }
+  return fields;
 }
 
 }  // namespace mspddp::server::testing

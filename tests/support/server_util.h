@@ -6,6 +6,7 @@
 #include <chrono>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -63,6 +64,10 @@ struct CallOutcome {
 
 CallOutcome Plan(pb::TrajectoryPlanner::Stub* stub, const pb::PlanRequest& request,
                  std::optional<std::chrono::milliseconds> timeout = std::chrono::seconds(120));
+
+// The fields an INVALID_ARGUMENT status's google.rpc.BadRequest names, in order (none when it
+// carries no BadRequest).
+std::vector<std::string> BadRequestFields(const grpc::Status& status);
 
 // A call driven step by step, for cancel/queue/shutdown tests.
 class StreamingCall {
