@@ -258,3 +258,29 @@ def test_the_readme_example_runs_as_written(plain_server, capsys):
     for got, want in zip(durations, PAPER_DURATIONS_S):
         assert abs(got - want) <= 1e-3, printed[-1]
     assert len(printed) > 1, "on_progress printed nothing"
+
+
+def test_replanning_from_the_warm_start_keeps_the_unchanged_legs(plain_server, missions_dir):
+    """The ground station's edit loop: plan with return_warm_start, move a waypoint, send the
+    result's warm_start back; the legs the edit did not touch come back unchanged."""
+    request = scenario2(missions_dir)
+    request.options.shooting = pb.SHOOTING_PINNED
+    request.return_warm_start = True
+    with Planner(plain_server.target) as planner:
+        before = planner.plan(request, timeout_s=60)
+        assert before.status == pb.PLAN_STATUS_CONVERGED, before.message
+        assert len(before.warm_start.segments) == 3
+        edited = pb.PlanRequest()
+        edited.CopyFrom(request)
+        edited.waypoints[1].pose.x_m += 1.0  # legs 2 and 3 change, leg 1 does not
+        edited.warm_start.CopyFrom(before.warm_start)
+        after = planner.plan(edited, timeout_s=60)
+        assert after.status == pb.PLAN_STATUS_CONVERGED, after.message
+        assert [s.kept for s in after.segments] == [True, False, False]
+        assert after.segments[0].duration_s == before.segments[0].duration_s
+        # A warm start of another mission is refused naming the field.
+        edited.waypoints.pop()
+        with pytest.raises(PlanError) as refused:
+            planner.plan(edited, timeout_s=60)
+    assert refused.value.code == grpc.StatusCode.INVALID_ARGUMENT
+    assert "warm_start.segments" in refused.value.fields, refused.value.fields
