@@ -137,7 +137,7 @@ TEST(WarmStartTest, KeysAreAFixedFunctionOfTheProblem) {
 // In the continuous mode the segments are coupled: none is kept; after an edit the plan is the
 // cold one (the warm start is not used: from it the edited scenario 2 took 15 iterations, from
 // the guess 7), and the unchanged mission starts from its previous plan, shooting states too.
-TEST(WarmStartTest, ContinuousModeStartsEverySegmentFromThePreviousPlan) {
+TEST(WarmStartTest, ContinuousModeStartsFromThePreviousPlanOnlyWhenNothingChanged) {
   Mission mission = PaperScenario2(true);
   mission.shooting = ShootingMode::kContinuous;
   const Result<PlanarUav> before = Solve(mission);
