@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <unordered_map>
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
@@ -71,15 +72,16 @@ void CheckWarmStart(const Mission& mission, Checker* c) {
     c->Add("warm_start", "is for planar missions only: a 3D plan's climb rates are not carried");
     return;
   }
-  if (plan.segments.size() != segments) {
-    c->Add(
-        "warm_start.segments",
-        absl::StrCat("has ", plan.segments.size(), " entries, expected one per segment (", segments,
-                     ": the waypoints and the goal); a plan of another mission "
-                     "cannot be reused"));
+  // Another count (a waypoint inserted or deleted) is allowed: segments are then matched by key.
+  if (plan.segments.size() > 2 * segments + 1) {
+    c->Add("warm_start.segments",
+           absl::StrCat("has ", plan.segments.size(), " entries, more than twice the mission's ",
+                        segments,
+                        " segments (the waypoints and the goal) and one: a plan of "
+                        "another mission"));
     return;
   }
-  for (size_t j = 0; j < segments; ++j) {
+  for (size_t j = 0; j < plan.segments.size(); ++j) {
     const PreviousSegment& s = plan.segments[j];
     c->Scope("warm_start.segments", static_cast<int>(j));
     c->Positive("duration_s", s.duration_s, kMaxSegmentDuration_s, 0, "s");
@@ -158,15 +160,22 @@ WarmStartUse ApplyWarmStart(const Mission& mission, const std::vector<uint64_t>&
   if (!mission.warm_start) return use;
   const PreviousPlan& plan = *mission.warm_start;
   const int segments = static_cast<int>(problem->segments.size());
-  if (static_cast<int>(plan.segments.size()) != segments ||
-      static_cast<int>(keys.size()) != segments) {
-    return use;  // CheckWarmStart refuses such a warm start
+  if (static_cast<int>(keys.size()) != segments) return use;
+  // As many segments: each is the previous plan's at its position, changed or not. Another count
+  // (a waypoint inserted or deleted): a segment is the previous one with its key, or none.
+  const bool by_position = static_cast<int>(plan.segments.size()) == segments;
+  std::unordered_map<uint64_t, int> by_key;
+  if (!by_position) {
+    for (int i = 0; i < static_cast<int>(plan.segments.size()); ++i) {
+      if (plan.segments[i].key != 0) by_key.emplace(plan.segments[i].key, i);
+    }
   }
   const bool continuous = problem->shooting == ShootingMode::kContinuous;
   if (continuous) {
     // The coupled segments after an edit converge faster from the guess (scenario 2, a waypoint
     // moved 1 m: 15 iterations from the previous plan, 7 from the guess; the hard targets'
     // multipliers start again from zero either way): only an unchanged mission starts from it.
+    if (!by_position) return use;
     for (int j = 0; j < segments; ++j) {
       if (plan.segments[j].key == 0 || plan.segments[j].key != keys[j]) return use;
     }
@@ -190,9 +199,15 @@ WarmStartUse ApplyWarmStart(const Mission& mission, const std::vector<uint64_t>&
   int point = 0;
   for (int j = 0; j < segments; ++j) {
     Segment<PlanarUav>& segment = problem->segments[j];
-    const PreviousSegment& previous = plan.segments[j];
     const int first = point;
     point += segment.steps;
+    int index = j;
+    if (!by_position) {
+      const auto match = by_key.find(keys[j]);
+      if (match == by_key.end()) continue;  // a new leg: its own guess
+      index = match->second;
+    }
+    const PreviousSegment& previous = plan.segments[index];
     const bool unchanged = previous.key != 0 && previous.key == keys[j];
     if (only_unchanged && !unchanged) continue;
     if (static_cast<int>(previous.lateral_accel_m_s2.size()) != segment.steps) continue;

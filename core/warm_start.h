@@ -16,9 +16,10 @@
 
 namespace mspddp {
 
-// The rules of mission.warm_start against the mission: as many segments as the mission, as many
-// controls as steps per segment, finite values, positive durations; planar missions only (a 3D
-// plan's climb rates are not carried). Fields are named as "warm_start.segments[3].duration_s".
+// The rules of mission.warm_start against the mission: at most 2 segments + 1 entries (an edit
+// inserts or deletes waypoints; more is a plan of another mission), as many controls as steps per
+// segment, finite values, positive durations; planar missions only (a 3D plan's climb rates are
+// not carried). Fields are named as "warm_start.segments[3].duration_s".
 void CheckWarmStart(const Mission& mission, Checker* c);
 
 // What segment j of `problem` (built from `mission`) is solved for: its start, target, weights,

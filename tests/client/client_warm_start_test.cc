@@ -1,6 +1,6 @@
 // mspddp-client --warm-start: re-planning an edited mission from an earlier --output, the legs the
-// edit did not change kept as they were; a file that holds no warm start, or one of another
-// mission, is refused naming the flag or the field.
+// edit did not change kept as they were; a file that holds no warm start, or one that does not fit
+// the mission, is refused naming the flag or the field.
 #include <fstream>
 #include <string>
 #include <vector>
@@ -83,12 +83,14 @@ TEST(ClientWarmStartTest, AFileWithoutAWarmStartIsRefusedNamingIt) {
   EXPECT_EQ(not_result.exit_code, 2) << Describe(not_result);
   EXPECT_NE(not_result.err.find("--warm-start " + Mission("zigzag_10.json")), std::string::npos)
       << not_result.err;
-  // Scenario 2's plan (3 legs) for the 11-leg zigzag: the server names the field.
+  // A plan of 180 steps a segment for 90: the server names the field.
   const std::string other = UniqueTempPath("_s2.json");
   ASSERT_EQ(PlanWith(Mission("scenario2_mspddp.json"), {"--output", other}).exit_code, 0);
-  const ProcessResult mismatch = PlanWith(Mission("zigzag_10.json"), {"--warm-start", other});
+  const ProcessResult mismatch = PlanWith(Mission("scenario2_mspddp.json"),
+                                          {"--warm-start", other, "--steps-per-segment", "90"});
   EXPECT_EQ(mismatch.exit_code, 3) << Describe(mismatch);
-  EXPECT_NE(mismatch.err.find("warm_start.segments"), std::string::npos) << mismatch.err;
+  EXPECT_NE(mismatch.err.find("warm_start.segments[0].lateral_accel_m_s2"), std::string::npos)
+      << mismatch.err;
   std::remove(other.c_str());
 }
 

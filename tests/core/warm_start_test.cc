@@ -78,6 +78,43 @@ TEST(WarmStartTest, MovingOneWaypointResolvesOnlyItsTwoLegs) {
               warm.iterations);
 }
 
+// An operator inserts a waypoint into the zigzag, or deletes one: the warm start has another
+// count, and its segments are matched by key. Every leg the edit did not touch is kept.
+TEST(WarmStartTest, InsertingOrDeletingAWaypointKeepsTheLegsOnBothSides) {
+  const Mission mission = bench::ZigzagMission(100, true, 180);
+  const Result<PlanarUav> before = Solve(mission);
+  ASSERT_EQ(before.status, SolveStatus::kConverged);
+  const PreviousPlan plan = PreviousPlanOf(mission, before);
+  struct Edit {
+    const char* name;
+    Mission mission;
+    int kept;  // of the edited mission's segments
+  };
+  Mission inserted = mission;  // between waypoints 49 and 50: leg 50 becomes two
+  const Pose2D& a = mission.waypoints[49];
+  const Pose2D& b = mission.waypoints[50];
+  inserted.waypoints.insert(
+      inserted.waypoints.begin() + 50,
+      Pose2D((a.x_m + b.x_m) / 2, (a.y_m + b.y_m) / 2 + 1.0, (a.heading_deg + b.heading_deg) / 2));
+  Mission deleted = mission;  // waypoint 50: legs 50 and 51 become one
+  deleted.waypoints.erase(deleted.waypoints.begin() + 50);
+  for (Edit edit : {Edit{"inserted", inserted, 100}, Edit{"deleted", deleted, 99}}) {
+    Mission cold = edit.mission;
+    const Result<PlanarUav> reference = Solve(cold);
+    ASSERT_EQ(reference.status, SolveStatus::kConverged) << edit.name;
+    edit.mission.warm_start = plan;
+    ASSERT_TRUE(MissionViolations(edit.mission).empty()) << edit.name;
+    const Result<PlanarUav> warm = Solve(edit.mission);
+    ASSERT_EQ(warm.status, SolveStatus::kConverged) << edit.name << warm.message;
+    int kept = 0;
+    for (const auto& segment : warm.segments) kept += segment.kept;
+    EXPECT_EQ(kept, edit.kept) << edit.name;
+    // The legs before the edit are the first 50 of the previous plan, bit for bit.
+    for (int j = 0; j < 50; ++j) ExpectSegmentIdentical(before, warm, j, 180);
+    EXPECT_NEAR(warm.cost, reference.cost, 1e-7 * reference.cost) << edit.name;
+  }
+}
+
 // Anything that changes what a segment is solved for changes its key: nothing is kept, and the
 // previous plan is only the first iterate.
 TEST(WarmStartTest, ASegmentSolvedForSomethingElseIsNotKept) {
@@ -189,7 +226,12 @@ TEST(WarmStartTest, BadWarmStartsAreRefusedByField) {
     edit(&m);
     return Violations(m);
   };
-  EXPECT_TRUE(Names(with([](Mission* m) { m->waypoints.pop_back(); }), "warm_start.segments"));
+  EXPECT_TRUE(Names(with([](Mission* m) {
+                      while (m->warm_start->segments.size() < 8) {
+                        m->warm_start->segments.push_back(m->warm_start->segments[0]);
+                      }
+                    }),
+                    "warm_start.segments"));
   EXPECT_TRUE(Names(with([](Mission* m) { m->warm_start->segments[1].duration_s = -1; }),
                     "warm_start.segments[1].duration_s"));
   EXPECT_TRUE(Names(with([](Mission* m) {

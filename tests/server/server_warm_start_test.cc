@@ -110,6 +110,16 @@ TEST_F(WarmStartTest, AnEditedMissionKeepsTheLegsItDidNotChangeOnAnotherServer) 
   ASSERT_TRUE(reference.status.ok());
   EXPECT_NEAR(replanned.cost(), reference.result()->cost(), 1e-6 * reference.result()->cost());
   EXPECT_LT(replanned.iterations(), reference.result()->iterations());
+  // A waypoint deleted: the legs are matched by key, and the two away from it are kept.
+  pb::PlanRequest deleted = first;
+  deleted.mutable_waypoints()->DeleteSubrange(2, 1);  // legs 2 and 3 become one
+  *deleted.mutable_warm_start() = plan.warm_start();
+  const CallOutcome shorter = Call(1, deleted);
+  ASSERT_TRUE(shorter.status.ok()) << shorter.status.error_message();
+  ASSERT_EQ(shorter.result()->segments_size(), 4);
+  for (int j = 0; j < 4; ++j) {
+    EXPECT_EQ(shorter.result()->segments(j).kept(), j != 2) << j;
+  }
   // Its own warm start keeps everything the next time: no iterations.
   pb::PlanRequest again = edited;
   *again.mutable_warm_start() = replanned.warm_start();
@@ -129,7 +139,12 @@ TEST_F(WarmStartTest, BadWarmStartsAreRefusedNamingTheField) {
     edit(&request);
     return BadFields(request);
   };
-  EXPECT_TRUE(Has(with([](pb::PlanRequest* r) { r->mutable_waypoints()->RemoveLast(); }),
+  // 5 legs: at most 11 entries (an edit inserts or deletes waypoints; more is another mission).
+  EXPECT_TRUE(Has(with([](pb::PlanRequest* r) {
+                    while (r->warm_start().segments_size() < 12) {
+                      *r->mutable_warm_start()->add_segments() = r->warm_start().segments(0);
+                    }
+                  }),
                   "warm_start.segments"));
   EXPECT_TRUE(Has(with([](pb::PlanRequest* r) {
                     r->mutable_warm_start()->mutable_segments(3)->set_duration_s(0);

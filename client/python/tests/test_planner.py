@@ -278,9 +278,9 @@ def test_replanning_from_the_warm_start_keeps_the_unchanged_legs(plain_server, m
         assert after.status == pb.PLAN_STATUS_CONVERGED, after.message
         assert [s.kept for s in after.segments] == [True, False, False]
         assert after.segments[0].duration_s == before.segments[0].duration_s
-        # A warm start of another mission is refused naming the field.
-        edited.waypoints.pop()
+        # A warm start that does not fit (180 steps a segment for 90) is refused naming the field.
+        edited.options.steps_per_segment = 90
         with pytest.raises(PlanError) as refused:
             planner.plan(edited, timeout_s=60)
     assert refused.value.code == grpc.StatusCode.INVALID_ARGUMENT
-    assert "warm_start.segments" in refused.value.fields, refused.value.fields
+    assert "warm_start.segments[0].lateral_accel_m_s2" in refused.value.fields, refused.value.fields
