@@ -18,10 +18,11 @@ struct PreviousSegment {
   uint64_t key = 0;
 };
 
-// A previous plan of the same mission (or of an edited one with as many segments): the first
-// iterate of the next solve. It carries everything it needs, so any server can use it.
+// A previous plan of the same mission, or of one before an edit (a waypoint moved, inserted or
+// deleted): the first iterate of the next solve. It carries everything it needs, so any server
+// can use it.
 struct PreviousPlan {
-  std::vector<PreviousSegment> segments;  // one per segment: waypoints + 1, in order
+  std::vector<PreviousSegment> segments;  // one per segment of the plan it was: in order
 };
 
 }  // namespace mspddp

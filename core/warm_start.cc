@@ -6,8 +6,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/ddp/merit.h"
 #include "core/initial_guess.h"
 #include "core/limits.h"
+#include "core/model_hooks.h"
 
 namespace mspddp {
 namespace {
@@ -38,27 +40,34 @@ class Fnv {
   uint64_t hash_ = 0xcbf29ce484222325u;
 };
 
-// Segment j's cost flown from `start` with `controls` over duration_s (forward Euler, the
-// running, time and end terms; no constraint terms): to choose between two first iterates.
+// Segment j's cost flown from `start` with `controls` over duration_s: the model's rollout and
+// the solver's own cost of a segment (ddp::EvaluateSegment, on a problem of that one segment), to
+// choose between two first iterates.
 double FirstIterateCost(const Problem<PlanarUav>& problem, int j, const PlanarUav::State& start,
                         const std::vector<PlanarUav::Control>& controls, int first,
                         double duration_s) {
-  const Segment<PlanarUav>& segment = problem.segments[j];
-  const double dt_s = duration_s / segment.steps;
-  PlanarUav::State x = start;
-  double cost = problem.time_weight * duration_s;
-  for (int k = 0; k < segment.steps; ++k) {
-    const PlanarUav::Control& u = controls[first + k];
-    PlanarUav::State e = x - segment.target;
-    e[2] = WrapAngle(e[2]);
-    cost += 0.5 * dt_s *
-            (u.dot(problem.control_weight.cwiseProduct(u)) +
-             e.dot(problem.state_weight.cwiseProduct(e)));
-    x += dt_s * problem.model.Derivative(x, u);
+  Problem<PlanarUav> one;
+  one.model = problem.model;
+  one.control_weight = problem.control_weight;
+  one.state_weight = problem.state_weight;
+  one.time_weight = problem.time_weight;
+  one.segments = {problem.segments[j]};
+  const int steps = one.segments[0].steps;
+  ddp::Iterate<PlanarUav> it;
+  it.xs.resize(steps + 1);
+  it.us.assign(controls.begin() + first, controls.begin() + first + steps);
+  it.durations_s = {duration_s};
+  it.end_defects.resize(1);
+  it.gaps.resize(1);
+  it.segment_costs.resize(1);
+  typename RolloutOf<PlanarUav>::type rollout(problem.model, start);
+  for (int k = 0; k < steps; ++k) {
+    it.xs[k] = rollout.state();
+    rollout.Step(it.us[k], duration_s / steps);
   }
-  PlanarUav::State e = x - segment.target;
-  e[2] = WrapAngle(e[2]);
-  return cost + 0.5 * e.dot(segment.endpoint_weight.cwiseProduct(e));
+  it.xs[steps] = rollout.state();
+  ddp::EvaluateSegment(one, ddp::Layout{{0}, {0}}, 0, &it);
+  return it.segment_costs[0];
 }
 
 }  // namespace
