@@ -30,6 +30,7 @@
 #include "core/airplane_mission.h"
 #include "core/dubins_airplane.h"
 #include "core/mission.h"
+#include "core/parallel_help.h"
 #include "core/solver.h"
 #include "core/warm_start.h"
 #include "core/zone_guess.h"
@@ -280,6 +281,27 @@ void RegisterReplans() {
       ->Unit(benchmark::kMicrosecond);
 }
 
+// One solve on one thread and on two (core/parallel_help.h: half of each iteration's segments
+// on a helper thread), in the same run; wall-clock time, since the helper's CPU is not the
+// caller's.
+void RegisterSegmentParallel() {
+  static HelperThread* const helper = new HelperThread();  // outlives every benchmark
+  SolveOptions two_threads;
+  two_threads.parallel_help = helper;
+  for (int waypoints : {100, 1000}) {
+    const std::string name = "segment_parallel/zigzag_" + std::to_string(waypoints);
+    const Mission mission = ZigzagMission(waypoints, true, 180);
+    benchmark::RegisterBenchmark((name + "/1_thread").c_str(), BM_SolveMission, mission,
+                                 SolveOptions())
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark((name + "/2_threads").c_str(), BM_SolveMission, mission,
+                                 two_threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
+}
+
 void RegisterAll() {
   Register("scenario2/mspddp", PaperScenario2(true));
   RegisterReplans();
@@ -317,6 +339,7 @@ void RegisterAll() {
     Register("zigzag_waypoints/" + std::to_string(waypoints), ZigzagMission(waypoints, true, 180));
   }
   RegisterFormulations("formulation/zigzag_1000", ZigzagMission(1000, true, 180));
+  RegisterSegmentParallel();
   for (const auto& [name, mission] :
        {std::pair{"scenario2_parallel/mspddp", PaperScenario2(true)},
         std::pair{"zigzag_parallel/100", ZigzagMission(100, true, 180)}}) {

@@ -16,6 +16,9 @@ add_library(mspddp_core
   zone_guess.cc
   zone_track.cc
   warm_start.cc
+  parallel_help.cc
 )
 target_include_directories(mspddp_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings)
+find_package(Threads REQUIRED)
+target_link_libraries(mspddp_core PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings
+  Threads::Threads)

@@ -20,6 +20,8 @@
 
 namespace mspddp {
 
+class ParallelHelp;  // core/parallel_help.h
+
 // What the solver reports after every accepted iteration.
 struct IterationInfo {
   int iteration = 0;
@@ -81,6 +83,12 @@ struct SolveOptions {
   // Checked every iteration: a set flag or a passed deadline stops the solve (status kStopped).
   const std::atomic<bool>* cancel = nullptr;
   std::optional<std::chrono::steady_clock::time_point> deadline;
+  // Segment-parallel solve (pinned mode, no zones): each iteration offers half of the active
+  // segments to this helper's other thread, when the active segments have at least
+  // parallel_min_steps steps between them (below that the hand-off costs more than it saves).
+  // Null: one thread. The answer is the same bit for bit either way.
+  ParallelHelp* parallel_help = nullptr;
+  int parallel_min_steps = 8000;
 };
 
 // The options for a further solve within a plan that has used `used` iterations: what is left of

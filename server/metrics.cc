@@ -1,6 +1,7 @@
 #include "server/metrics.h"
 
 #include <exception>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -24,13 +25,27 @@ class Metrics::SampledRegistry final : public prometheus::Collectable {
         queued_(AddGauge("mspddp_queued_calls", "PlanTrajectory calls waiting for a worker")),
         running_(AddGauge("mspddp_running_calls",
                           "PlanTrajectory calls in flight, from their arrival to their end")),
-        busy_(AddGauge("mspddp_busy_workers", "Workers solving")) {}
+        busy_(AddGauge("mspddp_busy_workers", "Workers solving")),
+        segment_parallel_tasks_(
+            prometheus::BuildCounter()
+                .Name("mspddp_segment_parallel_tasks_total")
+                .Help("Half-iterations of a large solve that an idle worker ran beside it")
+                .Register(*registry_)
+                .Add({})) {}
 
   std::vector<prometheus::MetricFamily> Collect() const override {
     const Load load = sampler_();
     queued_.Set(load.queued_calls);
     running_.Set(load.running_calls);
     busy_.Set(load.busy_workers);
+    {
+      // A counter only moves up, by what the pool counted since the last scrape; two scrapes at
+      // once must not both add it.
+      std::lock_guard lock(counter_mu_);
+      const double added = static_cast<double>(load.segment_parallel_tasks) -
+                           segment_parallel_tasks_.Value();
+      if (added > 0) segment_parallel_tasks_.Increment(added);
+    }
     return registry_->Collect();
   }
 
@@ -44,6 +59,8 @@ class Metrics::SampledRegistry final : public prometheus::Collectable {
   prometheus::Gauge& queued_;
   prometheus::Gauge& running_;
   prometheus::Gauge& busy_;
+  prometheus::Counter& segment_parallel_tasks_;
+  mutable std::mutex counter_mu_;
 };
 
 absl::Status CheckListenAddress(const std::string& flag, const std::string& address) {

@@ -4,6 +4,7 @@
 // port (mspddp-server --metrics_listen). The service reports each PlanTrajectory call's end here;
 // the load gauges are sampled from the server when scraped, so calls pay nothing for them.
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -28,6 +29,8 @@ class Metrics {
     int queued_calls = 0;   // waiting for a worker
     int running_calls = 0;  // PlanTrajectory calls in flight, from arrival to their end
     int busy_workers = 0;   // workers solving
+    // Half-iterations an idle worker ran for another's solve (WorkerPool::helped).
+    int64_t segment_parallel_tasks = 0;
   };
   using LoadSampler = std::function<Load()>;
 

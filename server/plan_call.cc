@@ -155,6 +155,7 @@ void PlanCall::Run(WorkerContext& worker) {
   const bool client_deadline_first = deadline_ && *deadline_ <= time_limit;
   SolveOptions options = solve_options_;
   options.cancel = &cancel_;
+  options.parallel_help = worker.help;
   options.deadline = client_deadline_first ? *deadline_ : time_limit;
   options.on_iteration = [this](const IterationInfo& info) {
     if (info.iteration % progress_every_ == 0) PostProgress(info);

@@ -126,7 +126,8 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Start(const Server
       std::make_unique<PlannerService>(options, self->pool_.get(), self->metrics_.get());
   if (self->metrics_ != nullptr) {
     self->metrics_->ServeWith([pool = self->pool_.get(), service = self->service_.get()] {
-      return Metrics::Load{pool->queued(), service->calls().in_flight(), pool->running()};
+      return Metrics::Load{pool->queued(), service->calls().in_flight(), pool->running(),
+                           pool->helped()};
     });
   }
 

@@ -70,9 +70,41 @@ int WorkerPool::running() const {
   return running_;
 }
 
+int64_t WorkerPool::helped() const {
+  std::lock_guard lock(mu_);
+  return helped_;
+}
+
+bool WorkerPool::Help::TryStart(absl::FunctionRef<void()> task) {
+  {
+    std::lock_guard lock(pool_->mu_);
+    const bool idle = pool_->workers_ - pool_->running_ > 0;
+    if (pool_->stopping_ || !idle || !pool_->queue_.empty() ||
+        pool_->help_state_ != HelpState::kNone) {
+      return false;
+    }
+    pool_->help_task_.emplace(task);
+    pool_->help_state_ = HelpState::kOffered;
+  }
+  pool_->wake_.notify_one();
+  return true;
+}
+
+bool WorkerPool::Help::Join() {
+  std::unique_lock lock(pool_->mu_);
+  // Not taken yet (the idle worker took a call instead, or has not woken): withdrawn.
+  const bool ran = pool_->help_state_ != HelpState::kOffered;
+  if (ran) pool_->help_done_.wait(lock, [this] { return pool_->help_state_ == HelpState::kDone; });
+  pool_->help_state_ = HelpState::kNone;
+  pool_->help_task_.reset();
+  return ran;
+}
+
 void WorkerPool::Run(int index) {
   WorkerContext context;
   context.index = index;
+  Help help(this);
+  context.help = &help;
   {
     std::lock_guard lock(mu_);
     ++ready_;
@@ -83,7 +115,21 @@ void WorkerPool::Run(int index) {
     {
       std::unique_lock lock(mu_);
       // Queued jobs still run when stopping: each must finish its call (they see cancellation).
-      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      wake_.wait(lock, [this] {
+        return stopping_ || !queue_.empty() || help_state_ == HelpState::kOffered;
+      });
+      if (queue_.empty() && help_state_ == HelpState::kOffered) {
+        // Not counted as running: a call arriving now is queued for this worker, not refused.
+        help_state_ = HelpState::kTaken;
+        lock.unlock();
+        (*help_task_)();
+        lock.lock();
+        help_state_ = HelpState::kDone;
+        ++helped_;
+        lock.unlock();
+        help_done_.notify_all();
+        continue;
+      }
       if (queue_.empty()) return;
       job = std::move(queue_.front().job);
       queue_.pop_front();

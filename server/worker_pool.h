@@ -9,10 +9,13 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
+#include "absl/functional/function_ref.h"
 #include "core/airplane_mission.h"
+#include "core/parallel_help.h"
 #include "core/planar_uav.h"
 #include "core/result.h"
 #include "core/solver.h"
@@ -24,6 +27,7 @@ struct WorkerContext {
   MissionSolvers solvers;
   Result<PlanarUav> result;  // a 3D plan's horizontal part, beside its altitude
   AltitudeTrack altitude;
+  ParallelHelp* help = nullptr;  // another idle worker, for a segment-parallel solve
 };
 
 // Frees the context's solvers, workspaces and result: the next solve allocates them afresh.
@@ -59,8 +63,24 @@ class WorkerPool {
   int max_queue() const { return max_queue_; }
   int queued() const;
   int running() const;
+  // Segment-parallel help tasks that another worker ran (for tests and metrics).
+  int64_t helped() const;
 
  private:
+  // A running job's solve borrowing an idle worker (core/parallel_help.h). Work-conserving: only
+  // offered while no call waits, and a worker takes a waiting call before a help task, so help
+  // never delays a call by more than one task (half an iteration).
+  class Help final : public ParallelHelp {
+   public:
+    explicit Help(WorkerPool* pool) : pool_(pool) {}
+    bool TryStart(absl::FunctionRef<void()> task) override;
+    bool Join() override;
+
+   private:
+    WorkerPool* pool_;
+  };
+  enum class HelpState { kNone, kOffered, kTaken, kDone };
+
   void Run(int index);
 
   const int workers_;
@@ -74,6 +94,11 @@ class WorkerPool {
     Job job;
   };
   std::deque<Queued> queue_;
+  // One help task at a time, pool-wide.
+  HelpState help_state_ = HelpState::kNone;
+  std::optional<absl::FunctionRef<void()>> help_task_;
+  std::condition_variable help_done_;
+  int64_t helped_ = 0;
   Ticket last_ticket_ = 0;
   int ready_ = 0;
   int running_ = 0;

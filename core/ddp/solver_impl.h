@@ -20,6 +20,7 @@
 #include "core/ddp/merit.h"
 #include "core/ddp/workspace.h"
 #include "core/initial_guess.h"
+#include "core/parallel_help.h"
 #include "core/result.h"
 #include "core/solver.h"
 #include "core/vehicle_model.h"
@@ -49,14 +50,19 @@ class DdpSolver {
 
  private:
   bool BeginStep(const Problem<Model>& problem, const SolveOptions& options, Block* block);
+  void StepBlocks(const Problem<Model>& problem, const SolveOptions& options, int first, int end,
+                  int part);
+  int ParallelSplit(const Problem<Model>& problem, const SolveOptions& options) const;
   std::optional<SolveStatus> Stopped(const SolveOptions& options, std::string* message) const;
   void FillResult(const Problem<Model>& problem, const InitialIterate<Model>& initial,
                   Result<Model>* result) const;
 
   Workspace<Model> ws_;
   std::vector<Block> blocks_;
-  std::vector<Block*> searching_;  // the blocks in this iteration's line search
-  std::vector<char> accepted_;     // the line search's verdict for each of them
+  // The blocks in this iteration's line search and its verdict for each, per thread.
+  std::vector<Block*> searching_[2];
+  std::vector<char> accepted_[2];
+  bool parallel_ = false;  // the problem may be split between threads
   Merit merit_;
 };
 
@@ -119,6 +125,40 @@ bool DdpSolver<Model>::BeginStep(const Problem<Model>& problem, const SolveOptio
   return true;
 }
 
+// One iteration's backward passes and line search on blocks [first, end), with the searching
+// lists of `part` (0 or 1: the two threads of a split iteration).
+template <VehicleModel Model>
+void DdpSolver<Model>::StepBlocks(const Problem<Model>& problem, const SolveOptions& options,
+                                  int first, int end, int part) {
+  for (int b = first; b < end; ++b) {
+    Block& block = blocks_[b];
+    block.stepped = false;
+    block.in_pass = block.status == BlockStatus::kActive;
+    if (block.in_pass && BeginStep(problem, options, &block)) searching_[part].push_back(&block);
+  }
+  LineSearch(problem, options, merit_, static_cast<int>(blocks_.size()), &searching_[part],
+             &accepted_[part], &ws_);
+}
+
+// Where this iteration's blocks split into two halves of about equal work (active steps), or 0
+// when it is not split: no helper, or too little work for the hand-off to pay.
+template <VehicleModel Model>
+int DdpSolver<Model>::ParallelSplit(const Problem<Model>& problem,
+                                    const SolveOptions& options) const {
+  if (!parallel_) return 0;
+  int active_steps = 0;
+  for (const Block& block : blocks_) {
+    if (block.status == BlockStatus::kActive) active_steps += problem.segments[block.first].steps;
+  }
+  if (active_steps < options.parallel_min_steps) return 0;
+  int steps = 0;
+  for (int b = 0; b < static_cast<int>(blocks_.size()); ++b) {
+    if (blocks_[b].status == BlockStatus::kActive) steps += problem.segments[b].steps;
+    if (2 * steps >= active_steps) return b + 1 < static_cast<int>(blocks_.size()) ? b + 1 : 0;
+  }
+  return 0;
+}
+
 // A set cancel flag or a passed deadline.
 template <VehicleModel Model>
 std::optional<SolveStatus> DdpSolver<Model>::Stopped(const SolveOptions& options,
@@ -144,7 +184,16 @@ void DdpSolver<Model>::Solve(const Problem<Model>& problem, const SolveOptions& 
     if (block.status != BlockStatus::kConverged) continue;  // kept: no backward pass sets it
     for (int j = block.first; j < block.end; ++j) ws_.node_gradient[j] = 0.0;
   }
-  searching_.reserve(blocks_.size());
+  for (int part = 0; part < 2; ++part) {
+    searching_[part].reserve(blocks_.size());
+    accepted_[part].reserve(blocks_.size());
+  }
+  // Zone terms keep scratch of their own, and the backward pass's path-cost buffers are shared.
+  parallel_ =
+      options.parallel_help != nullptr && problem.shooting == ShootingMode::kPinnedAtWaypoints &&
+      std::none_of(problem.segments.begin(), problem.segments.end(), [](const Segment<Model>& s) {
+        return s.path_cost != nullptr || s.end_cost != nullptr;
+      });
 
   SolveStatus status = SolveStatus::kMaxIterations;
   std::string message;
@@ -161,13 +210,16 @@ void DdpSolver<Model>::Solve(const Problem<Model>& problem, const SolveOptions& 
       break;
     }
     ++passes;
-    for (Block& block : blocks_) {
-      block.stepped = false;
-      block.in_pass = block.status == BlockStatus::kActive;
-      if (block.in_pass && BeginStep(problem, options, &block)) searching_.push_back(&block);
+    const int blocks = static_cast<int>(blocks_.size());
+    if (const int split = ParallelSplit(problem, options); split > 0) {
+      // The blocks are independent: [split, end) on the helper's thread if it takes them.
+      auto second = [&] { StepBlocks(problem, options, split, blocks, 1); };
+      const bool offered = options.parallel_help->TryStart(second);
+      StepBlocks(problem, options, 0, split, 0);
+      if (!offered || !options.parallel_help->Join()) second();
+    } else {
+      StepBlocks(problem, options, 0, blocks, 0);
     }
-    LineSearch(problem, options, merit_, static_cast<int>(blocks_.size()), &searching_, &accepted_,
-               &ws_);
     bool stepped = false, active = false;
     double smallest_step = 1.0, largest_regularization = 0.0;
     for (const Block& block : blocks_) {

@@ -2,7 +2,7 @@
 foreach(test server_plan_test server_control_test server_validate_test server_geo_test server_zones_test
              server_altitude_test server_warm_start_test
     server_connection_ages_test server_outbox_test server_call_registry_test
-    server_drain_policy_test)
+    server_drain_policy_test server_worker_pool_test)
   add_executable(${test} ${test}.cc)
   target_link_libraries(${test} PRIVATE mspddp_test_server GTest::gtest_main)
   gtest_discover_tests(${test} TEST_PREFIX "server." DISCOVERY_TIMEOUT 60
@@ -20,6 +20,7 @@ foreach(test server_ops_test server_metrics_test)
   gtest_discover_tests(${test} TEST_PREFIX "server." DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300)
 endforeach()
+target_link_libraries(server_metrics_test PRIVATE mspddp_bench_missions)
 
 # The Python ground-station client (Debian's /usr/bin/python3, not whatever python3 is on PATH).
 add_test(NAME server_python_scenario2

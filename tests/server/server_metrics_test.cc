@@ -17,6 +17,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
+#include "bench/missions.h"
 #include "server/metrics.h"
 #include "server/planner_server.h"
 #include "tests/support/process_util.h"
@@ -164,6 +165,64 @@ TEST(MetricsTest, GaugesReadTheCallsInFlight) {
   EXPECT_EQ(Sample(ended, "mspddp_running_calls"), 0) << ended;
   EXPECT_EQ(Sample(ended, "mspddp_queued_calls"), 0) << ended;
   EXPECT_EQ(server->Stop(SIGTERM), 0) << server->log();
+}
+
+// The 100-waypoint zigzag (bench/missions.h) as a request, pinned: 18 180 steps, large enough
+// for a segment-parallel solve.
+pb::PlanRequest ZigzagRequest() {
+  const Mission mission = bench::ZigzagMission(100, true, 180);
+  auto set = [](const Pose2D& pose, pb::Pose2D* out) {
+    out->set_x_m(pose.x_m);
+    out->set_y_m(pose.y_m);
+    out->set_heading_deg(pose.heading_deg);
+  };
+  pb::PlanRequest request;
+  set(mission.start, request.mutable_start());
+  for (const Pose2D& waypoint : mission.waypoints) {
+    set(waypoint, request.add_waypoints()->mutable_pose());
+  }
+  set(mission.goal, request.mutable_goal());
+  request.mutable_options()->set_algorithm(pb::ALGORITHM_MSPDDP);
+  request.mutable_options()->set_shooting(pb::SHOOTING_PINNED);
+  request.mutable_options()->set_steps_per_segment(180);
+  request.set_omit_trajectory(true);
+  return request;
+}
+
+// With two workers and one call, the idle worker runs half of the large solve's iterations; the
+// answer is the one-worker server's, bit for bit.
+TEST(MetricsTest, AnIdleWorkerHelpsALargeSolveAndTheAnswerIsUnchanged) {
+  std::string failed_log;
+  std::optional<ServerProcess> one = StartWithMetrics(&failed_log);
+  ASSERT_TRUE(one) << failed_log;
+  std::optional<ServerProcess> two = ServerProcess::Start(
+      MSPDDP_SERVER_BIN, {"--workers=2", "--grace=1", "--metrics_listen=127.0.0.1:0"},
+      &failed_log);
+  ASSERT_TRUE(two) << failed_log;
+  const std::string series = "mspddp_segment_parallel_tasks_total";
+  EXPECT_EQ(Count(Scrape(two->metrics_port()), series), 0);
+  std::vector<pb::PlanResult> results;
+  for (const ServerProcess* server : {&*one, &*two}) {
+    auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+    const CallOutcome outcome = Plan(stub.get(), ZigzagRequest());
+    ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+    ASSERT_NE(outcome.result(), nullptr);
+    results.push_back(*outcome.result());
+  }
+  ASSERT_EQ(results[0].status(), pb::PLAN_STATUS_CONVERGED) << results[0].message();
+  EXPECT_EQ(results[1].status(), results[0].status());
+  EXPECT_EQ(results[1].iterations(), results[0].iterations());
+  EXPECT_EQ(results[1].cost(), results[0].cost());
+  ASSERT_EQ(results[1].segments_size(), 101);
+  for (int j = 0; j < 101; ++j) {
+    EXPECT_EQ(results[1].segments(j).duration_s(), results[0].segments(j).duration_s()) << j;
+  }
+  // An offer the idle worker has not woken for by the end of the caller's half is withdrawn, so
+  // not every iteration is helped; over 7 or more iterations of 9 000 steps a half, some are.
+  EXPECT_GT(Count(Scrape(two->metrics_port()), series), 0);
+  EXPECT_EQ(Count(Scrape(one->metrics_port()), series), 0);
+  EXPECT_EQ(one->Stop(SIGTERM), 0) << one->log();
+  EXPECT_EQ(two->Stop(SIGTERM), 0) << two->log();
 }
 
 // A metrics port already taken stops the program at start, naming the flag.
