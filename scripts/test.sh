@@ -70,12 +70,13 @@ if want asan; then
 fi
 
 if want tsan; then
-  # The service's tests only (threads live there; the core is single-threaded), built alone.
+  # The service's tests (threads live there) and the core's one threaded test (the segment-parallel
+  # solve, core/parallel_help.h), built alone.
   # ignore_noninstrumented_modules: memcpy/free called inside Debian's uninstrumented gRPC and
   # Abseil are not checked (their other accesses are invisible to TSan anyway); tsan.supp lists
   # the rest, third-party frames only.
   export TSAN_OPTIONS="suppressions=$PWD/tests/reliability/tsan.supp:halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1"
-  tsan_targets=(mspddp-server mspddp-client)
+  tsan_targets=(mspddp-server mspddp-client core_parallel_solve_test)
   for area in server client deploy reliability; do
     for t in tests/"$area"/*_test.cc; do
       t=$(basename "$t" .cc)
@@ -85,7 +86,8 @@ if want tsan; then
   done
   sanitized_build "$TSAN_BUILD_DIR" thread "${tsan_targets[@]}"
   ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure -j2 --timeout 600 \
-    -R '^(server|client|deploy|reliability)' -E '^deploy_check_manifests$' "$@"
+    -R '^(server|client|deploy|reliability|core\.ParallelSolveTest)' -E '^deploy_check_manifests$' \
+    "$@"
   stage_done tsan
 fi
 
