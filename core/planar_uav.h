@@ -240,7 +240,8 @@ struct PlanarUav {
     // whose air target the shortest air path reaches in T, L(T) <= V T (the virtual-target
     // construction; T solves L(T) / V = T where L is continuous). L jumps where the path's type
     // changes, so the first such T is bracketed by a scan and then bisected. NaN where no path
-    // exists or the wind is not below the airspeed.
+    // exists or the wind is not below the airspeed. The server computes it for every leg of every
+    // plan (LegDurationBounds), so still air, the common case, takes the closed form.
     static double FlightTime(const PlanarUav& model, const State& from, const State& to,
                              double max_accel) {
       const double v = model.speed_m_s, wind = std::hypot(model.wind_x_m_s, model.wind_y_m_s);
@@ -253,13 +254,17 @@ struct PlanarUav {
           1.01 * ((to.head<2>() - from.head<2>()).norm() + 4.0 * std::numbers::pi * radius_m) /
               (v - wind) +
           1e-9;
-      if (!(wind < v) || !std::isfinite(upper_s) || !reached(upper_s)) {
-        return std::numeric_limits<double>::quiet_NaN();
-      }
+      if (!(wind < v) || !std::isfinite(upper_s)) return std::numeric_limits<double>::quiet_NaN();
+      // In still air the target does not move: T = L / V, no search.
+      if (wind == 0.0) return Length(model, from, to, max_accel) / v;
+      if (!reached(upper_s)) return std::numeric_limits<double>::quiet_NaN();
+      // No path is shorter than the air target's distance, which shrinks at most at |w|: nothing
+      // is reached before d / (V + |w|), so the scan starts there.
       constexpr int kScan = 4000;
-      double lo_s = 0.0, hi_s = upper_s;
+      const double start_s = std::min((to.head<2>() - from.head<2>()).norm() / (v + wind), upper_s);
+      double lo_s = start_s, hi_s = upper_s;
       for (int i = 1; i <= kScan; ++i) {
-        const double t_s = upper_s * i / kScan;
+        const double t_s = start_s + (upper_s - start_s) * i / kScan;
         if (reached(t_s)) {
           hi_s = t_s;
           break;

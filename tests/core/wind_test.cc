@@ -282,6 +282,31 @@ TEST(FlightTimeTest, AgreesWithTheVirtualTargetConstructionOnOmplLengths) {
   EXPECT_LT(jumps, checked / 4) << "most legs end where L is continuous";
 }
 
+// In still air the least time is the shortest path's length over the airspeed (OMPL's Dubins
+// length), which the scan and bisection found before the closed form replaced them.
+TEST(FlightTimeTest, InStillAirItIsTheDubinsLengthOverTheAirspeed) {
+  std::mt19937 rng(24122026);
+  std::uniform_real_distribution<double> position(-500.0, 500.0), heading(-M_PI, M_PI),
+      speed(0.5, 20.0), radius(0.5, 80.0);
+  for (int i = 0; i < 40; ++i) {
+    SCOPED_TRACE(i);
+    PlanarUav model;
+    model.speed_m_s = speed(rng);
+    const double radius_m = radius(rng);
+    const double max_accel = model.speed_m_s * model.speed_m_s / radius_m;
+    const PlanarUav::State from(position(rng), position(rng), heading(rng));
+    const PlanarUav::State to(position(rng), position(rng), heading(rng));
+    const double planner_s = PlanarUav::ShortestPathGuess::FlightTime(model, from, to, max_accel);
+    const double ompl_s = OmplLength(from, to, radius_m) / model.speed_m_s;
+    EXPECT_NEAR(planner_s, ompl_s, 1e-9 * ompl_s);
+    // And the search with wind, as it was, with a wind too slight to move the answer far.
+    PlanarUav breeze = model;
+    breeze.wind_x_m_s = 1e-9 * model.speed_m_s;
+    EXPECT_NEAR(PlanarUav::ShortestPathGuess::FlightTime(breeze, from, to, max_accel), ompl_s,
+                1e-6 * ompl_s);
+  }
+}
+
 TEST(FlightTimeTest, NoTimeWhereTheWindIsNotBelowTheAirspeed) {
   PlanarUav model;
   model.wind_y_m_s = 1.0;  // = V
