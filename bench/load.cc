@@ -4,7 +4,15 @@
 // latency percentiles, counts by RPC status and by PlanResult.status, and the server's own
 // solve_time_ms / queue_time_ms medians. Uses only the wire contract (mspddp_proto). See
 // docs/load.md and scripts/load.sh.
+//
+// Several servers: --target ipv4:127.0.0.1:P1,127.0.0.1:P2,... with --lb_policy round_robin
+// (scripts/load_cluster.sh). --retry_unavailable adds a client retry policy for UNAVAILABLE to the
+// channel's service config. The measured phase also reports a time series (completed and failed
+// calls per --bucket_ms, by end time) and the first and last failure, so that a server killed
+// mid-run can be costed.
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -29,12 +37,26 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/grpcpp.h"
 #include "mspddp/planner/v1/planner.grpc.pb.h"
 
 ABSL_FLAG(std::string, target, "",
-          "server address HOST:PORT (loopback only: 127.x, localhost, [::1])");
+          "server address HOST:PORT, or several as ipv4:127.0.0.1:P1,127.0.0.1:P2 (or "
+          "ipv6:[::1]:P1,[::1]:P2); loopback only: 127.x.x.x, localhost, [::1]");
+ABSL_FLAG(std::string, lb_policy, "",
+          "client load-balancing policy in the service config: round_robin or pick_first; empty "
+          "= gRPC's default (pick_first)");
+ABSL_FLAG(bool, retry_unavailable, false,
+          "adds a retryPolicy for UNAVAILABLE (and retryThrottling) to the service config");
+ABSL_FLAG(int, retry_max_attempts, 4, "retryPolicy.maxAttempts, the first attempt included [2, 5]");
+ABSL_FLAG(double, retry_initial_backoff_s, 0.1, "retryPolicy.initialBackoff in seconds");
+ABSL_FLAG(double, retry_max_backoff_s, 1, "retryPolicy.maxBackoff in seconds");
+ABSL_FLAG(double, retry_backoff_multiplier, 2, "retryPolicy.backoffMultiplier");
+ABSL_FLAG(bool, retry_throttling, true,
+          "with --retry_unavailable: retryThrottling {maxTokens 10, tokenRatio 0.1}");
+ABSL_FLAG(int, bucket_ms, 100, "width of the time series' buckets (measured phase), ms");
 ABSL_FLAG(std::string, mission, "", "PlanRequest in protobuf JSON (e.g. examples/missions/...)");
 ABSL_FLAG(int, concurrency, 1, "calls in flight at once");
 ABSL_FLAG(int64_t, calls, 2000, "measured calls (stops at this or --duration_s, whichever first)");
@@ -68,6 +90,12 @@ struct Config {
   int64_t warmup = 0;
   double call_deadline_s = 0;
   int channels = 1;
+  std::string lb_policy;
+  bool retry_unavailable = false;
+  int retry_max_attempts = 0;
+  double retry_initial_backoff_s = 0, retry_max_backoff_s = 0, retry_backoff_multiplier = 0;
+  bool retry_throttling = false;
+  int bucket_ms = 100;
 };
 
 // One finished call as the client saw it.
@@ -78,13 +106,62 @@ struct CallRecord {
   double solve_ms = 0;
   double queue_ms = 0;
   int progress_events = 0;
+  bool got_message = false;  // at least one PlanEvent arrived
+  double end_ms = 0;         // since the phase began
+  std::string error;         // the status message of a failed call
 };
 
+bool IsIpv4Loopback(const std::string& host) {
+  in_addr address{};
+  return inet_pton(AF_INET, host.c_str(), &address) == 1 && (ntohl(address.s_addr) >> 24) == 127;
+}
+
+bool IsIpv6Loopback(const std::string& bracketed) {
+  if (bracketed.size() < 3 || bracketed.front() != '[' || bracketed.back() != ']') return false;
+  in6_addr address{};
+  return inet_pton(AF_INET6, bracketed.substr(1, bracketed.size() - 2).c_str(), &address) == 1 &&
+         IN6_IS_ADDR_LOOPBACK(&address);
+}
+
+enum class HostKind { kAny, kIpv4, kIpv6 };
+
+// HOST:PORT with a loopback HOST (of the given kind) and a numeric PORT in [1, 65535].
+bool IsLoopbackAddress(const std::string& address, HostKind kind) {
+  const size_t colon = address.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == address.size()) return false;
+  const std::string host = address.substr(0, colon), port = address.substr(colon + 1);
+  if (port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos) return false;
+  if (const int number = std::atoi(port.c_str()); number < 1 || number > 65535) return false;
+  switch (kind) {
+    case HostKind::kIpv4:
+      return IsIpv4Loopback(host);
+    case HostKind::kIpv6:
+      return IsIpv6Loopback(host);
+    case HostKind::kAny:
+      return host == "localhost" || IsIpv4Loopback(host) || IsIpv6Loopback(host);
+  }
+  return false;
+}
+
+// One loopback HOST:PORT, or gRPC's static address lists "ipv4:A1,A2,..." / "ipv6:A1,A2,..." in
+// which every address is a loopback literal of that family (no names, nothing left to resolve).
 bool IsLoopbackTarget(const std::string& target) {
-  const size_t colon = target.rfind(':');
-  if (colon == std::string::npos || colon + 1 == target.size()) return false;
-  const std::string host = target.substr(0, colon);
-  return host == "localhost" || host == "[::1]" || host.rfind("127.", 0) == 0;
+  HostKind kind = HostKind::kAny;
+  std::string list = target;
+  for (const auto& [scheme, scheme_kind] :
+       {std::pair<std::string, HostKind>{"ipv4:", HostKind::kIpv4}, {"ipv6:", HostKind::kIpv6}}) {
+    if (target.rfind(scheme, 0) == 0) {
+      kind = scheme_kind;
+      list = target.substr(scheme.size());
+    }
+  }
+  if (kind == HostKind::kAny) return IsLoopbackAddress(target, kind);
+  const std::vector<std::string> addresses = absl::StrSplit(list, ',');
+  if (addresses.empty() || addresses.size() > 64) return false;
+  for (const std::string& address : addresses) {
+    if (!IsLoopbackAddress(address, kind)) return false;
+  }
+  return true;
 }
 
 absl::Status Check(bool ok, const std::string& message) {
@@ -101,9 +178,30 @@ absl::StatusOr<Config> ReadConfig() {
   c.warmup = absl::GetFlag(FLAGS_warmup);
   c.call_deadline_s = absl::GetFlag(FLAGS_call_deadline_s);
   c.channels = absl::GetFlag(FLAGS_channels);
+  c.lb_policy = absl::GetFlag(FLAGS_lb_policy);
+  c.retry_unavailable = absl::GetFlag(FLAGS_retry_unavailable);
+  c.retry_max_attempts = absl::GetFlag(FLAGS_retry_max_attempts);
+  c.retry_initial_backoff_s = absl::GetFlag(FLAGS_retry_initial_backoff_s);
+  c.retry_max_backoff_s = absl::GetFlag(FLAGS_retry_max_backoff_s);
+  c.retry_backoff_multiplier = absl::GetFlag(FLAGS_retry_backoff_multiplier);
+  c.retry_throttling = absl::GetFlag(FLAGS_retry_throttling);
+  c.bucket_ms = absl::GetFlag(FLAGS_bucket_ms);
   const absl::Status checks[] = {
       Check(IsLoopbackTarget(c.target),
-            "--target must be a loopback HOST:PORT (127.x.x.x, localhost or [::1])"),
+            "--target must be a loopback HOST:PORT (127.x.x.x, localhost or [::1]) or "
+            "ipv4:127.x.x.x:P1,127.x.x.x:P2,... / ipv6:[::1]:P1,[::1]:P2,..."),
+      Check(c.lb_policy.empty() || c.lb_policy == "round_robin" || c.lb_policy == "pick_first",
+            "--lb_policy must be round_robin, pick_first or empty"),
+      // gRPC clamps maxAttempts above 5 to 5 and rejects a service config with fewer than 2.
+      Check(c.retry_max_attempts >= 2 && c.retry_max_attempts <= 5,
+            "--retry_max_attempts must be in [2, 5]"),
+      Check(c.retry_initial_backoff_s >= 0.001 && c.retry_initial_backoff_s <= 60 &&
+                c.retry_max_backoff_s >= c.retry_initial_backoff_s && c.retry_max_backoff_s <= 60,
+            "--retry_initial_backoff_s must be in [0.001, 60] and --retry_max_backoff_s in "
+            "[--retry_initial_backoff_s, 60]"),
+      Check(c.retry_backoff_multiplier > 0 && c.retry_backoff_multiplier <= 10,
+            "--retry_backoff_multiplier must be in (0, 10]"),
+      Check(c.bucket_ms >= 1 && c.bucket_ms <= 60'000, "--bucket_ms must be in [1, 60000]"),
       Check(c.concurrency >= 1 && c.concurrency <= 1024, "--concurrency must be in [1, 1024]"),
       Check(c.calls >= 1 && c.calls <= 10'000'000, "--calls must be in [1, 10000000]"),
       Check(c.duration_s > 0 && c.duration_s <= 3600, "--duration_s must be in (0, 3600]"),
@@ -152,8 +250,14 @@ class Phase {
 
   void Begin(Clock::time_point stop_at) {
     start_ = Clock::now();
+    start_unix_ms_ = std::chrono::duration<double, std::milli>(
+                         std::chrono::system_clock::now().time_since_epoch())
+                         .count();
     stop_at_ = stop_at;
   }
+
+  Clock::time_point start() const { return start_; }
+  double start_unix_ms() const { return start_unix_ms_; }
 
   // True if the caller may start one more call.
   bool TakeTicket() {
@@ -187,6 +291,7 @@ class Phase {
   const pb::PlanRequest& request_;
   const int64_t max_calls_;
   Clock::time_point start_, stop_at_, last_done_;
+  double start_unix_ms_ = 0;
   std::atomic<int64_t> issued_{0};
   std::mutex mu_;
   std::condition_variable done_;
@@ -209,6 +314,7 @@ class LoadCall final : public grpc::ClientReadReactor<pb::PlanEvent> {
 
   void OnReadDone(bool ok) override {
     if (!ok) return;
+    record_.got_message = true;
     if (event_.has_result()) {
       const pb::PlanResult& result = event_.result();
       record_.plan_status = result.status();
@@ -221,8 +327,11 @@ class LoadCall final : public grpc::ClientReadReactor<pb::PlanEvent> {
   }
 
   void OnDone(const grpc::Status& status) override {
-    record_.latency_ms = MsBetween(start_, Clock::now());
+    const Clock::time_point now = Clock::now();
+    record_.latency_ms = MsBetween(start_, now);
+    record_.end_ms = MsBetween(phase_->start(), now);
     record_.rpc_code = status.error_code();
+    if (!status.ok()) record_.error = status.error_message();
     Phase* phase = phase_;
     pb::TrajectoryPlanner::Stub* stub = stub_;
     const CallRecord record = record_;
@@ -252,14 +361,19 @@ struct PhaseResult {
   std::vector<CallRecord> records;
   double wall_s = 0;
   double client_cpu_s = 0;
+  double start_unix_ms = 0;
 };
 
+// `name` is printed (and flushed) as the phase begins: scripts/load_cluster.sh waits for
+// "measured phase started" before it times the kill of a server.
 PhaseResult RunPhase(const Config& config, const pb::PlanRequest& request,
                      const std::vector<std::unique_ptr<pb::TrajectoryPlanner::Stub>>& stubs,
-                     int64_t max_calls, double duration_s) {
+                     int64_t max_calls, double duration_s, const char* name) {
   Phase phase(config, request, max_calls);
   const double cpu_before = CpuSeconds();
   phase.Begin(Clock::now() + std::chrono::microseconds(static_cast<int64_t>(duration_s * 1e6)));
+  std::printf("bench_load: %s phase started\n", name);
+  std::fflush(stdout);
   // Count every slot before any call can finish, so that the count cannot reach 0 early.
   std::vector<pb::TrajectoryPlanner::Stub*> starts;
   for (int slot = 0; slot < config.concurrency && phase.TakeTicket(); ++slot) {
@@ -272,6 +386,7 @@ PhaseResult RunPhase(const Config& config, const pb::PlanRequest& request,
   result.records = phase.records();
   result.wall_s = starts.empty() ? 0 : phase.wall_s();
   result.client_cpu_s = CpuSeconds() - cpu_before;
+  result.start_unix_ms = phase.start_unix_ms();
   return result;
 }
 
@@ -295,15 +410,30 @@ std::string PlanStatusName(int status) {
 struct Summary {
   int64_t calls = 0, ok = 0;
   double plans_per_s = 0;
-  double p50_ms = 0, p90_ms = 0, p99_ms = 0, mean_ms = 0;
+  double p50_ms = 0, p90_ms = 0, p99_ms = 0, mean_ms = 0, max_ms = 0;
   double solve_p50_ms = 0, queue_p50_ms = 0;
   double progress_per_call = 0;
   double client_cpu_pct = 0;
   double wall_s = 0;
   std::map<std::string, int64_t> by_rpc_code, by_plan_status;
+  // Failed calls (RPC status not OK, or OK without a result), by status message: at most
+  // kMaxErrorMessages distinct messages, the rest counted under "(other)".
+  std::map<std::string, int64_t> by_error;
+  // The measured phase by call end time: per bucket, calls that succeeded and calls that failed.
+  std::vector<int64_t> series_ok, series_failed;
+  double first_failure_ms = -1, last_failure_ms = -1;  // since the phase began; -1 = none
+  // Failed calls that had received a PlanEvent first (gRPC retries no call past its first
+  // response), and the latencies of the first kMaxFailedLatencies failed calls.
+  int64_t failed_after_message = 0;
+  std::vector<double> failed_latency_ms;
+  double start_unix_ms = 0;
 };
 
-Summary Summarize(const PhaseResult& phase) {
+constexpr size_t kMaxErrorMessages = 8;
+constexpr size_t kMaxFailedLatencies = 32;
+
+Summary Summarize(const PhaseResult& phase, int bucket_ms) {
+  const double width_ms = bucket_ms;
   Summary s;
   std::vector<double> latency, solve, queue;
   int64_t progress = 0;
@@ -312,13 +442,36 @@ Summary Summarize(const PhaseResult& phase) {
     ++s.by_rpc_code[CodeName(r.rpc_code)];
     ++s.by_plan_status[PlanStatusName(r.plan_status)];
     progress += r.progress_events;
-    if (r.rpc_code != grpc::StatusCode::OK || r.plan_status < 0) continue;
+    const size_t bucket = static_cast<size_t>(std::max(0.0, r.end_ms) / width_ms);
+    if (s.series_ok.size() <= bucket) {
+      s.series_ok.resize(bucket + 1, 0);
+      s.series_failed.resize(bucket + 1, 0);
+    }
+    if (r.rpc_code != grpc::StatusCode::OK || r.plan_status < 0) {
+      ++s.series_failed[bucket];
+      if (s.first_failure_ms < 0 || r.end_ms < s.first_failure_ms) s.first_failure_ms = r.end_ms;
+      if (r.got_message) ++s.failed_after_message;
+      if (s.failed_latency_ms.size() < kMaxFailedLatencies) {
+        s.failed_latency_ms.push_back(r.latency_ms);
+      }
+      s.last_failure_ms = std::max(s.last_failure_ms, r.end_ms);
+      const std::string message = r.error.empty() ? "(OK without a result)" : r.error;
+      if (s.by_error.count(message) > 0 || s.by_error.size() < kMaxErrorMessages) {
+        ++s.by_error[message];
+      } else {
+        ++s.by_error["(other)"];
+      }
+      continue;
+    }
+    ++s.series_ok[bucket];
     ++s.ok;
     latency.push_back(r.latency_ms);
     solve.push_back(r.solve_ms);
     queue.push_back(r.queue_ms);
     s.mean_ms += r.latency_ms;
+    s.max_ms = std::max(s.max_ms, r.latency_ms);
   }
+  s.start_unix_ms = phase.start_unix_ms;
   s.wall_s = phase.wall_s;
   s.plans_per_s = phase.wall_s > 0 ? s.ok / phase.wall_s : 0;
   s.p50_ms = Percentile(latency, 0.50);
@@ -332,14 +485,52 @@ Summary Summarize(const PhaseResult& phase) {
   return s;
 }
 
+// A JSON string's contents: quotes, backslashes and control characters escaped.
+std::string JsonEscape(const std::string& text) {
+  std::string out;
+  for (const char ch : text) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (static_cast<unsigned char>(ch) < 0x20) {
+      out += absl::StrFormat("\\u%04x", static_cast<unsigned char>(ch));
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 std::string Counts(const std::map<std::string, int64_t>& counts, const char* separator,
                    bool quoted) {
   std::vector<std::string> parts;
   for (const auto& [name, count] : counts) {
-    parts.push_back(quoted ? absl::StrFormat("\"%s\": %d", name, count)
+    parts.push_back(quoted ? absl::StrFormat("\"%s\": %d", JsonEscape(name), count)
                            : absl::StrFormat("%s=%d", name, count));
   }
   return absl::StrJoin(parts, separator);
+}
+
+// The channel's service config: the load-balancing policy and the retry policy, or "" for none.
+// Field names and forms as gRPC 1.51 parses them (retry_service_config.cc): durations are strings
+// in seconds with an "s", maxAttempts in [2, 5], retryableStatusCodes non-empty.
+std::string ServiceConfigJson(const Config& c) {
+  std::vector<std::string> parts;
+  if (!c.lb_policy.empty()) {
+    parts.push_back(absl::StrFormat("\"loadBalancingConfig\": [{\"%s\": {}}]", c.lb_policy));
+  }
+  if (c.retry_unavailable) {
+    parts.push_back(absl::StrFormat(
+        "\"methodConfig\": [{\"name\": [{\"service\": \"%s\"}], \"retryPolicy\": "
+        "{\"maxAttempts\": %d, \"initialBackoff\": \"%.3fs\", \"maxBackoff\": \"%.3fs\", "
+        "\"backoffMultiplier\": %g, \"retryableStatusCodes\": [\"UNAVAILABLE\"]}}]",
+        pb::TrajectoryPlanner::service_full_name(), c.retry_max_attempts, c.retry_initial_backoff_s,
+        c.retry_max_backoff_s, c.retry_backoff_multiplier));
+    if (c.retry_throttling) {
+      parts.push_back("\"retryThrottling\": {\"maxTokens\": 10, \"tokenRatio\": 0.1}");
+    }
+  }
+  return parts.empty() ? "" : absl::StrCat("{", absl::StrJoin(parts, ", "), "}");
 }
 
 void PrintTable(const Config& c, const Summary& s) {
@@ -352,19 +543,56 @@ void PrintTable(const Config& c, const Summary& s) {
               s.p50_ms - s.solve_p50_ms, s.progress_per_call, s.client_cpu_pct);
   std::printf("rpc status: %s\nplan status: %s\n", Counts(s.by_rpc_code, " ", false).c_str(),
               Counts(s.by_plan_status, " ", false).c_str());
+  if (s.calls == s.ok) return;
+  std::printf(
+      "failed: %lld calls (%lld after a first PlanEvent), first at %.1f ms, last at %.1f ms "
+      "(since the phase began); latency of the failed calls, ms: %s\n",
+      static_cast<long long>(s.calls - s.ok), static_cast<long long>(s.failed_after_message),
+      s.first_failure_ms, s.last_failure_ms,
+      absl::StrJoin(s.failed_latency_ms, " ", [](std::string* out, double ms) {
+        absl::StrAppendFormat(out, "%.1f", ms);
+      }).c_str());
+  for (const auto& [message, count] : s.by_error) {
+    std::printf("  %lld x %s\n", static_cast<long long>(count), message.c_str());
+  }
+  std::printf(
+      "per %d ms (ok/failed), the buckets from one before the first failure to one after "
+      "the last:",
+      c.bucket_ms);
+  const size_t first = static_cast<size_t>(s.first_failure_ms / c.bucket_ms);
+  const size_t last = static_cast<size_t>(s.last_failure_ms / c.bucket_ms);
+  for (size_t b = first > 0 ? first - 1 : 0; b <= last + 1 && b < s.series_ok.size(); ++b) {
+    std::printf(" [%zu] %lld/%lld", b, static_cast<long long>(s.series_ok[b]),
+                static_cast<long long>(s.series_failed[b]));
+  }
+  std::printf("\n");
+}
+
+std::string JsonList(const std::vector<int64_t>& values) {
+  return absl::StrCat("[", absl::StrJoin(values, ", "), "]");
 }
 
 std::string ToJson(const Config& c, const Summary& s, const std::string& label) {
   return absl::StrFormat(
       "{\"label\": \"%s\", \"target\": \"%s\", \"concurrency\": %d, \"channels\": %d, "
       "\"progress_every\": %d, \"calls\": %d, \"ok\": %d, \"wall_s\": %.6f, \"plans_per_s\": %.3f, "
-      "\"p50_ms\": %.4f, \"p90_ms\": %.4f, \"p99_ms\": %.4f, \"mean_ms\": %.4f, "
+      "\"p50_ms\": %.4f, \"p90_ms\": %.4f, \"p99_ms\": %.4f, \"mean_ms\": %.4f, \"max_ms\": %.4f, "
       "\"solve_p50_ms\": %.4f, \"queue_p50_ms\": %.4f, \"progress_per_call\": %.3f, "
-      "\"client_cpu_pct\": %.2f, \"by_rpc_code\": {%s}, \"by_plan_status\": {%s}}\n",
-      label, c.target, c.concurrency, c.channels, c.progress_every, s.calls, s.ok, s.wall_s,
-      s.plans_per_s, s.p50_ms, s.p90_ms, s.p99_ms, s.mean_ms, s.solve_p50_ms, s.queue_p50_ms,
-      s.progress_per_call, s.client_cpu_pct, Counts(s.by_rpc_code, ", ", true),
-      Counts(s.by_plan_status, ", ", true));
+      "\"client_cpu_pct\": %.2f, \"by_rpc_code\": {%s}, \"by_plan_status\": {%s}, "
+      "\"lb_policy\": \"%s\", \"retry_unavailable\": %s, \"service_config\": \"%s\", "
+      "\"start_unix_ms\": %.3f, \"first_failure_ms\": %.3f, \"last_failure_ms\": %.3f, "
+      "\"failed_after_message\": %d, \"failed_latency_ms\": [%s], \"by_error\": {%s}, "
+      "\"bucket_ms\": %d, \"series_ok\": %s, \"series_failed\": %s}\n",
+      JsonEscape(label), JsonEscape(c.target), c.concurrency, c.channels, c.progress_every, s.calls,
+      s.ok, s.wall_s, s.plans_per_s, s.p50_ms, s.p90_ms, s.p99_ms, s.mean_ms, s.max_ms,
+      s.solve_p50_ms, s.queue_p50_ms, s.progress_per_call, s.client_cpu_pct,
+      Counts(s.by_rpc_code, ", ", true), Counts(s.by_plan_status, ", ", true), c.lb_policy,
+      c.retry_unavailable ? "true" : "false", JsonEscape(ServiceConfigJson(c)), s.start_unix_ms,
+      s.first_failure_ms, s.last_failure_ms, s.failed_after_message,
+      absl::StrJoin(s.failed_latency_ms, ", ",
+                    [](std::string* out, double ms) { absl::StrAppendFormat(out, "%.3f", ms); }),
+      Counts(s.by_error, ", ", true), c.bucket_ms, JsonList(s.series_ok),
+      JsonList(s.series_failed));
 }
 
 absl::Status WriteJson(const std::string& path, const std::string& json) {
@@ -395,11 +623,14 @@ absl::StatusOr<pb::ServerInfo> FetchServerInfo(pb::TrajectoryPlanner::Stub* stub
 
 std::vector<std::unique_ptr<pb::TrajectoryPlanner::Stub>> MakeStubs(const Config& c) {
   std::vector<std::unique_ptr<pb::TrajectoryPlanner::Stub>> stubs;
+  const std::string service_config = ServiceConfigJson(c);
   for (int i = 0; i < c.channels; ++i) {
     grpc::ChannelArguments args;
     // Separate connections per channel rather than one shared subchannel.
     args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
     args.SetInt("mspddp.bench_load.channel", i);
+    // The default service config: the static ipv4:/ipv6: resolvers give none of their own.
+    if (!service_config.empty()) args.SetServiceConfigJSON(service_config);
     stubs.push_back(pb::TrajectoryPlanner::NewStub(
         grpc::CreateCustomChannel(c.target, grpc::InsecureChannelCredentials(), args)));
   }
@@ -415,7 +646,8 @@ int Fail(const absl::Status& status) {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
-      "bench_load --target 127.0.0.1:PORT --mission FILE [--concurrency C] [--calls N] "
+      "bench_load --target 127.0.0.1:PORT|ipv4:127.0.0.1:P1,127.0.0.1:P2,... --mission FILE "
+      "[--lb_policy round_robin] [--retry_unavailable] [--concurrency C] [--calls N] "
       "[--duration_s D] [--progress_every K] [--warmup W] [--json FILE]");
   absl::ParseCommandLine(argc, argv);
   absl::StatusOr<Config> config = ReadConfig();
@@ -432,13 +664,15 @@ int main(int argc, char** argv) {
       " %u\n",
       info->instance_id().c_str(), info->workers(), info->limits().max_queue(),
       info->default_progress_every(), request->progress_every());
+  const std::string service_config = ServiceConfigJson(*config);
+  std::printf("service config: %s\n", service_config.empty() ? "(none)" : service_config.c_str());
 
   if (config->warmup > 0) {
-    RunPhase(*config, *request, stubs, config->warmup, config->duration_s);
+    RunPhase(*config, *request, stubs, config->warmup, config->duration_s, "warmup");
   }
   const PhaseResult measured =
-      RunPhase(*config, *request, stubs, config->calls, config->duration_s);
-  const Summary summary = Summarize(measured);
+      RunPhase(*config, *request, stubs, config->calls, config->duration_s, "measured");
+  const Summary summary = Summarize(measured, config->bucket_ms);
   PrintTable(*config, summary);
   const std::string json_path = absl::GetFlag(FLAGS_json);
   if (!json_path.empty()) {
