@@ -49,13 +49,15 @@ ABSL_FLAG(std::string, lb_policy, "",
           "client load-balancing policy in the service config: round_robin or pick_first; empty "
           "= gRPC's default (pick_first)");
 ABSL_FLAG(bool, retry_unavailable, false,
-          "adds a retryPolicy for UNAVAILABLE (and retryThrottling) to the service config");
+          "adds a retryPolicy for UNAVAILABLE to the service config");
 ABSL_FLAG(int, retry_max_attempts, 4, "retryPolicy.maxAttempts, the first attempt included [2, 5]");
 ABSL_FLAG(double, retry_initial_backoff_s, 0.1, "retryPolicy.initialBackoff in seconds");
 ABSL_FLAG(double, retry_max_backoff_s, 1, "retryPolicy.maxBackoff in seconds");
 ABSL_FLAG(double, retry_backoff_multiplier, 2, "retryPolicy.backoffMultiplier");
-ABSL_FLAG(bool, retry_throttling, true,
-          "with --retry_unavailable: retryThrottling {maxTokens 10, tokenRatio 0.1}");
+ABSL_FLAG(int, retry_max_tokens, 0,
+          "with --retry_unavailable: retryThrottling {maxTokens N, tokenRatio 0.1}; 0 = none. "
+          "Retries stop while the tokens are at or below N/2, and each failed attempt takes one, "
+          "so N must be well above twice the calls that one server's death fails at once");
 ABSL_FLAG(int, bucket_ms, 100, "width of the time series' buckets (measured phase), ms");
 ABSL_FLAG(std::string, mission, "", "PlanRequest in protobuf JSON (e.g. examples/missions/...)");
 ABSL_FLAG(int, concurrency, 1, "calls in flight at once");
@@ -94,7 +96,7 @@ struct Config {
   bool retry_unavailable = false;
   int retry_max_attempts = 0;
   double retry_initial_backoff_s = 0, retry_max_backoff_s = 0, retry_backoff_multiplier = 0;
-  bool retry_throttling = false;
+  int retry_max_tokens = 0;
   int bucket_ms = 100;
 };
 
@@ -184,7 +186,7 @@ absl::StatusOr<Config> ReadConfig() {
   c.retry_initial_backoff_s = absl::GetFlag(FLAGS_retry_initial_backoff_s);
   c.retry_max_backoff_s = absl::GetFlag(FLAGS_retry_max_backoff_s);
   c.retry_backoff_multiplier = absl::GetFlag(FLAGS_retry_backoff_multiplier);
-  c.retry_throttling = absl::GetFlag(FLAGS_retry_throttling);
+  c.retry_max_tokens = absl::GetFlag(FLAGS_retry_max_tokens);
   c.bucket_ms = absl::GetFlag(FLAGS_bucket_ms);
   const absl::Status checks[] = {
       Check(IsLoopbackTarget(c.target),
@@ -201,6 +203,8 @@ absl::StatusOr<Config> ReadConfig() {
             "[--retry_initial_backoff_s, 60]"),
       Check(c.retry_backoff_multiplier > 0 && c.retry_backoff_multiplier <= 10,
             "--retry_backoff_multiplier must be in (0, 10]"),
+      Check(c.retry_max_tokens >= 0 && c.retry_max_tokens <= 1000,
+            "--retry_max_tokens must be in [0, 1000]"),
       Check(c.bucket_ms >= 1 && c.bucket_ms <= 60'000, "--bucket_ms must be in [1, 60000]"),
       Check(c.concurrency >= 1 && c.concurrency <= 1024, "--concurrency must be in [1, 1024]"),
       Check(c.calls >= 1 && c.calls <= 10'000'000, "--calls must be in [1, 10000000]"),
@@ -526,8 +530,9 @@ std::string ServiceConfigJson(const Config& c) {
         "\"backoffMultiplier\": %g, \"retryableStatusCodes\": [\"UNAVAILABLE\"]}}]",
         pb::TrajectoryPlanner::service_full_name(), c.retry_max_attempts, c.retry_initial_backoff_s,
         c.retry_max_backoff_s, c.retry_backoff_multiplier));
-    if (c.retry_throttling) {
-      parts.push_back("\"retryThrottling\": {\"maxTokens\": 10, \"tokenRatio\": 0.1}");
+    if (c.retry_max_tokens > 0) {
+      parts.push_back(absl::StrFormat(
+          "\"retryThrottling\": {\"maxTokens\": %d, \"tokenRatio\": 0.1}", c.retry_max_tokens));
     }
   }
   return parts.empty() ? "" : absl::StrCat("{", absl::StrJoin(parts, ", "), "}");

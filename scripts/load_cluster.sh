@@ -7,19 +7,22 @@
 #   rr        across all three with the client's round_robin policy (ipv4:A,B,C static list),
 #   kill      round robin while this script SIGKILLs one server partway through the measured phase,
 #   kill+retry the same with the client retry policy for UNAVAILABLE (--retry_unavailable),
+#   kill+retry, throttled  the same with retryThrottling maxTokens THROTTLE_TOKENS (10),
 # and, unless LONG_MISSION is empty, the kill with the retry policy on a longer solve (results
 # without their trajectory points) with progress off and then every iteration (what a retry can
 # and cannot save once a call has had its first message). Each kill run gets three fresh servers.
 # Prints plans/s, p50/p99, failed calls by status and the cost of the kill: the first and the last
 # failure after the kill, and when throughput was back. Measures; asserts nothing. Every run is
-# bounded in calls and in time, every wait in count and time; only loopback addresses; every server is stopped on exit.
+# bounded in calls and in time, every wait in count and time; only loopback addresses; every
+# server is stopped on exit.
 #
 # Usage: scripts/load_cluster.sh [build_dir] [repeats] [kill_repeats]
 #   env: MISSION (default examples/missions/scenario2_mspddp.json), CONCURRENCY ("1 8": single and
 #        rr runs), KILL_C (concurrency of the kill runs, 8), CALLS (bound of a single/rr run,
 #        15000), DURATION_S (6), KILL_DURATION_S (8), KILL_AFTER_S (3, into the measured phase),
 #        WARMUP (300), WORKERS (per server, 1), LONG_MISSION (examples/missions/zigzag_100.json;
-#        empty: skip), JOBS (build jobs, 1; the build runs under nice -n 19), OUT (results file,
+#        empty: skip), THROTTLE_TOKENS (10; empty: skip that case), OMIT_TRAJECTORY (1: every run's results without their trajectory points),
+#        JOBS (build jobs, 1; the build runs under nice -n 19), OUT (results file,
 #        default <build_dir>/load_cluster/results.jsonl)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -116,7 +119,7 @@ cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat" 2>/dev/null || echo -1; }
 now_ms() { echo $((${EPOCHREALTIME/./} / 1000)); }
 
 # One bench_load run. Args: case label, concurrency, mission, progress_every, mode (single|w2|rr),
-# retry (0|1), kill (index of the server to SIGKILL, or -1), duration_s, calls.
+# retry (0: none, 1: the policy, N > 1: the policy with retryThrottling maxTokens N), kill (index of the server to SIGKILL, or -1), duration_s, calls.
 run() {
   local label="$1" c="$2" run_mission="$3" progress="$4" mode="$5" retry="$6" victim="$7"
   local run_duration="$8" run_calls="$9"
@@ -130,9 +133,12 @@ run() {
     target="ipv4:127.0.0.1:${ports[0]},127.0.0.1:${ports[1]},127.0.0.1:${ports[2]}"
     extra+=(--lb_policy round_robin)
   fi
-  [[ "${retry}" == 1 ]] && extra+=(--retry_unavailable)
+  ((retry >= 1)) && extra+=(--retry_unavailable)
+  ((retry > 1)) && extra+=(--retry_max_tokens "${retry}")
   # The long mission's results without their trajectory points (as in docs/load.md's scaling runs).
-  [[ "${run_mission}" == "${long_mission}" ]] && extra+=(--omit_trajectory)
+  if [[ "${run_mission}" == "${long_mission}" || "${OMIT_TRAJECTORY:-0}" == 1 ]]; then
+    extra+=(--omit_trajectory)
+  fi
   for i in "${!pids[@]}"; do before+=("$(cpu_ticks "${pids[i]}")"); done
   rm -f "${json}"
   # timeout: a last bound on top of bench_load's own (calls, duration, 10 s call deadlines).
@@ -194,6 +200,9 @@ kill_run() {
 for _ in $(seq "${kill_repeats}"); do
   kill_run "kill" "${mission}" 0 0
   kill_run "kill+retry" "${mission}" 0 1
+  if [[ -n "${THROTTLE_TOKENS-10}" ]]; then
+    kill_run "kill+retry, throttled" "${mission}" 0 "${THROTTLE_TOKENS-10}"
+  fi
   if [[ -n "${long_mission}" ]]; then
     kill_run "long kill+retry, progress off" "${long_mission}" 0 1
     kill_run "long kill+retry, progress every 1" "${long_mission}" 1 1
