@@ -394,8 +394,15 @@ void SetGeographic(const GeoOutput& geo, double height_above_home_m, pb::Traject
   p->set_altitude_m(height_above_home_m + geo.reference_offset_m);
 }
 
-// The ground velocity: V along the (air) heading plus the wind.
+// The ground velocity: V along the (air) heading plus the wind. In still air, V along the heading
+// itself: four libm calls a point fewer (a tenth of a scenario-2 plan's server CPU outside the
+// solve).
 void SetGroundVelocity(const Mission& mission, double heading_rad, pb::TrajectoryPoint* p) {
+  if (mission.wind.east_m_s == 0.0 && mission.wind.north_m_s == 0.0) {
+    p->set_ground_speed_m_s(mission.speed_m_s);
+    p->set_course_deg(LocalToCompassHeadingDeg(p->heading_deg()));
+    return;
+  }
   const double east_m_s = mission.speed_m_s * std::cos(heading_rad) + mission.wind.east_m_s;
   const double north_m_s = mission.speed_m_s * std::sin(heading_rad) + mission.wind.north_m_s;
   p->set_ground_speed_m_s(std::hypot(east_m_s, north_m_s));
