@@ -11,6 +11,8 @@
 #        OMIT_TRAJECTORY (1: results without trajectory points, PlanRequest.omit_trajectory)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=scripts/server_port.sh
+source "${root}/scripts/server_port.sh"
 build="${1:-${root}/build}"
 calls="${2:-3000}"
 repeats="${3:-3}"
@@ -47,14 +49,7 @@ start_server() {
   "${build}/bin/mspddp-server" --listen 127.0.0.1:0 --workers "${workers}" --max_queue 64 \
     >"${log}" 2>&1 &
   server_pid=$!
-  port=""
-  for _ in $(seq 100); do
-    port="$(grep -o 'listening on 127.0.0.1:0 port [0-9]*' "${log}" | awk '{print $NF}' || true)"
-    [[ -n "${port}" ]] && break
-    kill -0 "${server_pid}" 2>/dev/null || { cat "${log}" >&2; exit 1; }
-    sleep 0.1
-  done
-  [[ -n "${port}" ]] || { echo "load.sh: server did not report its port" >&2; exit 1; }
+  port="$(wait_for_port "${log}" "${server_pid}")"
   echo "== server: ${workers} workers on 127.0.0.1:${port} (pid ${server_pid})"
 }
 

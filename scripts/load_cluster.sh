@@ -26,6 +26,8 @@
 #        default <build_dir>/load_cluster/results.jsonl)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=scripts/server_port.sh
+source "${root}/scripts/server_port.sh"
 build="${1:-${root}/build}"
 repeats="${2:-3}"
 kill_repeats="${3:-2}"
@@ -84,14 +86,7 @@ start_servers() {
   done
   for i in 0 1 2; do
     log="${work}/server-${tag}-${i}.log"
-    port=""
-    for _ in $(seq 100); do
-      port="$(grep -o 'listening on 127.0.0.1:0 port [0-9]*' "${log}" | awk '{print $NF}' || true)"
-      [[ -n "${port}" ]] && break
-      kill -0 "${pids[i]}" 2>/dev/null || { cat "${log}" >&2; exit 1; }
-      sleep 0.1
-    done
-    [[ -n "${port}" ]] || { echo "load_cluster.sh: server ${i} did not report its port" >&2; exit 1; }
+    port="$(wait_for_port "${log}" "${pids[i]}")"
     ports+=("${port}")
   done
   echo "== servers (${tag}): 127.0.0.1:${ports[0]} 127.0.0.1:${ports[1]} 127.0.0.1:${ports[2]}" \
@@ -104,13 +99,7 @@ start_w2_server() {
   "${build}/bin/mspddp-server" --listen 127.0.0.1:0 --workers 2 --max_queue 64 \
     --instance_id node-w2 >"${log}" 2>&1 &
   pids+=("$!")
-  for _ in $(seq 100); do
-    port="$(grep -o 'listening on 127.0.0.1:0 port [0-9]*' "${log}" | awk '{print $NF}' || true)"
-    [[ -n "${port}" ]] && break
-    kill -0 "${pids[3]}" 2>/dev/null || { cat "${log}" >&2; exit 1; }
-    sleep 0.1
-  done
-  [[ -n "${port}" ]] || { echo "load_cluster.sh: the 2-worker server reported no port" >&2; exit 1; }
+  port="$(wait_for_port "${log}" "${pids[3]}")"
   ports+=("${port}")
   echo "== server (2 workers): 127.0.0.1:${port} (pid ${pids[3]})"
 }
