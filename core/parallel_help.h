@@ -6,6 +6,8 @@
 // server lends its pool's idle worker only while no call waits (server/worker_pool.h), a benchmark
 // or the CLI its own thread (HelperThread).
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <optional>
@@ -14,6 +16,18 @@
 #include "absl/functional/function_ref.h"
 
 namespace mspddp {
+
+// A solve offers its next half within microseconds of joining the last, and a half takes a
+// quarter of a millisecond or more; waking a sleeping thread costs tens of microseconds on a VM.
+// So each side of a hand-off polls `ready` this long before it sleeps.
+inline constexpr std::chrono::microseconds kHandOffPoll{200};
+
+template <class Ready>
+void PollBeforeSleeping(const Ready& ready) {
+  const auto until = std::chrono::steady_clock::now() + kHandOffPoll;
+  while (!ready() && std::chrono::steady_clock::now() < until) {
+  }
+}
 
 class ParallelHelp {
  public:
@@ -47,6 +61,9 @@ class HelperThread final : public ParallelHelp {
   bool done_ = false;
   bool stopping_ = false;
   int tasks_run_ = 0;
+  // Mirrors of "a task is offered" and "the task is done", polled without the lock.
+  std::atomic<bool> offered_{false};
+  std::atomic<bool> finished_{false};
   std::thread thread_;
 };
 

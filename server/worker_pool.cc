@@ -24,6 +24,7 @@ bool WorkerPool::TrySubmit(Job job, Ticket* ticket) {
     if (stopping_ || static_cast<int>(queue_.size()) >= max_queue_ + idle) return false;
     queue_.push_back({++last_ticket_, std::move(job)});
     if (ticket != nullptr) *ticket = last_ticket_;
+    wakes_.fetch_add(1, std::memory_order_release);
   }
   wake_.notify_one();
   return true;
@@ -85,12 +86,15 @@ bool WorkerPool::Help::TryStart(absl::FunctionRef<void()> task) {
     }
     pool_->help_task_.emplace(task);
     pool_->help_state_ = HelpState::kOffered;
+    pool_->wakes_.fetch_add(1, std::memory_order_release);
   }
   pool_->wake_.notify_one();
   return true;
 }
 
 bool WorkerPool::Help::Join() {
+  // A task another worker is running ends within the poll, as a rule: no sleep and wake-up.
+  PollBeforeSleeping([this] { return pool_->help_state_.load() != HelpState::kTaken; });
   std::unique_lock lock(pool_->mu_);
   // Not taken yet (the idle worker took a call instead, or has not woken): withdrawn.
   const bool ran = pool_->help_state_ != HelpState::kOffered;
@@ -126,8 +130,11 @@ void WorkerPool::Run(int index) {
         lock.lock();
         help_state_ = HelpState::kDone;
         ++helped_;
+        const uint64_t seen = wakes_.load();
         lock.unlock();
         help_done_.notify_all();
+        // The solve's next half, or a call, usually comes within the poll.
+        PollBeforeSleeping([&] { return wakes_.load(std::memory_order_acquire) != seen; });
         continue;
       }
       if (queue_.empty()) return;

@@ -4,6 +4,7 @@
 // Solver (and Result) so that its workspace is allocated once and kept (except after a large
 // solve: ResetWorkspace).
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -95,7 +96,9 @@ class WorkerPool {
   };
   std::deque<Queued> queue_;
   // One help task at a time, pool-wide.
-  HelpState help_state_ = HelpState::kNone;
+  // Written under mu_; also polled without it (PollBeforeSleeping).
+  std::atomic<HelpState> help_state_{HelpState::kNone};
+  std::atomic<uint64_t> wakes_{0};  // every new call or offer, for a worker polling before it waits
   std::optional<absl::FunctionRef<void()>> help_task_;
   std::condition_variable help_done_;
   int64_t helped_ = 0;
