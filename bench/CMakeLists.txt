@@ -39,7 +39,7 @@ if(TARGET mspddp_proto)
   add_executable(bench_load load.cc)
   target_link_libraries(bench_load PRIVATE mspddp_proto absl::flags absl::flags_parse
                         absl::flags_usage absl::status absl::statusor absl::strings
-                        absl::str_format)
+                        absl::str_format nlohmann_json::nlohmann_json)
 else()
   message(STATUS "gRPC service not built (MSPDDP_BUILD_SERVICE=OFF): bench_load is not built")
 endif()

@@ -41,6 +41,7 @@
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/grpcpp.h"
 #include "mspddp/planner/v1/planner.grpc.pb.h"
+#include "nlohmann/json.hpp"
 
 ABSL_FLAG(std::string, target, "",
           "server address HOST:PORT, or several as ipv4:127.0.0.1:P1,127.0.0.1:P2 (or "
@@ -489,53 +490,35 @@ Summary Summarize(const PhaseResult& phase, int bucket_ms) {
   return s;
 }
 
-// A JSON string's contents: quotes, backslashes and control characters escaped.
-std::string JsonEscape(const std::string& text) {
-  std::string out;
-  for (const char ch : text) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      out += absl::StrFormat("\\u%04x", static_cast<unsigned char>(ch));
-    } else {
-      out += ch;
-    }
-  }
-  return out;
-}
-
-std::string Counts(const std::map<std::string, int64_t>& counts, const char* separator,
-                   bool quoted) {
+std::string Counts(const std::map<std::string, int64_t>& counts) {
   std::vector<std::string> parts;
-  for (const auto& [name, count] : counts) {
-    parts.push_back(quoted ? absl::StrFormat("\"%s\": %d", JsonEscape(name), count)
-                           : absl::StrFormat("%s=%d", name, count));
-  }
-  return absl::StrJoin(parts, separator);
+  for (const auto& [name, count] : counts) parts.push_back(absl::StrFormat("%s=%d", name, count));
+  return absl::StrJoin(parts, " ");
 }
 
 // The channel's service config: the load-balancing policy and the retry policy, or "" for none.
 // Field names and forms as gRPC 1.51 parses them (retry_service_config.cc): durations are strings
 // in seconds with an "s", maxAttempts in [2, 5], retryableStatusCodes non-empty.
 std::string ServiceConfigJson(const Config& c) {
-  std::vector<std::string> parts;
+  nlohmann::ordered_json config = nlohmann::ordered_json::object();
   if (!c.lb_policy.empty()) {
-    parts.push_back(absl::StrFormat("\"loadBalancingConfig\": [{\"%s\": {}}]", c.lb_policy));
+    config["loadBalancingConfig"] = {{{c.lb_policy, nlohmann::ordered_json::object()}}};
   }
   if (c.retry_unavailable) {
-    parts.push_back(absl::StrFormat(
-        "\"methodConfig\": [{\"name\": [{\"service\": \"%s\"}], \"retryPolicy\": "
-        "{\"maxAttempts\": %d, \"initialBackoff\": \"%.3fs\", \"maxBackoff\": \"%.3fs\", "
-        "\"backoffMultiplier\": %g, \"retryableStatusCodes\": [\"UNAVAILABLE\"]}}]",
-        pb::TrajectoryPlanner::service_full_name(), c.retry_max_attempts, c.retry_initial_backoff_s,
-        c.retry_max_backoff_s, c.retry_backoff_multiplier));
+    nlohmann::ordered_json method;
+    method["name"] = {{{"service", pb::TrajectoryPlanner::service_full_name()}}};
+    method["retryPolicy"] = {
+        {"maxAttempts", c.retry_max_attempts},
+        {"initialBackoff", absl::StrFormat("%.3fs", c.retry_initial_backoff_s)},
+        {"maxBackoff", absl::StrFormat("%.3fs", c.retry_max_backoff_s)},
+        {"backoffMultiplier", c.retry_backoff_multiplier},
+        {"retryableStatusCodes", {"UNAVAILABLE"}}};
+    config["methodConfig"] = {method};
     if (c.retry_max_tokens > 0) {
-      parts.push_back(absl::StrFormat(
-          "\"retryThrottling\": {\"maxTokens\": %d, \"tokenRatio\": 0.1}", c.retry_max_tokens));
+      config["retryThrottling"] = {{"maxTokens", c.retry_max_tokens}, {"tokenRatio", 0.1}};
     }
   }
-  return parts.empty() ? "" : absl::StrCat("{", absl::StrJoin(parts, ", "), "}");
+  return config.empty() ? "" : config.dump();
 }
 
 void PrintTable(const Config& c, const Summary& s) {
@@ -546,8 +529,8 @@ void PrintTable(const Config& c, const Summary& s) {
               c.concurrency, static_cast<long long>(s.calls), static_cast<long long>(s.ok),
               s.plans_per_s, s.p50_ms, s.p90_ms, s.p99_ms, s.solve_p50_ms, s.queue_p50_ms,
               s.p50_ms - s.solve_p50_ms, s.progress_per_call, s.client_cpu_pct);
-  std::printf("rpc status: %s\nplan status: %s\n", Counts(s.by_rpc_code, " ", false).c_str(),
-              Counts(s.by_plan_status, " ", false).c_str());
+  std::printf("rpc status: %s\nplan status: %s\n", Counts(s.by_rpc_code).c_str(),
+              Counts(s.by_plan_status).c_str());
   if (s.calls == s.ok) return;
   std::printf(
       "failed: %lld calls (%lld after a first PlanEvent), first at %.1f ms, last at %.1f ms "
@@ -573,31 +556,41 @@ void PrintTable(const Config& c, const Summary& s) {
   std::printf("\n");
 }
 
-std::string JsonList(const std::vector<int64_t>& values) {
-  return absl::StrCat("[", absl::StrJoin(values, ", "), "]");
-}
-
 std::string ToJson(const Config& c, const Summary& s, const std::string& label) {
-  return absl::StrFormat(
-      "{\"label\": \"%s\", \"target\": \"%s\", \"concurrency\": %d, \"channels\": %d, "
-      "\"progress_every\": %d, \"calls\": %d, \"ok\": %d, \"wall_s\": %.6f, \"plans_per_s\": %.3f, "
-      "\"p50_ms\": %.4f, \"p90_ms\": %.4f, \"p99_ms\": %.4f, \"mean_ms\": %.4f, \"max_ms\": %.4f, "
-      "\"solve_p50_ms\": %.4f, \"queue_p50_ms\": %.4f, \"progress_per_call\": %.3f, "
-      "\"client_cpu_pct\": %.2f, \"by_rpc_code\": {%s}, \"by_plan_status\": {%s}, "
-      "\"lb_policy\": \"%s\", \"retry_unavailable\": %s, \"service_config\": \"%s\", "
-      "\"start_unix_ms\": %.3f, \"first_failure_ms\": %.3f, \"last_failure_ms\": %.3f, "
-      "\"failed_after_message\": %d, \"failed_latency_ms\": [%s], \"by_error\": {%s}, "
-      "\"bucket_ms\": %d, \"series_ok\": %s, \"series_failed\": %s}\n",
-      JsonEscape(label), JsonEscape(c.target), c.concurrency, c.channels, c.progress_every, s.calls,
-      s.ok, s.wall_s, s.plans_per_s, s.p50_ms, s.p90_ms, s.p99_ms, s.mean_ms, s.max_ms,
-      s.solve_p50_ms, s.queue_p50_ms, s.progress_per_call, s.client_cpu_pct,
-      Counts(s.by_rpc_code, ", ", true), Counts(s.by_plan_status, ", ", true), c.lb_policy,
-      c.retry_unavailable ? "true" : "false", JsonEscape(ServiceConfigJson(c)), s.start_unix_ms,
-      s.first_failure_ms, s.last_failure_ms, s.failed_after_message,
-      absl::StrJoin(s.failed_latency_ms, ", ",
-                    [](std::string* out, double ms) { absl::StrAppendFormat(out, "%.3f", ms); }),
-      Counts(s.by_error, ", ", true), c.bucket_ms, JsonList(s.series_ok),
-      JsonList(s.series_failed));
+  const nlohmann::ordered_json row = {{"label", label},
+                                      {"target", c.target},
+                                      {"concurrency", c.concurrency},
+                                      {"channels", c.channels},
+                                      {"progress_every", c.progress_every},
+                                      {"calls", s.calls},
+                                      {"ok", s.ok},
+                                      {"wall_s", s.wall_s},
+                                      {"plans_per_s", s.plans_per_s},
+                                      {"p50_ms", s.p50_ms},
+                                      {"p90_ms", s.p90_ms},
+                                      {"p99_ms", s.p99_ms},
+                                      {"mean_ms", s.mean_ms},
+                                      {"max_ms", s.max_ms},
+                                      {"solve_p50_ms", s.solve_p50_ms},
+                                      {"queue_p50_ms", s.queue_p50_ms},
+                                      {"progress_per_call", s.progress_per_call},
+                                      {"client_cpu_pct", s.client_cpu_pct},
+                                      {"by_rpc_code", s.by_rpc_code},
+                                      {"by_plan_status", s.by_plan_status},
+                                      {"lb_policy", c.lb_policy},
+                                      {"retry_unavailable", c.retry_unavailable},
+                                      {"service_config", ServiceConfigJson(c)},
+                                      {"start_unix_ms", s.start_unix_ms},
+                                      {"first_failure_ms", s.first_failure_ms},
+                                      {"last_failure_ms", s.last_failure_ms},
+                                      {"failed_after_message", s.failed_after_message},
+                                      {"failed_latency_ms", s.failed_latency_ms},
+                                      {"by_error", s.by_error},
+                                      {"bucket_ms", c.bucket_ms},
+                                      {"series_ok", s.series_ok},
+                                      {"series_failed", s.series_failed}};
+  // One line; an error message that is not UTF-8 is kept with its bad bytes replaced.
+  return row.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 absl::Status WriteJson(const std::string& path, const std::string& json) {

@@ -70,7 +70,7 @@ run() {
     "${workers}" "${rep}" "$(awk -v t=$((after - before)) -v hz="$(getconf CLK_TCK)" \
     'BEGIN{print t / hz}')" "${warmup}" "$(cat "${json}")" >>"${out}"
   echo "workers=${workers} C=${c} progress_every=${progress} rep=${rep}: $(grep -o \
-    '"plans_per_s": [0-9.]*' "${json}")"
+    '"plans_per_s": *[0-9.]*' "${json}")"
 }
 
 for workers in 1 2; do

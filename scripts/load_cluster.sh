@@ -161,8 +161,8 @@ ${status})" >&2; exit 1; }
     "${kill_ms}" "$(awk -v hz="$(getconf CLK_TCK)" -v b="${before[*]}" -v a="${after[*]}" \
     'BEGIN{n = split(b, x); split(a, y); for (i = 1; i <= n; ++i) printf "%s%.3f", (i > 1 ? ", " : ""),
     (y[i] >= 0 ? (y[i] - x[i]) / hz : -1)}')" "$(cat "${json}")" >>"${out}"
-  echo "${label} C=${c}: $(grep -o '"plans_per_s": [0-9.]*' "${json}"), \
-$(grep -o '"ok": [0-9]*' "${json}") of $(grep -o '"calls": [0-9]*' "${json}" | head -1)"
+  echo "${label} C=${c}: $(grep -o '"plans_per_s": *[0-9.]*' "${json}"), \
+$(grep -o '"ok": *[0-9]*' "${json}") of $(grep -o '"calls": *[0-9]*' "${json}" | head -1)"
 }
 
 start_servers steady
