@@ -16,22 +16,20 @@ HelperThread::~HelperThread() {
 bool HelperThread::TryStart(absl::FunctionRef<void()> task) {
   {
     std::lock_guard lock(mu_);
-    if (task_.has_value() || stopping_) return false;
+    if (state_ != State::kIdle || stopping_) return false;
     task_.emplace(task);
-    done_ = false;
-    offered_.store(true, std::memory_order_release);
+    state_ = State::kOffered;
   }
   cv_.notify_all();
   return true;
 }
 
 bool HelperThread::Join() {
-  PollBeforeSleeping([this] { return finished_.load(std::memory_order_acquire); });
+  PollBeforeSleeping([this] { return state_.load() == State::kDone; });
   std::unique_lock lock(mu_);
-  cv_.wait(lock, [this] { return done_; });
+  cv_.wait(lock, [this] { return state_ == State::kDone; });
   task_.reset();
-  done_ = false;
-  finished_.store(false, std::memory_order_relaxed);
+  state_ = State::kIdle;
   return true;
 }
 
@@ -43,18 +41,17 @@ int HelperThread::tasks_run() const {
 void HelperThread::Run() {
   std::unique_lock lock(mu_);
   for (;;) {
-    cv_.wait(lock, [this] { return stopping_ || (task_.has_value() && !done_); });
+    cv_.wait(lock, [this] { return stopping_ || state_ == State::kOffered; });
     if (stopping_) return;
-    offered_.store(false, std::memory_order_relaxed);
+    state_ = State::kRunning;
     lock.unlock();
     (*task_)();
     lock.lock();
-    done_ = true;
+    state_ = State::kDone;
     ++tasks_run_;
-    finished_.store(true, std::memory_order_release);
     lock.unlock();
     cv_.notify_all();
-    PollBeforeSleeping([this] { return offered_.load(std::memory_order_acquire); });
+    PollBeforeSleeping([this] { return state_.load() == State::kOffered; });
     lock.lock();
   }
 }

@@ -55,15 +55,15 @@ class HelperThread final : public ParallelHelp {
  private:
   void Run();
 
+  enum class State { kIdle, kOffered, kRunning, kDone };
+
   mutable std::mutex mu_;
   std::condition_variable cv_;
-  std::optional<absl::FunctionRef<void()>> task_;  // set while offered or running
-  bool done_ = false;
+  std::optional<absl::FunctionRef<void()>> task_;  // set while offered, running or done
+  // Written under mu_; also polled without it (PollBeforeSleeping).
+  std::atomic<State> state_{State::kIdle};
   bool stopping_ = false;
   int tasks_run_ = 0;
-  // Mirrors of "a task is offered" and "the task is done", polled without the lock.
-  std::atomic<bool> offered_{false};
-  std::atomic<bool> finished_{false};
   std::thread thread_;
 };
 
