@@ -250,10 +250,9 @@ struct PlanarUav {
         return Length(model, from, model.AirTarget(to, t_s), max_accel) <= v * t_s;
       };
       // A Dubins path is at most the distance plus 4 pi r, and the air target drifts at |w|.
+      const double distance_m = (to.head<2>() - from.head<2>()).norm();
       const double upper_s =
-          1.01 * ((to.head<2>() - from.head<2>()).norm() + 4.0 * std::numbers::pi * radius_m) /
-              (v - wind) +
-          1e-9;
+          1.01 * (distance_m + 4.0 * std::numbers::pi * radius_m) / (v - wind) + 1e-9;
       if (!(wind < v) || !std::isfinite(upper_s)) return std::numeric_limits<double>::quiet_NaN();
       // In still air the target does not move: T = L / V, no search.
       if (wind == 0.0) return Length(model, from, to, max_accel) / v;
@@ -261,7 +260,7 @@ struct PlanarUav {
       // No path is shorter than the air target's distance, which shrinks at most at |w|: nothing
       // is reached before d / (V + |w|), so the scan starts there.
       constexpr int kScan = 4000;
-      const double start_s = std::min((to.head<2>() - from.head<2>()).norm() / (v + wind), upper_s);
+      const double start_s = std::min(distance_m / (v + wind), upper_s);
       double lo_s = start_s, hi_s = upper_s;
       for (int i = 1; i <= kScan; ++i) {
         const double t_s = start_s + (upper_s - start_s) * i / kScan;

@@ -146,15 +146,18 @@ template <VehicleModel Model>
 int DdpSolver<Model>::ParallelSplit(const Problem<Model>& problem,
                                     const SolveOptions& options) const {
   if (!parallel_) return 0;
-  int active_steps = 0;
-  for (const Block& block : blocks_) {
-    if (block.status == BlockStatus::kActive) active_steps += problem.segments[block.first].steps;
-  }
-  if (active_steps < options.parallel_min_steps) return 0;
+  // Pinned: block b is segment b.
+  const int blocks = static_cast<int>(blocks_.size());
+  const auto active_steps = [&](int b) {
+    return blocks_[b].status == BlockStatus::kActive ? problem.segments[b].steps : 0;
+  };
+  int total = 0;
+  for (int b = 0; b < blocks; ++b) total += active_steps(b);
+  if (total < options.parallel_min_steps) return 0;
   int steps = 0;
-  for (int b = 0; b < static_cast<int>(blocks_.size()); ++b) {
-    if (blocks_[b].status == BlockStatus::kActive) steps += problem.segments[b].steps;
-    if (2 * steps >= active_steps) return b + 1 < static_cast<int>(blocks_.size()) ? b + 1 : 0;
+  for (int b = 0; b < blocks; ++b) {
+    steps += active_steps(b);
+    if (2 * steps >= total) return b + 1 < blocks ? b + 1 : 0;
   }
   return 0;
 }
