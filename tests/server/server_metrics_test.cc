@@ -196,30 +196,35 @@ TEST(MetricsTest, AnIdleWorkerHelpsALargeSolveAndTheAnswerIsUnchanged) {
   std::optional<ServerProcess> one = StartWithMetrics(&failed_log);
   ASSERT_TRUE(one) << failed_log;
   std::optional<ServerProcess> two = ServerProcess::Start(
-      MSPDDP_SERVER_BIN, {"--workers=2", "--grace=1", "--metrics_listen=127.0.0.1:0"},
-      &failed_log);
+      MSPDDP_SERVER_BIN, {"--workers=2", "--grace=1", "--metrics_listen=127.0.0.1:0"}, &failed_log);
   ASSERT_TRUE(two) << failed_log;
   const std::string series = "mspddp_segment_parallel_tasks_total";
   EXPECT_EQ(Count(Scrape(two->metrics_port()), series), 0);
-  std::vector<pb::PlanResult> results;
-  for (const ServerProcess* server : {&*one, &*two}) {
-    auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server->port()));
+  const auto plan = [](const ServerProcess& server) {
+    auto stub = pb::TrajectoryPlanner::NewStub(LoopbackChannel(server.port()));
     const CallOutcome outcome = Plan(stub.get(), ZigzagRequest());
-    ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
-    ASSERT_NE(outcome.result(), nullptr);
-    results.push_back(*outcome.result());
+    EXPECT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+    return outcome.result() != nullptr ? *outcome.result() : pb::PlanResult();
+  };
+  const pb::PlanResult alone = plan(*one);
+  ASSERT_EQ(alone.status(), pb::PLAN_STATUS_CONVERGED) << alone.message();
+  ASSERT_EQ(alone.segments_size(), 101);
+  // An offer the idle worker has not woken for by the end of the caller's half is withdrawn (on a
+  // busy machine, every one may be): the same call again until some half was helped. Bounded:
+  // 20 calls of about 4 ms each (unsanitized).
+  double helped = 0;
+  for (int call = 0; call < 20 && helped == 0; ++call) {
+    const pb::PlanResult result = plan(*two);
+    EXPECT_EQ(result.status(), alone.status());
+    EXPECT_EQ(result.iterations(), alone.iterations());
+    EXPECT_EQ(result.cost(), alone.cost());
+    ASSERT_EQ(result.segments_size(), 101);
+    for (int j = 0; j < 101; ++j) {
+      EXPECT_EQ(result.segments(j).duration_s(), alone.segments(j).duration_s()) << j;
+    }
+    helped = Count(Scrape(two->metrics_port()), series);
   }
-  ASSERT_EQ(results[0].status(), pb::PLAN_STATUS_CONVERGED) << results[0].message();
-  EXPECT_EQ(results[1].status(), results[0].status());
-  EXPECT_EQ(results[1].iterations(), results[0].iterations());
-  EXPECT_EQ(results[1].cost(), results[0].cost());
-  ASSERT_EQ(results[1].segments_size(), 101);
-  for (int j = 0; j < 101; ++j) {
-    EXPECT_EQ(results[1].segments(j).duration_s(), results[0].segments(j).duration_s()) << j;
-  }
-  // An offer the idle worker has not woken for by the end of the caller's half is withdrawn, so
-  // not every iteration is helped; over 7 or more iterations of 9 000 steps a half, some are.
-  EXPECT_GT(Count(Scrape(two->metrics_port()), series), 0);
+  EXPECT_GT(helped, 0);
   EXPECT_EQ(Count(Scrape(one->metrics_port()), series), 0);
   EXPECT_EQ(one->Stop(SIGTERM), 0) << one->log();
   EXPECT_EQ(two->Stop(SIGTERM), 0) << two->log();
